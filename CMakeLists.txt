@@ -1,0 +1,106 @@
+cmake_minimum_required(VERSION 3.16)
+project(pldm CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# ROS 1 Python tools only exist for Debian's interpreter; never let pyenv's python3 configure catkin.
+if(NOT PYTHON_EXECUTABLE)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used by catkin")
+endif()
+set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE} CACHE FILEPATH "Python used by ament/pluginlib")
+
+find_package(catkin REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+# libzip's CMake config demands its command-line tools; pkg-config needs only the library.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_package(Torch REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES pldm_core pldm_runtime
+)
+
+# ---------------------------------------------------------------------------------------------------------------
+# Core library: ROS-free and torch-free (environments, datasets, loaders).
+add_library(pldm_core
+  src/common/config.cpp
+  src/common/rng.cpp
+  src/env/two_rooms.cpp
+  src/data/npz.cpp
+  src/data/trajectory_dataset.cpp
+  src/data/two_rooms_generator.cpp
+  src/data/dataset_stats.cpp
+  src/data/window_loader.cpp
+)
+target_include_directories(pldm_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(pldm_core PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::LIBZIP)
+
+# libtorch process set-up (allocator, threads, BLAS check). Kept apart so that torch stays out of most TUs.
+add_library(pldm_runtime src/runtime/torch_runtime.cpp)
+target_include_directories(pldm_runtime PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(pldm_runtime PUBLIC ${TORCH_LIBRARIES} fmt::fmt PRIVATE ${CMAKE_DL_LIBS})
+
+# ---------------------------------------------------------------------------------------------------------------
+# Command-line tools (`rosrun pldm <tool>` after sourcing the devel space).
+foreach(tool pldm_generate pldm_dataset_stats)
+  add_executable(${tool} src/tools/${tool}.cpp)
+  target_link_libraries(${tool} PRIVATE pldm_core CLI11::CLI11)
+  set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
+add_executable(pldm_runtime_info src/tools/pldm_runtime_info.cpp)
+target_link_libraries(pldm_runtime_info PRIVATE pldm_runtime CLI11::CLI11)
+set_target_properties(pldm_runtime_info PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+catkin_install_python(PROGRAMS scripts/plot_dataset.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# Also expose the plotting script under the devel space so `rosrun pldm plot_dataset.py` works without install.
+configure_file(scripts/plot_dataset.py ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/plot_dataset.py COPYONLY)
+
+# ---------------------------------------------------------------------------------------------------------------
+# Benchmarks (machine-readable: run with --benchmark_format=json).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(pldm_bench_data bench/bench_data.cpp)
+  target_link_libraries(pldm_bench_data PRIVATE pldm_core benchmark::benchmark)
+  set_target_properties(pldm_bench_data PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+
+# ---------------------------------------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  file(GLOB CORE_TESTS CONFIGURE_DEPENDS test/core/*.cpp)
+  catkin_add_gtest(test_core ${CORE_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_core pldm_core gtest_main)
+  target_compile_definitions(test_core PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+  add_dependencies(test_core pldm_generate pldm_dataset_stats)
+
+  catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
+  target_link_libraries(test_runtime pldm_runtime gtest_main)
+endif()
+
+# ---------------------------------------------------------------------------------------------------------------
+install(TARGETS pldm_core pldm_runtime
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/pldm/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

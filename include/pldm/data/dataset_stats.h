@@ -1,0 +1,37 @@
+#pragma once
+/// @file dataset_stats.h
+/// Summary statistics of a Two-Rooms dataset, as the paper describes its datasets (door passing, spread).
+
+#include "pldm/data/trajectory_dataset.h"
+#include "pldm/env/two_rooms.h"
+
+#include <nlohmann/json.hpp>
+
+namespace pldm
+{
+namespace data
+{
+/// Dataset statistics. `transitions` counts rows, the reference's (and the paper's) dataset-size unit.
+struct DatasetStats
+{
+  int64_t transitions = 0;
+  int64_t trajectories = 0;
+  int64_t min_length = 0, max_length = 0;
+  double door_passing_fraction = 0.0;        ///< min x < left face and max x > right face (reference select_wc.py)
+  double endpoint_crossing_fraction = 0.0;   ///< start and end in different rooms (what generate_data.py prints)
+  double mean_max_pairwise_distance_px = 0.0;  ///< mean over trajectories of the largest distance between two states
+  double mean_action_norm = 0.0;
+  double action_mean[2] = {0, 0}, action_std[2] = {0, 0};
+  double location_mean[2] = {0, 0}, location_std[2] = {0, 0};
+
+  nlohmann::json toJson() const;
+};
+
+/// Computes every statistic in one pass (the spread uses each trajectory's convex hull, so it is exact and fast).
+DatasetStats computeStats(const TrajectoryDataset& ds, const env::TwoRoomsGeometry& g);
+
+/// Largest distance between any two of the `n` points (x, y pairs).
+double maxPairwiseDistance(const float* xy, int64_t n);
+
+}  // namespace data
+}  // namespace pldm

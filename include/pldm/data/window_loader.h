@@ -1,0 +1,104 @@
+#pragma once
+/// @file window_loader.h
+/// Batches of T-frame windows from a trajectory dataset, with observations rendered on the fly (so memory stays
+/// bounded by the locations and actions) and the reference's normalisation (pldm_reference.md section 2.4).
+
+#include "pldm/common/config.h"
+#include "pldm/common/rng.h"
+#include "pldm/data/trajectory_dataset.h"
+#include "pldm/env/two_rooms.h"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <memory>
+#include <vector>
+
+namespace pldm
+{
+namespace data
+{
+/// Normalisation statistics, estimated from training data and stored with a model checkpoint.
+/// States: per-frame per-channel min-max to [0, 1] ((x - min) / (max - min + 1e-6)), then per channel
+/// (x - mean) / (std + 1e-6). Actions and locations: per component (x - mean) / (std + 1e-6).
+struct Normalizer
+{
+  bool min_max = true;
+  std::array<float, 2> state_mean{0.f, 0.f}, state_std{1.f, 1.f};
+  std::array<float, 2> action_mean{0.f, 0.f}, action_std{1.f, 1.f};
+  std::array<float, 2> location_mean{0.f, 0.f}, location_std{1.f, 1.f};
+
+  float normalizeAction(float a, int k) const { return (a - action_mean[k]) / (action_std[k] + 1e-6f); }
+  float denormalizeAction(float a, int k) const { return a * action_std[k] + action_mean[k]; }
+  float normalizeLocation(float x, int k) const { return (x - location_mean[k]) / (location_std[k] + 1e-6f); }
+  /// Normalises one rendered 2-channel uint8 observation into `out` (2 * plane floats).
+  void normalizeObservation(const uint8_t* obs, int64_t plane, float* out) const;
+
+  nlohmann::json toJson() const;
+  static Normalizer fromJson(const nlohmann::json& j);
+  /// The identity normaliser (raw pixel values, raw actions), used by the maze in the reference.
+  static Normalizer identity();
+};
+
+/// Estimates a Normalizer from `ds`: action and location statistics over every row, pixel statistics over
+/// `sample_frames` rows drawn with `seed` (the reference uses 100 batches x 64 windows x 16 frames = 102,400).
+Normalizer fitNormalizer(const TrajectoryDataset& ds, const env::TwoRoomsGeometry& g, int64_t sample_frames = 102400,
+                         uint64_t seed = 0);
+
+/// Loader settings.
+struct LoaderConfig
+{
+  int window = 16;        ///< frames per sample (T); T-1 actions
+  int batch_size = 64;
+  bool shuffle = true;
+  bool drop_last = true;
+  uint64_t seed = 0;
+  bool normalize = true;  ///< apply the Normalizer; otherwise states are raw 0..255 floats and actions raw px
+
+  static LoaderConfig fromConfig(const ConfigNode& node);
+};
+
+/// One batch, batch-major: states [B][T][2][H][W], actions [B][T-1][2], locations [B][T][2] (pixels, never
+/// normalised: the evaluator and probes want true positions).
+struct WindowBatch
+{
+  int batch = 0, window = 0, channels = 2, height = 0, width = 0;
+  std::vector<float> states, actions, locations;
+  std::vector<int64_t> window_ids;  ///< global window index of each sample (for reproducibility checks)
+};
+
+/// Iterates shuffled windows epoch by epoch. Buffers are allocated once; `next` only overwrites them.
+class WindowLoader
+{
+public:
+  WindowLoader(std::shared_ptr<const TrajectoryDataset> ds, const env::TwoRoomsGeometry& g, const LoaderConfig& cfg,
+               const Normalizer& normalizer);
+
+  /// Windows in the dataset (trajectories shorter than T contribute none).
+  int64_t numWindows() const { return total_windows_; }
+  int64_t batchesPerEpoch() const;
+  /// Starts epoch `epoch` (its permutation is a function of seed and epoch alone).
+  void startEpoch(int64_t epoch);
+  /// Fills `out` with the next batch of the current epoch; returns false at the end of the epoch.
+  bool next(WindowBatch& out);
+  /// Fills `out` with the given windows (no shuffling), e.g. for a fixed validation batch.
+  void fill(const std::vector<int64_t>& window_ids, WindowBatch& out) const;
+  const Normalizer& normalizer() const { return normalizer_; }
+
+private:
+  void locate(int64_t window_id, int64_t& traj, int64_t& offset) const;
+  void prepare(WindowBatch& out, int batch) const;
+
+  std::shared_ptr<const TrajectoryDataset> ds_;
+  env::TwoRoomsGeometry geometry_;
+  LoaderConfig cfg_;
+  Normalizer normalizer_;
+  std::vector<int64_t> window_starts_;  // prefix sums of windows per trajectory
+  int64_t total_windows_ = 0;
+  std::vector<uint32_t> order_;
+  int64_t cursor_ = 0;
+  std::vector<float> wall_plane_;  // the static wall channel, already normalised
+};
+
+}  // namespace data
+}  // namespace pldm

@@ -1,0 +1,33 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>pldm</name>
+  <version>0.1.0</version>
+  <description>
+    PLDM: Planning with a Latent Dynamics Model. Learns a JEPA world model from reward-free offline robot
+    trajectories and plans with latent MPPI. Simulated robots (Two-Rooms, Diverse PointMaze, Ant U-Maze), offline
+    dataset generation, a world-model trainer, a PLDM MPC controller and the paper's baselines.
+  </description>
+  <maintainer email="pldm@example.com">pldm developers</maintainer>
+  <license>MIT</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>eigen</depend>
+  <depend>yaml-cpp</depend>
+  <depend>libzip</depend>
+  <depend>fmt</depend>
+  <depend>spdlog</depend>
+  <depend>nlohmann-json</depend>
+  <depend>libopencv-dev</depend>
+  <build_depend>libcli11-dev</build_depend>
+  <depend>libtorch-dev</depend>
+  <exec_depend>libopenblas0-openmp</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>gtest</test_depend>
+  <test_depend>benchmark</test_depend>
+
+  <export>
+  </export>
+</package>

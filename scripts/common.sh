@@ -1,0 +1,10 @@
+# Sourced by the pldm scripts: environment every build, run and test needs.
+# ROS 1's Python tools exist only for Debian's /usr/bin/python3; pyenv shims must not come first.
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
+export ROS_HOSTNAME=localhost
+export ROS_MASTER_URI=http://localhost:11311
+PLDM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+PLDM_BUILD_DIR="${PLDM_BUILD_DIR:-$PLDM_ROOT/build}"
+pldm_sudo() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
+# Sources the catkin devel space (it breaks under `set -u`).
+pldm_source_devel() { set +u; source "$PLDM_BUILD_DIR/devel/setup.bash"; set -u; }

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The main job: install dependencies, build, generate a Two-Rooms dataset, print its statistics and draw its
+# trajectories. Outputs go to output/two_rooms_demo/ (override with PLDM_OUTPUT=DIR, size with PLDM_TRANSITIONS=N).
+set -euo pipefail
+source "$(dirname "$0")/common.sh"
+cd "$PLDM_ROOT"
+pldm_sudo bash scripts/install_deps.sh
+bash scripts/build.sh
+pldm_source_devel
+OUT="${PLDM_OUTPUT:-$PLDM_ROOT/output/two_rooms_demo}"
+mkdir -p "$OUT"
+rosrun pldm pldm_generate --config "$PLDM_ROOT/config/two_rooms/datasets/good_quality.yaml" \
+  --output "$OUT/good_quality.npz" --transitions "${PLDM_TRANSITIONS:-300000}" > "$OUT/generate.json"
+rosrun pldm pldm_dataset_stats "$OUT/good_quality.npz" | tee "$OUT/stats.txt"
+tail -n 1 "$OUT/stats.txt" > "$OUT/stats.json"
+rosrun pldm plot_dataset.py "$OUT/good_quality.npz" --stats "$OUT/stats.json" --out "$OUT/trajectories.png"
+echo "main job done: $OUT/{good_quality.npz,stats.json,trajectories.png}"

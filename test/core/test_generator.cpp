@@ -1,0 +1,195 @@
+// The Two-Rooms generators against the reference's measured statistics (pldm_reference.md 1.5-1.7):
+// good data (T = 91) ~33-35 % door passing and ~28-30 px spread, random data ~10-12 px.
+
+#include "pldm/data/dataset_stats.h"
+#include "pldm/data/two_rooms_generator.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+namespace pldm
+{
+namespace data
+{
+namespace
+{
+TwoRoomsDatasetConfig loadConfig(const std::string& rel)
+{
+  ConfigNode root = ConfigNode::loadFile(test::source(rel));
+  auto c = TwoRoomsDatasetConfig::fromConfig(root);
+  root.checkNoUnknownKeys();
+  return c;
+}
+
+std::string configError(const std::string& yaml)
+{
+  try
+  {
+    ConfigNode root = ConfigNode::loadString(yaml, "bad.yaml");
+    TwoRoomsDatasetConfig::fromConfig(root);
+    root.checkNoUnknownKeys();
+  }
+  catch (const ConfigError& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Generator, GoodQualityStatisticsMatchTheReference)
+{
+  auto c = loadConfig("config/two_rooms/datasets/good_quality.yaml");
+  c.transitions = 4096 * 90;  // 4 reference batches
+  const auto ds = generateTwoRoomsDataset(c);
+  EXPECT_EQ(ds.numTrajectories(), 4096);
+  EXPECT_EQ(ds.length(0), 90);
+  const auto s = computeStats(ds, c.geometry);
+  EXPECT_GT(s.door_passing_fraction, 0.31);
+  EXPECT_LT(s.door_passing_fraction, 0.37);
+  EXPECT_GT(s.mean_max_pairwise_distance_px, 27.0);
+  EXPECT_LT(s.mean_max_pairwise_distance_px, 32.0);
+  // Step sizes are TruncNormal(1, 0.4, [0.2, 1.8]): mean norm 1.
+  EXPECT_NEAR(s.mean_action_norm, 1.0, 0.01);
+  for (int64_t i = 0; i < ds.rows(); ++i)
+  {
+    const double n = std::hypot(ds.actions[2 * i], ds.actions[2 * i + 1]);
+    ASSERT_GE(n, 0.2 - 1e-5);
+    ASSERT_LE(n, 1.8 + 1e-5);
+  }
+}
+
+TEST(Generator, RandomDataIsLessSpread)
+{
+  auto c = loadConfig("config/two_rooms/datasets/random.yaml");
+  c.transitions = 2048 * 90;
+  const auto s = computeStats(generateTwoRoomsDataset(c), c.geometry);
+  EXPECT_GT(s.mean_max_pairwise_distance_px, 9.0);
+  EXPECT_LT(s.mean_max_pairwise_distance_px, 13.5);
+}
+
+TEST(Generator, TrajectoriesObeyTheRejectDynamics)
+{
+  auto c = loadConfig("config/two_rooms/datasets/good_quality.yaml");
+  c.transitions = 300 * 90;
+  const auto ds = generateTwoRoomsDataset(c);
+  for (int64_t t = 0; t < ds.numTrajectories(); ++t)
+    for (int64_t i = ds.starts[t]; i + 1 < ds.starts[t + 1]; ++i)
+    {
+      const Eigen::Vector2d p(ds.locations[2 * i], ds.locations[2 * i + 1]);
+      const Eigen::Vector2d a(ds.actions[2 * i], ds.actions[2 * i + 1]);
+      const Eigen::Vector2d q(ds.locations[2 * i + 2], ds.locations[2 * i + 3]);
+      ASSERT_LT((env::stepReject(c.geometry, p, a) - q).norm(), 1e-4) << "trajectory " << t << " row " << i;
+      // No move enters the wall. (A door-constructed trajectory can *start* inside the slab: the reference
+      // places it at door point - sum(actions) and clamps only to the border box. We keep that faithfully.)
+      auto in_wall = [&](const Eigen::Vector2d& v) {
+        return env::roomOf(c.geometry, v.x()) == 0 && (v.y() < 6 || v.y() > 14);
+      };
+      ASSERT_FALSE(in_wall(q) && !in_wall(p)) << "trajectory " << t << " row " << i;
+    }
+  int wall_starts = 0;
+  for (int64_t t = 0; t < ds.numTrajectories(); ++t)
+  {
+    const float x = ds.locations[2 * ds.starts[t]], y = ds.locations[2 * ds.starts[t] + 1];
+    wall_starts += x >= 31 && x <= 33 && (y < 6 || y > 14);
+  }
+  EXPECT_LT(wall_starts, 0.05 * ds.numTrajectories());
+}
+
+TEST(Generator, DeterministicForASeed)
+{
+  auto c = loadConfig("config/two_rooms/datasets/good_quality.yaml");
+  c.transitions = 50 * 90;
+  const auto a = generateTwoRoomsDataset(c);
+  const auto b = generateTwoRoomsDataset(c);
+  EXPECT_EQ(a.locations, b.locations);
+  EXPECT_EQ(a.actions, b.actions);
+  c.seed = 1;
+  EXPECT_NE(generateTwoRoomsDataset(c).locations, a.locations);
+}
+
+TEST(Generator, EpisodeLengthsAndSizes)
+{
+  for (const auto& [file, len] : std::vector<std::pair<std::string, int>>{{"len17", 17}, {"len33", 33}, {"len65", 65}})
+  {
+    auto c = loadConfig("config/two_rooms/datasets/" + file + ".yaml");
+    EXPECT_EQ(c.episode_length, len);
+    c.transitions = 100 * (len - 1);
+    const auto ds = generateTwoRoomsDataset(c);
+    EXPECT_EQ(ds.numTrajectories(), 100);
+    EXPECT_EQ(ds.length(99), len - 1);
+  }
+  // Paper sizes: 634 transitions -> 7 trajectories of 90 rows (round to nearest).
+  auto c = loadConfig("config/two_rooms/datasets/size_634.yaml");
+  EXPECT_EQ(c.numTrajectories(), 7);
+  EXPECT_EQ(generateTwoRoomsDataset(c).rows(), 630);
+  EXPECT_EQ(loadConfig("config/two_rooms/datasets/size_81250.yaml").numTrajectories(), 903);
+}
+
+TEST(Generator, DoorCrossingConstructionDrivesDoorPassing)
+{
+  auto c = loadConfig("config/two_rooms/datasets/good_quality.yaml");
+  c.transitions = 2048 * 90;
+  c.door_crossing_rate = 0.0;
+  const double none = computeStats(generateTwoRoomsDataset(c), c.geometry).door_passing_fraction;
+  c.door_crossing_rate = 1.0;
+  const double all = computeStats(generateTwoRoomsDataset(c), c.geometry).door_passing_fraction;
+  EXPECT_LT(none, 0.12);  // kappa-5 walks rarely pass the 9 px door by themselves
+  EXPECT_GT(all, 0.45);
+}
+
+TEST(Generator, WallCrossingSelectionIsExact)
+{
+  auto c = loadConfig("config/two_rooms/datasets/wc0.yaml");
+  c.transitions = 1000 * 90;
+  const auto s0 = computeStats(generateTwoRoomsDataset(c), c.geometry);
+  EXPECT_EQ(s0.trajectories, 1000);
+  EXPECT_EQ(s0.door_passing_fraction, 0.0);
+  c.wall_crossing_rate = 0.5;
+  EXPECT_DOUBLE_EQ(computeStats(generateTwoRoomsDataset(c), c.geometry).door_passing_fraction, 0.5);
+}
+
+TEST(Generator, NonRandomFractionMixesTheGenerators)
+{
+  auto c = loadConfig("config/two_rooms/datasets/non_random_0d16.yaml");
+  EXPECT_DOUBLE_EQ(c.non_random_fraction, 0.16);
+  c.transitions = 2000 * 90;
+  const auto mix = computeStats(generateTwoRoomsDataset(c), c.geometry).mean_max_pairwise_distance_px;
+  c.non_random_fraction = 0.0;
+  const auto rnd = computeStats(generateTwoRoomsDataset(c), c.geometry).mean_max_pairwise_distance_px;
+  c.non_random_fraction = 1.0;
+  const auto good = computeStats(generateTwoRoomsDataset(c), c.geometry).mean_max_pairwise_distance_px;
+  // The spread of a mix is the mix of the spreads.
+  EXPECT_NEAR(mix, 0.16 * good + 0.84 * rnd, 0.8);
+}
+
+TEST(Generator, EveryShippedConfigParses)
+{
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(test::source("config/two_rooms/datasets")))
+  {
+    if (e.path().extension() != ".yaml")
+      continue;
+    SCOPED_TRACE(e.path().string());
+    const auto c = loadConfig("config/two_rooms/datasets/" + e.path().filename().string());
+    EXPECT_EQ(c.name + ".yaml", e.path().filename().string());
+    ++n;
+  }
+  EXPECT_GE(n, 19);  // the paper's 19 Two-Rooms datasets
+}
+
+TEST(Generator, BadConfigsNameTheKey)
+{
+  EXPECT_NE(configError("transitions: 0\n").find("transitions = 0 is out of range"), std::string::npos);
+  EXPECT_NE(configError("episode_length: 1\n").find("episode_length"), std::string::npos);
+  EXPECT_NE(configError("actions: {good_kappa: -5}\n").find("actions.good_kappa"), std::string::npos);
+  EXPECT_NE(configError("actions: {step_min: 2.0, step_max: 1.0}\n").find("must be below step_max"), std::string::npos);
+  EXPECT_NE(configError("non_random_fraction: 1.5\n").find("non_random_fraction"), std::string::npos);
+  EXPECT_NE(configError("wall_crossing_rate: 2\n").find("wall_crossing_rate"), std::string::npos);
+  EXPECT_NE(configError("door_crosing_rate: 0.5\n").find("unknown config key(s): door_crosing_rate"), std::string::npos);
+  EXPECT_NE(configError("collision: bounce\n").find("not one of: reject, slide"), std::string::npos);
+  EXPECT_NE(configError("geometry: {wall_x: 2}\n").find("invalid two_rooms geometry"), std::string::npos);
+}
+
+}  // namespace data
+}  // namespace pldm
