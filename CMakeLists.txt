@@ -16,6 +16,11 @@ if(NOT PYTHON_EXECUTABLE)
 endif()
 set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE} CACHE FILEPATH "Python used by ament/pluginlib")
 
+# rosrun ignores every file under <package>/build/, so an in-repo `cmake -B build` puts its devel space at
+# <repo>/devel instead (catkin_make and colcon builds are unaffected).
+if(NOT DEFINED CATKIN_DEVEL_PREFIX AND CMAKE_BINARY_DIR STREQUAL "${CMAKE_SOURCE_DIR}/build")
+  set(CATKIN_DEVEL_PREFIX "${CMAKE_SOURCE_DIR}/devel")
+endif()
 find_package(catkin REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -69,9 +74,9 @@ add_executable(pldm_runtime_info src/tools/pldm_runtime_info.cpp)
 target_link_libraries(pldm_runtime_info PRIVATE pldm_runtime CLI11::CLI11)
 set_target_properties(pldm_runtime_info PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
-catkin_install_python(PROGRAMS scripts/plot_dataset.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# Also expose the plotting script under the devel space so `rosrun pldm plot_dataset.py` works without install.
-configure_file(scripts/plot_dataset.py ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/plot_dataset.py COPYONLY)
+# Python tools get a pldm_ name without .py, so `rosrun pldm pldm_plot_dataset` does not also match scripts/.
+install(PROGRAMS scripts/plot_dataset.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION} RENAME pldm_plot_dataset)
+configure_file(scripts/plot_dataset.py ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/pldm_plot_dataset COPYONLY)
 
 # ---------------------------------------------------------------------------------------------------------------
 # Benchmarks (machine-readable: run with --benchmark_format=json).

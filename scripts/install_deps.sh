@@ -14,7 +14,7 @@ PKGS=(
   build-essential cmake pkg-config git ca-certificates
   # ROS 1 (Debian's ros-core, equal to Noetic's ros_comm) and the pieces ros-core-dev leaves out
   ros-core-dev libtf2-ros-dev libtf2-geometry-msgs-dev librosbag-dev python3-rosbag
-  python3-rostest librostest-dev tf2-tools
+  python3-rostest librostest-dev tf2-tools rosbash
   libcv-bridge-dev libimage-transport-dev libdynamic-reconfigure-config-init-mutex-dev
   python3-dynamic-reconfigure python3-actionlib python3-tf2-ros
   colcon python3-colcon-ros python3-colcon-bash
