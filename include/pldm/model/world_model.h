@@ -1,0 +1,99 @@
+#pragma once
+/// @file world_model.h
+/// The JEPA world model: an encoder h(s) -> z and K predictors f_k(z_t, a_t) -> z_{t+1} sharing it (K > 1 is an
+/// ensemble, for the planner's uncertainty cost). Predictions are rolled out open loop from z_0
+/// (pldm_reference.md sections 3, 5.6 and 6).
+
+#include "pldm/common/config.h"
+
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pldm
+{
+namespace model
+{
+/// Maps observations (and optional proprioception) to latents.
+class EncoderImpl : public torch::nn::Module
+{
+public:
+  /// `obs` is [N, C, H, W] float (or [N, D] for state-based envs); `proprio` is [N, P] or undefined.
+  virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& proprio) = 0;
+  /// Shape of one latent, e.g. {512} or {18, 26, 26}.
+  virtual std::vector<int64_t> latentShape() const = 0;
+};
+
+/// One step of the latent dynamics.
+class PredictorImpl : public torch::nn::Module
+{
+public:
+  /// `z` is [N, latent...], `a` is [N, A] (normalised actions); returns the next latent, same shape as `z`.
+  virtual torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) = 0;
+};
+
+/// Architecture of a world model. Every field is a named, bounded YAML key under `model:`.
+struct ModelConfig
+{
+  /// impala (paper, Two-Rooms) | fast_cnn (ours, Two-Rooms) | menet6 (paper, maze) | ant_mlp (paper, Ant)
+  std::string encoder = "impala";
+  /// gru (paper, Two-Rooms) | mlp (ours) | conv (paper, maze) | ant_mlp (paper, Ant)
+  std::string predictor = "gru";
+  int input_channels = 2;     ///< image channels
+  int image_size = 65;        ///< square image side
+  int action_dim = 2;
+  int proprio_dim = 0;        ///< proprioceptive inputs (maze: 2 velocities; Ant: 27 state dims)
+  int latent_dim = 512;       ///< flat latents (impala: 512; fast_cnn: configurable)
+  int ensemble = 1;           ///< K predictors sharing the encoder
+  bool tie_ln = true;         ///< the predictor's output LayerNorm is the encoder's final one (reference tie_backbone_ln)
+  int hidden = 256;           ///< hidden width of MLP predictors / fast_cnn
+  int fast_channels = 32;     ///< fast_cnn conv width
+
+  static ModelConfig fromConfig(const ConfigNode& node);
+  nlohmann::json toJson() const;
+  static ModelConfig fromJson(const nlohmann::json& j);
+};
+
+/// Encoder + K predictors. Created by `makeWorldModel`.
+class WorldModelImpl : public torch::nn::Module
+{
+public:
+  explicit WorldModelImpl(const ModelConfig& config);
+
+  const ModelConfig& config() const { return config_; }
+  std::vector<int64_t> latentShape() const { return encoder_->latentShape(); }
+  int64_t latentNumel() const;
+  int ensembleSize() const { return static_cast<int>(predictors_.size()); }
+
+  /// Encodes [N, C, H, W] observations to [N, latent...].
+  torch::Tensor encode(const torch::Tensor& obs, const torch::Tensor& proprio = {});
+  /// One predictor step of member `k`.
+  torch::Tensor predict(int k, const torch::Tensor& z, const torch::Tensor& a);
+  /// Open-loop rollout of member `k`: `z0` [N, latent...], `actions` [T, N, A] -> [T + 1, N, latent...] (row 0 = z0).
+  torch::Tensor rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions);
+  /// Every member's rollout: [K, T + 1, N, latent...].
+  torch::Tensor rolloutAll(const torch::Tensor& z0, const torch::Tensor& actions);
+
+  std::shared_ptr<EncoderImpl> encoder() { return encoder_; }
+  std::shared_ptr<PredictorImpl> predictor(int k) { return predictors_.at(static_cast<size_t>(k)); }
+  /// Parameter counts (shared parameters counted once).
+  int64_t encoderParameters() const;
+  int64_t totalParameters() const;
+
+private:
+  ModelConfig config_;
+  std::shared_ptr<EncoderImpl> encoder_;
+  std::vector<std::shared_ptr<PredictorImpl>> predictors_;
+};
+TORCH_MODULE(WorldModel);
+
+/// Builds the model described by `config` (throws ConfigError on an unknown or inconsistent architecture).
+WorldModel makeWorldModel(const ModelConfig& config);
+
+/// Number of elements of a parameter list.
+int64_t countParameters(const std::vector<torch::Tensor>& params);
+
+}  // namespace model
+}  // namespace pldm

@@ -1,0 +1,464 @@
+#include "pldm/model/world_model.h"
+
+#include <fmt/format.h>
+
+#include <set>
+
+namespace pldm
+{
+namespace model
+{
+namespace nn = torch::nn;
+
+namespace
+{
+torch::Tensor mish(const torch::Tensor& x)
+{
+  return x * torch::tanh(torch::nn::functional::softplus(x));
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Two-Rooms, faithful: IMPALA-small (reference pldm/models/encoders/impala.py), 2x65x65 -> 512.
+
+/// Post-activation residual block: y = ReLU(x + conv(ReLU(conv(x)))).
+struct ResBlockImpl : nn::Module
+{
+  explicit ResBlockImpl(int c)
+    : conv0(register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c, c, 3).padding(1))))
+    , conv1(register_module("conv1", nn::Conv2d(nn::Conv2dOptions(c, c, 3).padding(1))))
+  {
+  }
+  torch::Tensor forward(const torch::Tensor& x) { return torch::relu(x + conv1(torch::relu(conv0(x)))); }
+  nn::Conv2d conv0, conv1;
+};
+TORCH_MODULE(ResBlock);
+
+struct ImpalaStackImpl : nn::Module
+{
+  ImpalaStackImpl(int in, int out)
+    : conv(register_module("conv", nn::Conv2d(nn::Conv2dOptions(in, out, 3).padding(1))))
+    , pool(register_module("pool", nn::MaxPool2d(nn::MaxPool2dOptions(3).stride(2).padding(1))))
+    , res0(register_module("res0", ResBlock(out)))
+    , res1(register_module("res1", ResBlock(out)))
+  {
+  }
+  torch::Tensor forward(const torch::Tensor& x) { return res1(res0(pool(conv(x)))); }
+  nn::Conv2d conv;
+  nn::MaxPool2d pool;
+  ResBlock res0, res1;
+};
+TORCH_MODULE(ImpalaStack);
+
+int convOut(int n, int k, int s, int p)
+{
+  return (n + 2 * p - k) / s + 1;
+}
+
+class ImpalaEncoder : public EncoderImpl
+{
+public:
+  ImpalaEncoder(const ModelConfig& c, nn::LayerNorm ln)
+  {
+    s0_ = register_module("stack0", ImpalaStack(c.input_channels, 16));
+    s1_ = register_module("stack1", ImpalaStack(16, 32));
+    s2_ = register_module("stack2", ImpalaStack(32, 32));
+    int n = c.image_size;
+    for (int i = 0; i < 3; ++i)
+      n = convOut(n, 3, 2, 1);
+    fc_ = register_module("fc", nn::Linear(32 * n * n, c.latent_dim));
+    ln_ = register_module("ln", ln);
+    dim_ = c.latent_dim;
+  }
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&) override
+  {
+    auto x = s2_(s1_(s0_(obs)));
+    x = torch::relu(x).flatten(1);  // (C, H, W) order: matches the reference's flatten
+    return ln_(fc_(x));
+  }
+  std::vector<int64_t> latentShape() const override { return {dim_}; }
+
+private:
+  ImpalaStack s0_{nullptr}, s1_{nullptr}, s2_{nullptr};
+  nn::Linear fc_{nullptr};
+  nn::LayerNorm ln_{nullptr};
+  int64_t dim_ = 0;
+};
+
+// Two-Rooms, faithful: 1-layer GRU, h_{t+1} = LN(GRUCell(a_t, h_t)), the LN shared with the encoder.
+class GruPredictor : public PredictorImpl
+{
+public:
+  GruPredictor(const ModelConfig& c, nn::LayerNorm shared_ln)
+  {
+    cell_ = register_module("gru", nn::GRUCell(nn::GRUCellOptions(c.action_dim, c.latent_dim)));
+    if (c.tie_ln)
+      ln_ = shared_ln;  // not registered here: it is the encoder's parameter
+    else
+      ln_ = register_module("ln", nn::LayerNorm(nn::LayerNormOptions({c.latent_dim})));
+  }
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override { return ln_(cell_(a, z)); }
+
+private:
+  nn::GRUCell cell_{nullptr};
+  nn::LayerNorm ln_{nullptr};
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+// Two-Rooms, ours: a small strided CNN to a low-dimensional latent (see docs/models.md for the measurements).
+class FastCnnEncoder : public EncoderImpl
+{
+public:
+  FastCnnEncoder(const ModelConfig& c, nn::LayerNorm ln)
+  {
+    const int w = c.fast_channels;
+    conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 5).stride(2)));
+    conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 3).stride(2)));
+    conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(w, w, 3).stride(2)));
+    int n = convOut(convOut(convOut(c.image_size, 5, 2, 0), 3, 2, 0), 3, 2, 0);
+    fc_ = register_module("fc", nn::Linear(w * n * n, c.latent_dim));
+    ln_ = register_module("ln", ln);
+    dim_ = c.latent_dim;
+  }
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&) override
+  {
+    auto x = torch::relu(conv0_(obs));
+    x = torch::relu(conv1_(x));
+    x = torch::relu(conv2_(x));
+    return ln_(fc_(x.flatten(1)));
+  }
+  std::vector<int64_t> latentShape() const override { return {dim_}; }
+
+private:
+  nn::Conv2d conv0_{nullptr}, conv1_{nullptr}, conv2_{nullptr};
+  nn::Linear fc_{nullptr};
+  nn::LayerNorm ln_{nullptr};
+  int64_t dim_ = 0;
+};
+
+/// Residual MLP predictor: z' = LN(z + MLP([z, a])).
+class MlpPredictor : public PredictorImpl
+{
+public:
+  MlpPredictor(const ModelConfig& c, nn::LayerNorm shared_ln)
+  {
+    fc0_ = register_module("fc0", nn::Linear(c.latent_dim + c.action_dim, c.hidden));
+    fc1_ = register_module("fc1", nn::Linear(c.hidden, c.hidden));
+    fc2_ = register_module("fc2", nn::Linear(c.hidden, c.latent_dim));
+    if (c.tie_ln)
+      ln_ = shared_ln;
+    else
+      ln_ = register_module("ln", nn::LayerNorm(nn::LayerNormOptions({c.latent_dim})));
+  }
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    auto h = torch::relu(fc0_(torch::cat({z, a}, 1)));
+    h = torch::relu(fc1_(h));
+    return ln_(z + fc2_(h));
+  }
+
+private:
+  nn::Linear fc0_{nullptr}, fc1_{nullptr}, fc2_{nullptr};
+  nn::LayerNorm ln_{nullptr};
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+// Diverse PointMaze, faithful: MeNet6 (3x64x64 -> 16x26x26) + velocity planes; residual conv predictor.
+class MeNet6Encoder : public EncoderImpl
+{
+public:
+  explicit MeNet6Encoder(const ModelConfig& c) : proprio_(c.proprio_dim)
+  {
+    auto conv = [&](const char* name, int in, int out, int k, int s, int p) {
+      return register_module(name, nn::Conv2d(nn::Conv2dOptions(in, out, k).stride(s).padding(p)));
+    };
+    auto gn = [&](const char* name, int ch) {
+      return register_module(name, nn::GroupNorm(nn::GroupNormOptions(ch / 4, ch)));
+    };
+    c0_ = conv("conv0", c.input_channels, 16, 5, 1, 0);
+    g0_ = gn("gn0", 16);
+    c1_ = conv("conv1", 16, 32, 5, 2, 0);
+    g1_ = gn("gn1", 32);
+    c2_ = conv("conv2", 32, 32, 3, 1, 0);
+    g2_ = gn("gn2", 32);
+    c3_ = conv("conv3", 32, 32, 3, 1, 1);
+    g3_ = gn("gn3", 32);
+    c4_ = conv("conv4", 32, 16, 1, 1, 0);
+    side_ = convOut(convOut(convOut(c.image_size, 5, 1, 0), 5, 2, 0), 3, 1, 0);
+  }
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& proprio) override
+  {
+    auto x = torch::relu(g0_(c0_(obs)));
+    x = torch::relu(g1_(c1_(x)));
+    x = torch::relu(g2_(c2_(x)));
+    x = torch::relu(g3_(c3_(x)));
+    x = c4_(x);
+    if (proprio_ == 0)
+      return x;
+    // Velocity broadcast to constant planes (reference Expander2D).
+    auto planes = proprio.view({proprio.size(0), proprio_, 1, 1}).expand({-1, -1, side_, side_});
+    return torch::cat({x, planes}, 1);
+  }
+  std::vector<int64_t> latentShape() const override { return {16 + proprio_, side_, side_}; }
+
+private:
+  nn::Conv2d c0_{nullptr}, c1_{nullptr}, c2_{nullptr}, c3_{nullptr}, c4_{nullptr};
+  nn::GroupNorm g0_{nullptr}, g1_{nullptr}, g2_{nullptr}, g3_{nullptr};
+  int64_t proprio_ = 0, side_ = 0;
+};
+
+class ConvPredictor : public PredictorImpl
+{
+public:
+  explicit ConvPredictor(const ModelConfig& c) : channels_(16 + c.proprio_dim), action_dim_(c.action_dim)
+  {
+    c0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(channels_ + action_dim_, 32, 3).padding(1)));
+    g0_ = register_module("gn0", nn::GroupNorm(nn::GroupNormOptions(4, 32)));
+    c1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(32, 32, 3).padding(1)));
+    g1_ = register_module("gn1", nn::GroupNorm(nn::GroupNormOptions(4, 32)));
+    c2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(32, channels_, 3).padding(1)));
+  }
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    const auto planes = a.view({a.size(0), action_dim_, 1, 1}).expand({-1, -1, z.size(2), z.size(3)});
+    auto h = torch::relu(g0_(c0_(torch::cat({z, planes}, 1))));
+    h = torch::relu(g1_(c1_(h)));
+    return z + c2_(h);
+  }
+
+private:
+  int64_t channels_, action_dim_;
+  nn::Conv2d c0_{nullptr}, c1_{nullptr}, c2_{nullptr};
+  nn::GroupNorm g0_{nullptr}, g1_{nullptr};
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+// Ant U-Maze, faithful (paper listing): xy -> 256-d embedding, the other state dims passed through a
+// non-affine LayerNorm; predictor MLP with Mish; the xy part's output LayerNorm shared.
+
+/// LayerNorm over the first `affine_dims` with a learnt affine, and a plain LayerNorm over the rest.
+struct PartialLayerNormImpl : nn::Module
+{
+  PartialLayerNormImpl(int64_t affine_dims, int64_t rest)
+    : affine_dims(affine_dims), rest(rest), ln(register_module("ln", nn::LayerNorm(nn::LayerNormOptions({affine_dims}))))
+  {
+  }
+  torch::Tensor forward(const torch::Tensor& x)
+  {
+    auto head = ln(x.narrow(1, 0, affine_dims));
+    if (rest == 0)
+      return head;
+    auto tail = torch::layer_norm(x.narrow(1, affine_dims, rest), {rest});
+    return torch::cat({head, tail}, 1);
+  }
+  int64_t affine_dims, rest;
+  nn::LayerNorm ln;
+};
+TORCH_MODULE(PartialLayerNorm);
+
+class AntEncoder : public EncoderImpl
+{
+public:
+  AntEncoder(const ModelConfig& c, PartialLayerNorm out_ln) : rest_(c.proprio_dim)
+  {
+    fc0_ = register_module("fc0", nn::Linear(2, 32));
+    ln0_ = register_module("ln0", nn::LayerNorm(nn::LayerNormOptions({32})));
+    fc1_ = register_module("fc1", nn::Linear(32, 256));
+    out_ln_ = register_module("out_ln", out_ln);
+  }
+  /// `obs` is the state [N, 2 + proprio_dim]: xy first.
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&) override
+  {
+    auto xy = obs.narrow(1, 0, 2);
+    auto e = fc1_(mish(ln0_(fc0_(xy))));
+    return out_ln_(torch::cat({e, obs.narrow(1, 2, rest_)}, 1));
+  }
+  std::vector<int64_t> latentShape() const override { return {256 + rest_}; }
+
+private:
+  int64_t rest_;
+  nn::Linear fc0_{nullptr}, fc1_{nullptr};
+  nn::LayerNorm ln0_{nullptr};
+  PartialLayerNorm out_ln_{nullptr};
+};
+
+class AntPredictor : public PredictorImpl
+{
+public:
+  AntPredictor(const ModelConfig& c, PartialLayerNorm shared)
+  {
+    const int64_t d = 256 + c.proprio_dim;
+    fc0_ = register_module("fc0", nn::Linear(d + c.action_dim, c.hidden));
+    ln0_ = register_module("ln0", nn::LayerNorm(nn::LayerNormOptions({c.hidden})));
+    fc1_ = register_module("fc1", nn::Linear(c.hidden, c.hidden));
+    ln1_ = register_module("ln1", nn::LayerNorm(nn::LayerNormOptions({c.hidden})));
+    fc2_ = register_module("fc2", nn::Linear(c.hidden, d));
+    out_ln_ = shared;  // owned by the encoder
+  }
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    auto h = mish(ln0_(fc0_(torch::cat({z, a}, 1))));
+    h = mish(ln1_(fc1_(h)));
+    return out_ln_(fc2_(h));
+  }
+
+private:
+  nn::Linear fc0_{nullptr}, fc1_{nullptr}, fc2_{nullptr};
+  nn::LayerNorm ln0_{nullptr}, ln1_{nullptr};
+  PartialLayerNorm out_ln_{nullptr};
+};
+
+const std::vector<std::string> kEncoders = {"impala", "fast_cnn", "menet6", "ant_mlp"};
+const std::vector<std::string> kPredictors = {"gru", "mlp", "conv", "ant_mlp"};
+}  // namespace
+
+ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
+{
+  ModelConfig c;
+  c.encoder = n.getEnum("encoder", c.encoder, kEncoders);
+  c.predictor = n.getEnum("predictor", c.predictor, kPredictors);
+  c.input_channels = static_cast<int>(n.getInt("input_channels", c.input_channels, 1, 16));
+  c.image_size = static_cast<int>(n.getInt("image_size", c.image_size, 16, 512));
+  c.action_dim = static_cast<int>(n.getInt("action_dim", c.action_dim, 1, 64));
+  c.proprio_dim = static_cast<int>(n.getInt("proprio_dim", c.proprio_dim, 0, 256));
+  c.latent_dim = static_cast<int>(n.getInt("latent_dim", c.latent_dim, 2, 4096));
+  c.ensemble = static_cast<int>(n.getInt("ensemble", c.ensemble, 1, 32));
+  c.tie_ln = n.getBool("tie_ln", c.tie_ln);
+  c.hidden = static_cast<int>(n.getInt("hidden", c.hidden, 8, 4096));
+  c.fast_channels = static_cast<int>(n.getInt("fast_channels", c.fast_channels, 4, 256));
+  const bool ok = (c.encoder == "impala" && (c.predictor == "gru" || c.predictor == "mlp")) ||
+                  (c.encoder == "fast_cnn" && (c.predictor == "gru" || c.predictor == "mlp")) ||
+                  (c.encoder == "menet6" && c.predictor == "conv") ||
+                  (c.encoder == "ant_mlp" && c.predictor == "ant_mlp");
+  if (!ok)
+    n.fail("predictor", fmt::format("= {} cannot follow encoder {} (flat encoders take gru or mlp, menet6 takes conv, "
+                                    "ant_mlp takes ant_mlp)", c.predictor, c.encoder));
+  return c;
+}
+
+nlohmann::json ModelConfig::toJson() const
+{
+  return {{"encoder", encoder},       {"predictor", predictor}, {"input_channels", input_channels},
+          {"image_size", image_size}, {"action_dim", action_dim}, {"proprio_dim", proprio_dim},
+          {"latent_dim", latent_dim}, {"ensemble", ensemble},     {"tie_ln", tie_ln},
+          {"hidden", hidden},         {"fast_channels", fast_channels}};
+}
+
+ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
+{
+  ModelConfig c;
+  c.encoder = j.at("encoder").get<std::string>();
+  c.predictor = j.at("predictor").get<std::string>();
+  c.input_channels = j.at("input_channels").get<int>();
+  c.image_size = j.at("image_size").get<int>();
+  c.action_dim = j.at("action_dim").get<int>();
+  c.proprio_dim = j.at("proprio_dim").get<int>();
+  c.latent_dim = j.at("latent_dim").get<int>();
+  c.ensemble = j.at("ensemble").get<int>();
+  c.tie_ln = j.at("tie_ln").get<bool>();
+  c.hidden = j.at("hidden").get<int>();
+  c.fast_channels = j.at("fast_channels").get<int>();
+  return c;
+}
+
+WorldModelImpl::WorldModelImpl(const ModelConfig& c) : config_(c)
+{
+  if (c.encoder == "impala" || c.encoder == "fast_cnn")
+  {
+    nn::LayerNorm ln(nn::LayerNormOptions({c.latent_dim}));
+    if (c.encoder == "impala")
+      encoder_ = std::make_shared<ImpalaEncoder>(c, ln);
+    else
+      encoder_ = std::make_shared<FastCnnEncoder>(c, ln);
+    for (int k = 0; k < c.ensemble; ++k)
+    {
+      if (c.predictor == "gru")
+        predictors_.push_back(std::make_shared<GruPredictor>(c, ln));
+      else
+        predictors_.push_back(std::make_shared<MlpPredictor>(c, ln));
+    }
+  }
+  else if (c.encoder == "menet6")
+  {
+    encoder_ = std::make_shared<MeNet6Encoder>(c);
+    for (int k = 0; k < c.ensemble; ++k)
+      predictors_.push_back(std::make_shared<ConvPredictor>(c));
+  }
+  else if (c.encoder == "ant_mlp")
+  {
+    PartialLayerNorm out_ln(256, c.proprio_dim);
+    encoder_ = std::make_shared<AntEncoder>(c, out_ln);
+    for (int k = 0; k < c.ensemble; ++k)
+      predictors_.push_back(std::make_shared<AntPredictor>(c, out_ln));
+  }
+  else
+  {
+    throw ConfigError(fmt::format("unknown encoder `{}`", c.encoder));
+  }
+  register_module("encoder", encoder_);
+  for (size_t k = 0; k < predictors_.size(); ++k)
+    register_module(fmt::format("predictor{}", k), predictors_[k]);
+}
+
+int64_t WorldModelImpl::latentNumel() const
+{
+  int64_t n = 1;
+  for (auto s : latentShape())
+    n *= s;
+  return n;
+}
+
+torch::Tensor WorldModelImpl::encode(const torch::Tensor& obs, const torch::Tensor& proprio)
+{
+  return encoder_->forward(obs, proprio);
+}
+
+torch::Tensor WorldModelImpl::predict(int k, const torch::Tensor& z, const torch::Tensor& a)
+{
+  return predictors_.at(static_cast<size_t>(k))->forward(z, a);
+}
+
+torch::Tensor WorldModelImpl::rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions)
+{
+  std::vector<torch::Tensor> out;
+  out.reserve(static_cast<size_t>(actions.size(0)) + 1);
+  out.push_back(z0);
+  for (int64_t t = 0; t < actions.size(0); ++t)
+    out.push_back(predict(k, out.back(), actions[t]));
+  return torch::stack(out, 0);
+}
+
+torch::Tensor WorldModelImpl::rolloutAll(const torch::Tensor& z0, const torch::Tensor& actions)
+{
+  std::vector<torch::Tensor> members;
+  for (int k = 0; k < ensembleSize(); ++k)
+    members.push_back(rollout(k, z0, actions));
+  return torch::stack(members, 0);
+}
+
+int64_t countParameters(const std::vector<torch::Tensor>& params)
+{
+  std::set<const void*> seen;
+  int64_t n = 0;
+  for (const auto& p : params)
+    if (seen.insert(p.unsafeGetTensorImpl()).second)
+      n += p.numel();
+  return n;
+}
+
+int64_t WorldModelImpl::encoderParameters() const
+{
+  return countParameters(encoder_->parameters());
+}
+
+int64_t WorldModelImpl::totalParameters() const
+{
+  return countParameters(parameters());
+}
+
+WorldModel makeWorldModel(const ModelConfig& config)
+{
+  return WorldModel(config);
+}
+
+}  // namespace model
+}  // namespace pldm
