@@ -35,7 +35,7 @@ find_package(Torch REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES pldm_core pldm_runtime
+  LIBRARIES pldm_core pldm_runtime pldm_learning
 )
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -63,6 +63,20 @@ target_include_directories(pldm_runtime PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(pldm_runtime PUBLIC ${TORCH_LIBRARIES} fmt::fmt PRIVATE ${CMAKE_DL_LIBS})
 
+# World models, losses and training (libtorch).
+add_library(pldm_learning
+  src/model/world_model.cpp
+  src/model/losses.cpp
+  src/train/checkpoint.cpp
+  src/train/trainer.cpp
+  src/train/probe.cpp
+)
+target_include_directories(pldm_learning PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(pldm_learning PUBLIC pldm_core pldm_runtime ${TORCH_LIBRARIES} PRIVATE spdlog::spdlog)
+target_precompile_headers(pldm_learning PRIVATE <torch/torch.h>)
+
 # ---------------------------------------------------------------------------------------------------------------
 # Command-line tools (`rosrun pldm <tool>` after sourcing the devel space).
 foreach(tool pldm_generate pldm_dataset_stats)
@@ -70,6 +84,9 @@ foreach(tool pldm_generate pldm_dataset_stats)
   target_link_libraries(${tool} PRIVATE pldm_core CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+add_executable(pldm_train src/tools/pldm_train.cpp)
+target_link_libraries(pldm_train PRIVATE pldm_learning CLI11::CLI11)
+set_target_properties(pldm_train PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 add_executable(pldm_runtime_info src/tools/pldm_runtime_info.cpp)
 target_link_libraries(pldm_runtime_info PRIVATE pldm_runtime CLI11::CLI11)
 set_target_properties(pldm_runtime_info PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -84,7 +101,10 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(pldm_bench_data bench/bench_data.cpp)
   target_link_libraries(pldm_bench_data PRIVATE pldm_core benchmark::benchmark)
-  set_target_properties(pldm_bench_data PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+  add_executable(pldm_bench_train bench/bench_train.cpp)
+  target_link_libraries(pldm_bench_train PRIVATE pldm_learning benchmark::benchmark)
+  set_target_properties(pldm_bench_data pldm_bench_train PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -96,16 +116,24 @@ if(CATKIN_ENABLE_TESTING)
     PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
   add_dependencies(test_core pldm_generate pldm_dataset_stats)
 
+  file(GLOB LEARNING_TESTS CONFIGURE_DEPENDS test/learning/*.cpp)
+  catkin_add_gtest(test_learning ${LEARNING_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_learning pldm_learning gtest_main)
+  target_compile_definitions(test_learning PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+  target_precompile_headers(test_learning PRIVATE <torch/torch.h>)
+  add_dependencies(test_learning pldm_train)
+
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
   target_link_libraries(test_runtime pldm_runtime gtest_main)
 endif()
 
 # ---------------------------------------------------------------------------------------------------------------
-install(TARGETS pldm_core pldm_runtime
+install(TARGETS pldm_core pldm_runtime pldm_learning
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info
+install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info pldm_train
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/pldm/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} PATTERN README.md EXCLUDE)

@@ -375,6 +375,38 @@ NpyArray NpzReader::read(const std::string& name) const
   return decodeNpy(buf.data(), buf.size(), what);
 }
 
+void verifyZipArchive(const std::string& path)
+{
+  int err = 0;
+  zip_t* z = zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &err);
+  if (!z)
+    throw DataError(fmt::format("{}: not a readable zip archive (error {}; truncated or corrupt?)", path, err));
+  std::vector<uint8_t> buf(1 << 16);
+  const zip_int64_t n = zip_get_num_entries(z, 0);
+  for (zip_int64_t i = 0; i < n; ++i)
+  {
+    zip_file_t* f = zip_fopen_index(z, static_cast<zip_uint64_t>(i), 0);
+    const std::string name = zip_get_name(z, static_cast<zip_uint64_t>(i), 0);
+    if (!f)
+    {
+      zip_discard(z);
+      throw DataError(fmt::format("{}: member {} cannot be opened (corrupt file)", path, name));
+    }
+    zip_int64_t r;
+    while ((r = zip_fread(f, buf.data(), buf.size())) > 0)
+    {
+    }
+    const std::string msg = r < 0 ? zip_file_strerror(f) : "";
+    zip_fclose(f);
+    if (r < 0)
+    {
+      zip_discard(z);
+      throw DataError(fmt::format("{}: member {}: {} (corrupt file)", path, name, msg));
+    }
+  }
+  zip_discard(z);
+}
+
 void writeNpz(const std::string& path, const std::vector<std::pair<std::string, NpyArray>>& arrays)
 {
   namespace fs = std::filesystem;

@@ -12,7 +12,7 @@ namespace nn = torch::nn;
 
 namespace
 {
-torch::Tensor mish(const torch::Tensor& x)
+torch::Tensor mishAct(const torch::Tensor& x)
 {
   return x * torch::tanh(torch::nn::functional::softplus(x));
 }
@@ -110,11 +110,11 @@ class FastCnnEncoder : public EncoderImpl
 public:
   FastCnnEncoder(const ModelConfig& c, nn::LayerNorm ln)
   {
+    // Two strided convs (65 -> 21 -> 10) then a linear map: ~0.9 MMAC per frame against IMPALA's ~61 MFLOP.
     const int w = c.fast_channels;
-    conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 5).stride(2)));
+    conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 5).stride(3)));
     conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 3).stride(2)));
-    conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(w, w, 3).stride(2)));
-    int n = convOut(convOut(convOut(c.image_size, 5, 2, 0), 3, 2, 0), 3, 2, 0);
+    const int n = convOut(convOut(c.image_size, 5, 3, 0), 3, 2, 0);
     fc_ = register_module("fc", nn::Linear(w * n * n, c.latent_dim));
     ln_ = register_module("ln", ln);
     dim_ = c.latent_dim;
@@ -123,13 +123,12 @@ public:
   {
     auto x = torch::relu(conv0_(obs));
     x = torch::relu(conv1_(x));
-    x = torch::relu(conv2_(x));
     return ln_(fc_(x.flatten(1)));
   }
   std::vector<int64_t> latentShape() const override { return {dim_}; }
 
 private:
-  nn::Conv2d conv0_{nullptr}, conv1_{nullptr}, conv2_{nullptr};
+  nn::Conv2d conv0_{nullptr}, conv1_{nullptr};
   nn::Linear fc_{nullptr};
   nn::LayerNorm ln_{nullptr};
   int64_t dim_ = 0;
@@ -269,8 +268,8 @@ public:
   torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&) override
   {
     auto xy = obs.narrow(1, 0, 2);
-    auto e = fc1_(mish(ln0_(fc0_(xy))));
-    return out_ln_(torch::cat({e, obs.narrow(1, 2, rest_)}, 1));
+    auto e = fc1_(mishAct(ln0_(fc0_(xy))));
+    return out_ln_->forward(torch::cat({e, obs.narrow(1, 2, rest_)}, 1));
   }
   std::vector<int64_t> latentShape() const override { return {256 + rest_}; }
 
@@ -296,8 +295,8 @@ public:
   }
   torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
   {
-    auto h = mish(ln0_(fc0_(torch::cat({z, a}, 1))));
-    h = mish(ln1_(fc1_(h)));
+    auto h = mishAct(ln0_(fc0_(torch::cat({z, a}, 1))));
+    h = mishAct(ln1_(fc1_(h)));
     return out_ln_(fc2_(h));
   }
 

@@ -81,6 +81,10 @@ private:
   void* zip_ = nullptr;  // zip_t*, kept opaque so that libzip stays out of this header
 };
 
+/// Reads every member of the zip archive at `path` and checks its CRC-32; throws DataError naming the first bad
+/// member. Used to validate checkpoints (PyTorch's own reader does not check CRCs).
+void verifyZipArchive(const std::string& path);
+
 /// Writes named arrays to `path` atomically (stored, uncompressed members, like `numpy.savez`).
 void writeNpz(const std::string& path, const std::vector<std::pair<std::string, NpyArray>>& arrays);
 

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <vector>
@@ -79,6 +80,8 @@ public:
   int64_t batchesPerEpoch() const;
   /// Starts epoch `epoch` (its permutation is a function of seed and epoch alone).
   void startEpoch(int64_t epoch);
+  /// Skips `n` batches of the current epoch without producing them (used to resume mid-epoch).
+  void skipBatches(int64_t n) { cursor_ = std::min<int64_t>(total_windows_, cursor_ + n * cfg_.batch_size); }
   /// Fills `out` with the next batch of the current epoch; returns false at the end of the epoch.
   bool next(WindowBatch& out);
   /// Fills `out` with the given windows (no shuffling), e.g. for a fixed validation batch.

@@ -6,6 +6,7 @@
 
 #include "pldm/common/config.h"
 
+#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include <memory>

@@ -1,0 +1,73 @@
+// Training-step benchmarks: ms per optimizer step and windows/s for the faithful (IMPALA + GRU) and the fast
+// (CNN + MLP) Two-Rooms models, at 1 and 2 threads. Machine-readable: pldm_bench_train --benchmark_format=json
+
+#include "pldm/data/two_rooms_generator.h"
+#include "pldm/data/window_loader.h"
+#include "pldm/model/losses.h"
+#include "pldm/model/world_model.h"
+#include "pldm/runtime/torch_runtime.h"
+
+#include <benchmark/benchmark.h>
+
+namespace
+{
+using namespace pldm;
+
+model::ModelConfig configFor(int which)
+{
+  model::ModelConfig c;
+  if (which == 1)
+  {
+    c.encoder = "fast_cnn";
+    c.predictor = "mlp";
+    c.latent_dim = 32;
+  }
+  return c;
+}
+
+void BM_TrainStep(benchmark::State& state)
+{
+  const int which = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  runtime::initTorchRuntime({threads, true});
+  data::TwoRoomsDatasetConfig dc;
+  dc.transitions = 200 * 90;
+  auto ds = std::make_shared<data::TrajectoryDataset>(data::generateTwoRoomsDataset(dc));
+  data::LoaderConfig lc;
+  data::WindowLoader loader(ds, dc.geometry, lc, data::fitNormalizer(*ds, dc.geometry, 2000, 0));
+  data::WindowBatch b;
+  loader.next(b);
+  torch::manual_seed(0);
+  auto m = model::makeWorldModel(configFor(which));
+  {
+    torch::NoGradGuard ng;
+    for (auto& p : m->parameters())
+      if (p.dim() == 4)
+        p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
+  }
+  model::JepaLoss loss(model::LossConfig{}, m->latentShape(), 2);
+  torch::optim::Adam opt(m->parameters(), torch::optim::AdamOptions(1e-4).weight_decay(1e-6));
+  const int B = b.batch, T = b.window;
+  std::vector<int64_t> zs = {T, B};
+  for (auto d : m->latentShape())
+    zs.push_back(d);
+  auto x = torch::from_blob(b.states.data(), {B, T, 2, 65, 65}).transpose(0, 1).reshape({T * B, 2, 65, 65})
+               .contiguous(torch::MemoryFormat::ChannelsLast);
+  auto acts = torch::from_blob(b.actions.data(), {B, T - 1, 2}).transpose(0, 1).contiguous();
+  for (auto _ : state)
+  {
+    auto z = m->encode(x).view(zs);
+    auto out = loss->forward(z, m->rolloutAll(z[0], acts), acts);
+    opt.zero_grad();
+    out.total.backward();
+    opt.step();
+    benchmark::DoNotOptimize(out.total.item<float>());
+  }
+  state.counters["windows_per_s"] = benchmark::Counter(static_cast<double>(B) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["threads"] = threads;
+  state.SetLabel(which == 0 ? "faithful impala+gru" : "fast cnn+mlp");
+}
+BENCHMARK(BM_TrainStep)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+}  // namespace
+
+BENCHMARK_MAIN();

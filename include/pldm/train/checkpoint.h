@@ -1,0 +1,70 @@
+#pragma once
+/// @file checkpoint.h
+/// World-model checkpoints: weights, optimizer state, step, the fully resolved config, the normaliser and a
+/// format version in one file, written atomically, and validated on load (a truncated or corrupt file, another
+/// format version, or a different architecture each fail with a message that names the problem).
+
+#include "pldm/data/window_loader.h"
+#include "pldm/model/losses.h"
+#include "pldm/model/world_model.h"
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace pldm
+{
+namespace train
+{
+/// Any problem reading or writing a checkpoint.
+class CheckpointError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+constexpr int kCheckpointFormatVersion = 1;
+
+/// Everything about a checkpoint except its tensors.
+struct CheckpointMeta
+{
+  int format_version = kCheckpointFormatVersion;
+  int64_t step = 0;             ///< optimizer steps done
+  int64_t total_steps = 0;      ///< steps the run will do
+  nlohmann::json config;        ///< fully resolved training config (model, loss, optim, data, ...)
+  data::Normalizer normalizer;  ///< statistics the model was trained with
+  nlohmann::json losses;        ///< last logged loss terms
+  std::string env = "two_rooms";
+  std::string weights_checksum;  ///< FNV-1a of every weight, checked on load
+};
+
+/// Writes `path` atomically (temporary sibling, fsync, rename). `optimizer` may be null (e.g. exported models).
+void saveCheckpoint(const std::string& path, model::WorldModel& model, model::JepaLoss* loss,
+                    torch::optim::Optimizer* optimizer, const CheckpointMeta& meta);
+
+/// Reads only the metadata (validates the file and its format version).
+CheckpointMeta readCheckpointMeta(const std::string& path);
+
+/// A model restored from a checkpoint.
+struct LoadedModel
+{
+  model::WorldModel model{nullptr};
+  CheckpointMeta meta;
+};
+
+/// Builds the checkpoint's architecture and loads its weights, verifying every tensor's shape and the
+/// weights' checksum.
+LoadedModel loadModel(const std::string& path);
+
+/// Restores weights, IDM head and optimizer state into existing objects (for --resume). Throws CheckpointError if
+/// `expected_model` differs from the checkpoint's architecture, naming the differing keys.
+CheckpointMeta restoreTraining(const std::string& path, const model::ModelConfig& expected_model,
+                               model::WorldModel& model, model::JepaLoss& loss, torch::optim::Optimizer& optimizer);
+
+/// Keys whose values differ between two JSON objects (dotted paths), for error messages.
+std::vector<std::string> jsonDifferences(const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix = "");
+
+}  // namespace train
+}  // namespace pldm

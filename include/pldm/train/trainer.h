@@ -1,0 +1,127 @@
+#pragma once
+/// @file trainer.h
+/// Trains a world model on an offline dataset (pldm_reference.md sections 3.4, 3.5): Adam with coupled weight
+/// decay, LR scaled by batch/256 with a linear warm-up and a cosine decay, fixed seeds, progress lines, a CSV
+/// loss log, atomic periodic checkpoints and exact resume after a kill.
+
+#include "pldm/data/two_rooms_generator.h"
+#include "pldm/data/window_loader.h"
+#include "pldm/model/losses.h"
+#include "pldm/model/world_model.h"
+#include "pldm/train/checkpoint.h"
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <string>
+
+namespace pldm
+{
+namespace train
+{
+/// Optimisation schedule (`optim:`).
+struct OptimConfig
+{
+  double base_lr = 0.0007;        ///< peak LR = base_lr * batch_size / 256
+  double weight_decay = 1e-6;     ///< Adam's coupled L2 (not AdamW)
+  double warmup_fraction = 0.1;   ///< linear warm-up from 0 over this share of the schedule
+  double final_lr_fraction = 0.001;  ///< the cosine ends at this share of the peak
+  int epochs = 2;
+  bool extra_epoch = true;        ///< reference: trains epochs + 1 epochs; the cosine rebounds in the last one
+  int64_t max_steps = 0;          ///< > 0: train exactly this many steps, schedule fitted to them (reduced-scale runs)
+};
+
+/// Run settings (`run:`).
+struct RunConfig
+{
+  uint64_t seed = 101;
+  int threads = 1;
+  int log_every = 100;
+  int checkpoint_every = 1000;
+  double collapse_std = 0.05;  ///< warn when the mean per-dim std of z_0 over the batch falls below this
+  bool channels_last = true;
+  int64_t normalizer_frames = 102400;
+};
+
+/// Probe settings (`probe:`): an MLP from latent to (x, y) on the frozen model (reference Prober).
+struct ProbeConfig
+{
+  bool enabled = true;
+  int epochs = 4;
+  int batches_per_epoch = 156;
+  int eval_batches = 16;
+  double lr = 2e-4;
+  int hidden = 512;
+};
+
+/// A whole training config file (config/two_rooms/train/*.yaml).
+struct TrainConfig
+{
+  std::string name = "pldm";
+  std::string env = "two_rooms";
+  std::string dataset;            ///< an .npz to train on; if empty, one is generated from `generate`
+  std::string generate;           ///< dataset config to generate from (relative to this config's folder or cwd)
+  int64_t generate_transitions = 0;  ///< > 0 overrides the dataset config's size
+  data::LoaderConfig loader;
+  model::ModelConfig model;
+  model::LossConfig loss;
+  OptimConfig optim;
+  RunConfig run;
+  ProbeConfig probe;
+
+  static TrainConfig fromFile(const std::string& path);
+  static TrainConfig fromConfig(const ConfigNode& root, const std::string& base_dir);
+  nlohmann::json toJson() const;
+};
+
+/// Peak LR, warm-up and cosine (reference Scheduler.adjust_learning_rate).
+double learningRate(const OptimConfig& o, int batch_size, int64_t step, int64_t schedule_steps);
+
+/// One progress report.
+struct TrainProgress
+{
+  int64_t step = 0, total_steps = 0;
+  double steps_per_s = 0.0, eta_s = 0.0, lr = 0.0, embedding_std = 0.0;
+  std::map<std::string, double> losses;
+};
+
+/// Outcome of Trainer::run.
+struct TrainResult
+{
+  std::string checkpoint;
+  int64_t steps = 0;
+  bool interrupted = false;
+  std::map<std::string, double> final_losses;
+  double seconds = 0.0;
+};
+
+/// Trains into `output_dir` (checkpoint.pt, losses.csv, config.json, dataset.npz if generated, probe.pt).
+class Trainer
+{
+public:
+  /// With `resume`, continues from output_dir/checkpoint.pt; without it, refuses to overwrite an existing one.
+  Trainer(TrainConfig config, std::string output_dir, bool resume);
+  ~Trainer();
+
+  /// Runs to the end, or until `*stop` becomes true (then saves a checkpoint). `on_progress` gets every log line.
+  TrainResult run(const std::atomic<bool>* stop = nullptr,
+                  const std::function<void(const TrainProgress&)>& on_progress = nullptr);
+
+  std::string checkpointPath() const;
+
+private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+/// Per-step probe RMSE in pixels (index 0 = the encoded z_0, then predictions).
+struct ProbeReport
+{
+  std::vector<double> rmse_px;
+};
+/// Trains a probe (latent -> x, y) on the frozen `model` with `loader` batches and saves it to `path`.
+ProbeReport trainProbe(model::WorldModel& model, data::WindowLoader& loader, const data::Normalizer& normalizer,
+                       const ProbeConfig& cfg, bool channels_last, const std::string& path);
+
+}  // namespace train
+}  // namespace pldm

@@ -1,0 +1,51 @@
+// pldm_train: trains a world model from a config (config/two_rooms/train/*.yaml) into an output folder.
+// SIGINT / SIGTERM save a checkpoint and exit; --resume continues from it (also after SIGKILL).
+
+#include "pldm/runtime/torch_runtime.h"
+#include "pldm/train/trainer.h"
+#include "tool_common.h"
+
+#include <csignal>
+#include <cstdio>
+
+namespace
+{
+std::atomic<bool> g_stop{false};
+void onSignal(int)
+{
+  g_stop = true;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  CLI::App app{"Train a PLDM world model (JEPA encoder + predictor) on an offline dataset."};
+  std::string config_path, output;
+  bool resume = false;
+  int threads = 0;
+  int64_t max_steps = -1;
+  app.add_option("--config", config_path, "training config YAML, e.g. config/two_rooms/train/fast.yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--output", output, "output folder (checkpoint.pt, losses.csv, config.json, probe.pt)")->required();
+  app.add_flag("--resume", resume, "continue from <output>/checkpoint.pt");
+  app.add_option("--threads", threads, "override run.threads")->check(CLI::PositiveNumber);
+  app.add_option("--max-steps", max_steps, "override optim.max_steps (a reduced-scale run)")->check(CLI::PositiveNumber);
+  return pldm::tools::runTool("pldm_train", app, argc, argv, [&]() {
+    auto cfg = pldm::train::TrainConfig::fromFile(config_path);
+    if (threads > 0)
+      cfg.run.threads = threads;
+    if (max_steps > 0)
+      cfg.optim.max_steps = max_steps;
+    const auto info = pldm::runtime::initTorchRuntime({cfg.run.threads, true});
+    std::fprintf(stderr, "[pldm_train] %s\n", pldm::runtime::describe(info).c_str());
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    pldm::train::Trainer trainer(cfg, output, resume);
+    const auto r = trainer.run(&g_stop);
+    nlohmann::json j = {{"checkpoint", r.checkpoint}, {"steps", r.steps},  {"interrupted", r.interrupted},
+                        {"seconds", r.seconds},       {"final_losses", r.final_losses}, {"threads", info.threads}};
+    std::printf("%s\n", j.dump().c_str());
+    return r.interrupted ? 130 : 0;
+  });
+}

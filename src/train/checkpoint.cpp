@@ -1,0 +1,299 @@
+#include "pldm/train/checkpoint.h"
+
+#include "pldm/data/npz.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+namespace pldm
+{
+namespace train
+{
+namespace
+{
+torch::Tensor stringTensor(const std::string& s)
+{
+  auto t = torch::empty({static_cast<int64_t>(s.size())}, torch::kUInt8);
+  if (!s.empty())
+    std::memcpy(t.data_ptr<uint8_t>(), s.data(), s.size());
+  return t;
+}
+
+std::string tensorString(const torch::Tensor& t)
+{
+  const auto c = t.contiguous().to(torch::kCPU);
+  return std::string(reinterpret_cast<const char*>(c.data_ptr<uint8_t>()), static_cast<size_t>(c.numel()));
+}
+
+/// FNV-1a over every named tensor's name and bytes, in order.
+uint64_t checksum(const std::vector<std::pair<std::string, torch::Tensor>>& tensors)
+{
+  uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const void* data, size_t n) {
+    const auto* p = static_cast<const uint8_t*>(data);
+    for (size_t i = 0; i < n; ++i)
+      h = (h ^ p[i]) * 1099511628211ULL;
+  };
+  for (const auto& kv : tensors)
+  {
+    mix(kv.first.data(), kv.first.size());
+    const auto c = kv.second.detach().contiguous().to(torch::kCPU);
+    mix(c.data_ptr(), static_cast<size_t>(c.numel()) * c.element_size());
+  }
+  return h;
+}
+
+std::vector<std::pair<std::string, torch::Tensor>> namedTensors(torch::nn::Module& m)
+{
+  std::vector<std::pair<std::string, torch::Tensor>> out;
+  for (const auto& p : m.named_parameters())
+    out.emplace_back(p.key(), p.value());
+  for (const auto& b : m.named_buffers())
+    out.emplace_back("buffer." + b.key(), b.value());
+  return out;
+}
+
+void writeModule(torch::serialize::OutputArchive& ar, const std::vector<std::pair<std::string, torch::Tensor>>& t)
+{
+  for (const auto& kv : t)
+    ar.write(kv.first, kv.second.detach());
+}
+
+void readModule(torch::serialize::InputArchive& ar, const std::vector<std::pair<std::string, torch::Tensor>>& t,
+                const std::string& path, const std::string& part)
+{
+  torch::NoGradGuard ng;
+  for (const auto& kv : t)
+  {
+    torch::Tensor v;
+    if (!ar.try_read(kv.first, v))
+      throw CheckpointError(fmt::format("{}: {} tensor '{}' is missing (architecture mismatch?)", path, part, kv.first));
+    if (v.sizes() != kv.second.sizes())
+      throw CheckpointError(fmt::format("{}: {} tensor '{}' has shape {} but the model expects {}", path, part,
+                                        kv.first, fmt::join(v.sizes(), "x"), fmt::join(kv.second.sizes(), "x")));
+    kv.second.copy_(v);
+  }
+}
+
+torch::serialize::InputArchive openArchive(const std::string& path)
+{
+  if (!std::filesystem::exists(path))
+    throw CheckpointError(fmt::format("{}: no such checkpoint file", path));
+  try
+  {
+    data::verifyZipArchive(path);
+  }
+  catch (const data::DataError& e)
+  {
+    throw CheckpointError(fmt::format("{}: not a readable pldm checkpoint (truncated or corrupt?): {}", path, e.what()));
+  }
+  torch::serialize::InputArchive ar;
+  try
+  {
+    ar.load_from(path);
+  }
+  catch (const std::exception& e)
+  {
+    std::string what = e.what();
+    what = what.substr(0, what.find('\n'));
+    throw CheckpointError(fmt::format("{}: not a readable pldm checkpoint (truncated or corrupt?): {}", path, what));
+  }
+  return ar;
+}
+
+CheckpointMeta parseMeta(torch::serialize::InputArchive& ar, const std::string& path)
+{
+  torch::Tensor version, meta;
+  if (!ar.try_read("format_version", version) || !ar.try_read("meta", meta))
+    throw CheckpointError(fmt::format("{}: not a pldm checkpoint (no format_version/meta records)", path));
+  const int v = static_cast<int>(version.item<int64_t>());
+  if (v != kCheckpointFormatVersion)
+    throw CheckpointError(fmt::format("{}: checkpoint format version {} is not supported by this build (it reads "
+                                      "version {})", path, v, kCheckpointFormatVersion));
+  nlohmann::json j;
+  try
+  {
+    j = nlohmann::json::parse(tensorString(meta));
+  }
+  catch (const std::exception& e)
+  {
+    throw CheckpointError(fmt::format("{}: checkpoint metadata is corrupt: {}", path, e.what()));
+  }
+  CheckpointMeta m;
+  try
+  {
+    m.format_version = v;
+    m.step = j.at("step").get<int64_t>();
+    m.total_steps = j.at("total_steps").get<int64_t>();
+    m.config = j.at("config");
+    m.normalizer = data::Normalizer::fromJson(j.at("normalizer"));
+    m.losses = j.value("losses", nlohmann::json::object());
+    m.env = j.value("env", "two_rooms");
+    m.weights_checksum = j.at("weights_checksum").get<std::string>();
+  }
+  catch (const std::exception& e)
+  {
+    throw CheckpointError(fmt::format("{}: checkpoint metadata is incomplete: {}", path, e.what()));
+  }
+  return m;
+}
+
+void verifyChecksum(torch::nn::Module& m, const CheckpointMeta& meta, const std::string& path)
+{
+  if (std::to_string(checksum(namedTensors(m))) != meta.weights_checksum)
+    throw CheckpointError(fmt::format("{}: the weights do not match their checksum (corrupt file)", path));
+}
+}  // namespace
+
+std::vector<std::string> jsonDifferences(const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix)
+{
+  std::vector<std::string> out;
+  if (a.is_object() && b.is_object())
+  {
+    for (auto it = a.begin(); it != a.end(); ++it)
+    {
+      const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+      if (!b.contains(it.key()))
+        out.push_back(key);
+      else
+      {
+        auto sub = jsonDifferences(it.value(), b.at(it.key()), key);
+        out.insert(out.end(), sub.begin(), sub.end());
+      }
+    }
+    for (auto it = b.begin(); it != b.end(); ++it)
+      if (!a.contains(it.key()))
+        out.push_back(prefix.empty() ? it.key() : prefix + "." + it.key());
+  }
+  else if (a != b)
+  {
+    out.push_back(fmt::format("{} ({} vs {})", prefix, a.dump(), b.dump()));
+  }
+  return out;
+}
+
+void saveCheckpoint(const std::string& path, model::WorldModel& model, model::JepaLoss* loss,
+                    torch::optim::Optimizer* optimizer, const CheckpointMeta& meta)
+{
+  namespace fs = std::filesystem;
+  const auto tensors = namedTensors(*model);
+  nlohmann::json j = {{"step", meta.step},
+                      {"total_steps", meta.total_steps},
+                      {"config", meta.config},
+                      {"normalizer", meta.normalizer.toJson()},
+                      {"losses", meta.losses},
+                      {"env", meta.env},
+                      {"weights_checksum", std::to_string(checksum(tensors))}};
+  torch::serialize::OutputArchive ar;
+  ar.write("format_version", torch::tensor(static_cast<int64_t>(kCheckpointFormatVersion)));
+  ar.write("meta", stringTensor(j.dump()));
+  torch::serialize::OutputArchive m;
+  writeModule(m, tensors);
+  ar.write("model", m);
+  if (loss)
+  {
+    torch::serialize::OutputArchive l;
+    writeModule(l, namedTensors(**loss));
+    ar.write("loss", l);
+  }
+  if (optimizer)
+  {
+    torch::serialize::OutputArchive o;
+    optimizer->save(o);
+    ar.write("optimizer", o);
+  }
+  const fs::path final_path(path);
+  if (final_path.has_parent_path())
+    fs::create_directories(final_path.parent_path());
+  std::random_device rd;
+  const std::string tmp = fmt::format("{}.tmp-{}-{:x}", path, ::getpid(), rd());
+  try
+  {
+    ar.save_to(tmp);
+  }
+  catch (const std::exception& e)
+  {
+    std::remove(tmp.c_str());
+    throw CheckpointError(fmt::format("{}: writing the checkpoint failed: {}", path, e.what()));
+  }
+  const int fd = ::open(tmp.c_str(), O_RDONLY);
+  if (fd >= 0)
+  {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  std::error_code ec;
+  fs::rename(tmp, final_path, ec);
+  if (ec)
+  {
+    std::remove(tmp.c_str());
+    throw CheckpointError(fmt::format("{}: cannot move the checkpoint into place: {}", path, ec.message()));
+  }
+}
+
+CheckpointMeta readCheckpointMeta(const std::string& path)
+{
+  auto ar = openArchive(path);
+  return parseMeta(ar, path);
+}
+
+LoadedModel loadModel(const std::string& path)
+{
+  auto ar = openArchive(path);
+  LoadedModel out;
+  out.meta = parseMeta(ar, path);
+  model::ModelConfig mc;
+  try
+  {
+    mc = model::ModelConfig::fromJson(out.meta.config.at("model"));
+  }
+  catch (const std::exception& e)
+  {
+    throw CheckpointError(fmt::format("{}: the checkpoint's model config is unreadable: {}", path, e.what()));
+  }
+  out.model = model::makeWorldModel(mc);
+  torch::serialize::InputArchive m;
+  if (!ar.try_read("model", m))
+    throw CheckpointError(fmt::format("{}: the checkpoint holds no model weights", path));
+  readModule(m, namedTensors(*out.model), path, "model");
+  verifyChecksum(*out.model, out.meta, path);
+  out.model->eval();
+  return out;
+}
+
+CheckpointMeta restoreTraining(const std::string& path, const model::ModelConfig& expected_model,
+                               model::WorldModel& model, model::JepaLoss& loss, torch::optim::Optimizer& optimizer)
+{
+  auto ar = openArchive(path);
+  CheckpointMeta meta = parseMeta(ar, path);
+  const auto diff = jsonDifferences(meta.config.at("model"), expected_model.toJson(), "model");
+  if (!diff.empty())
+    throw CheckpointError(fmt::format("{}: the checkpoint's architecture differs from the config: {}", path,
+                                      fmt::join(diff, ", ")));
+  torch::serialize::InputArchive m, l, o;
+  if (!ar.try_read("model", m))
+    throw CheckpointError(fmt::format("{}: the checkpoint holds no model weights", path));
+  readModule(m, namedTensors(*model), path, "model");
+  verifyChecksum(*model, meta, path);
+  if (ar.try_read("loss", l))
+    readModule(l, namedTensors(*loss), path, "loss");
+  if (!ar.try_read("optimizer", o))
+    throw CheckpointError(fmt::format("{}: the checkpoint holds no optimizer state: it cannot be resumed", path));
+  try
+  {
+    optimizer.load(o);
+  }
+  catch (const std::exception& e)
+  {
+    throw CheckpointError(fmt::format("{}: the optimizer state does not match the model: {}", path, e.what()));
+  }
+  return meta;
+}
+
+}  // namespace train
+}  // namespace pldm

@@ -1,0 +1,214 @@
+// Model architectures (parameter counts equal the paper's), the loss terms against hand computations, and
+// gradient flow into the encoder and the predictor.
+
+#include "pldm/model/losses.h"
+#include "pldm/model/world_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace pldm
+{
+namespace model
+{
+TEST(Models, TwoRoomsFaithfulParameterCountsMatchThePaper)
+{
+  ModelConfig c;  // impala + gru, 512, tied LN
+  auto m = makeWorldModel(c);
+  EXPECT_EQ(m->encoderParameters(), 1426096);
+  EXPECT_EQ(m->totalParameters(), 2218672);
+  auto z = m->encode(torch::randn({3, 2, 65, 65}));
+  EXPECT_EQ(z.sizes(), (std::vector<int64_t>{3, 512}));
+  auto r = m->rollout(0, z, torch::randn({5, 3, 2}));
+  EXPECT_EQ(r.sizes(), (std::vector<int64_t>{6, 3, 512}));
+  EXPECT_TRUE(torch::allclose(r[0], z));
+}
+
+TEST(Models, MazeFaithfulParameterCountsMatchThePaper)
+{
+  ModelConfig c;
+  c.encoder = "menet6";
+  c.predictor = "conv";
+  c.input_channels = 3;
+  c.image_size = 64;
+  c.proprio_dim = 2;
+  auto m = makeWorldModel(c);
+  EXPECT_EQ(m->encoderParameters(), 33296);
+  EXPECT_EQ(m->totalParameters() - m->encoderParameters(), 20370);
+  auto z = m->encode(torch::randn({2, 3, 64, 64}), torch::randn({2, 2}));
+  EXPECT_EQ(z.sizes(), (std::vector<int64_t>{2, 18, 26, 26}));
+  EXPECT_EQ(m->predict(0, z, torch::randn({2, 2})).sizes(), z.sizes());
+}
+
+TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
+{
+  ModelConfig c;
+  c.encoder = "ant_mlp";
+  c.predictor = "ant_mlp";
+  c.proprio_dim = 27;
+  c.action_dim = 8;
+  c.hidden = 256;
+  c.ensemble = 5;
+  auto m = makeWorldModel(c);
+  // Paper: 1,072,007 = 5 predictors x 214,299 + 512 for the shared output LayerNorm.
+  const int64_t shared_ln = 512;
+  EXPECT_EQ(m->totalParameters() - (m->encoderParameters() - shared_ln), 1072007);
+  auto z = m->encode(torch::randn({4, 29}));
+  EXPECT_EQ(z.sizes(), (std::vector<int64_t>{4, 283}));
+  EXPECT_EQ(m->rolloutAll(z, torch::randn({3, 4, 8})).sizes(), (std::vector<int64_t>{5, 4, 4, 283}));
+}
+
+TEST(Models, EnsembleMembersShareTheEncoderButNotTheirWeights)
+{
+  ModelConfig c;
+  c.encoder = "fast_cnn";
+  c.predictor = "mlp";
+  c.latent_dim = 16;
+  c.ensemble = 3;
+  auto m = makeWorldModel(c);
+  const auto z = m->encode(torch::randn({2, 2, 65, 65}));
+  const auto a = torch::randn({2, 2});
+  EXPECT_FALSE(torch::allclose(m->predict(0, z, a), m->predict(1, z, a)));
+  const int64_t one = makeWorldModel([] {
+                        ModelConfig k;
+                        k.encoder = "fast_cnn";
+                        k.predictor = "mlp";
+                        k.latent_dim = 16;
+                        return k;
+                      }())->totalParameters();
+  const int64_t pred = one - m->encoderParameters();
+  EXPECT_EQ(m->totalParameters(), m->encoderParameters() + 3 * pred);
+}
+
+TEST(Models, BadArchitectureIsRejected)
+{
+  auto cfg = ConfigNode::loadString("model: {encoder: impala, predictor: conv}\n", "m.yaml");
+  EXPECT_THROW(ModelConfig::fromConfig(cfg.child("model")), ConfigError);
+  auto cfg2 = ConfigNode::loadString("model: {encoder: resnet}\n", "m.yaml");
+  EXPECT_THROW(ModelConfig::fromConfig(cfg2.child("model")), ConfigError);
+}
+
+TEST(Losses, VarianceAndCovarianceByHand)
+{
+  // x = [0, 0.5]: unbiased var 0.125, std sqrt(0.1251) = 0.353695, hinge 1 - std.
+  EXPECT_NEAR(varianceLoss(torch::tensor({0.0f, 0.5f}).view({2, 1})).item<double>(), 1.0 - std::sqrt(0.1251), 1e-6);
+  EXPECT_NEAR(varianceLoss(torch::tensor({0.0f, 2.0f}).view({2, 1})).item<double>(), 0.0, 1e-7);
+  // x = [[1,2],[3,4],[5,0]]: C = [[4,-2],[-2,4]] -> off-diagonal squares 8, / (D (D-1)) = 4.
+  const auto x = torch::tensor({1.f, 2.f, 3.f, 4.f, 5.f, 0.f}).view({3, 2});
+  EXPECT_NEAR(covarianceLoss(x).item<double>(), 4.0, 1e-5);
+  // The Gram-matrix path (D > N) gives the explicit covariance's value.
+  torch::manual_seed(0);
+  const auto y = torch::randn({4, 9});
+  const auto yc = y - y.mean(0, true);
+  const auto c = torch::mm(yc.t(), yc) / 3.0;
+  const double expect = ((c.pow(2).sum() - c.diag().pow(2).sum()) / (9.0 * 8.0)).item<double>();
+  EXPECT_NEAR(covarianceLoss(y).item<double>(), expect, 1e-5);
+}
+
+TEST(Losses, EveryTermByHand)
+{
+  // T = 3, B = 2, D = 2, K = 1, written out so every mean can be checked by hand.
+  const float zv[3][2][2] = {{{0, 1}, {2, 3}}, {{1, 1}, {2, 5}}, {{2, 0}, {4, 3}}};
+  const float pv[3][2][2] = {{{0, 1}, {2, 3}}, {{1, 2}, {2, 4}}, {{3, 0}, {4, 3}}};
+  auto z = torch::from_blob(const_cast<float*>(&zv[0][0][0]), {3, 2, 2}).clone();
+  auto zhat = torch::from_blob(const_cast<float*>(&pv[0][0][0]), {1, 3, 2, 2}).clone();
+  auto acts = torch::zeros({2, 2, 2});
+  LossConfig cfg;
+  cfg.idm = 0.0;
+  JepaLoss loss(cfg, std::vector<int64_t>{2}, 2);
+  const auto out = loss->forward(z, zhat, acts);
+  auto term = [&](const std::string& n) {
+    for (const auto& kv : out.terms)
+      if (kv.first == n)
+        return kv.second.item<double>();
+    ADD_FAILURE() << "no term " << n;
+    return 0.0;
+  };
+  // sim: squared errors at t = 1, 2: (0 + 1 + 0 + 1) + (1 + 0 + 0 + 0) = 3 over 8 entries.
+  EXPECT_NEAR(term("sim"), 3.0 / 8.0, 1e-6);
+  // time-sim: diffs t0->t1: (1,0,0,2) sq 1+0+0+4 = 5; t1->t2: (1,-1,2,-2) sq 1+1+4+4 = 10; 15 / 8.
+  EXPECT_NEAR(term("sim_t"), 15.0 / 8.0, 1e-6);
+  // std at t = 0 over the batch: dims (0, 2) and (1, 3): var 2 each -> std ~1.414 -> hinge 0.
+  EXPECT_NEAR(term("std"), 0.0, 1e-6);
+  // cov at t = 0: xc = [[-1,-1],[1,1]] -> C = [[2,2],[2,2]] -> off-diagonal squares 8 / 2 = 4.
+  EXPECT_NEAR(term("cov"), 4.0, 1e-5);
+  // std_t over t = 1, 2 per trajectory: b0 dims (1,2),(1,0): var 0.5, 0.5; b1 (2,4),(5,3): var 2, 2.
+  const double s05 = std::sqrt(0.5 + 1e-4), s2 = std::sqrt(2.0 + 1e-4);
+  EXPECT_NEAR(term("std_t"), (2 * std::max(0.0, 1 - s05) + 2 * std::max(0.0, 1 - s2)) / 4.0, 1e-6);
+  const double total = 1.0 * 3.0 / 8.0 + cfg.std * 0.0 + cfg.cov * 4.0 + cfg.std_t * term("std_t") + cfg.sim_t * 15.0 / 8.0;
+  EXPECT_NEAR(out.total.item<double>(), total, 1e-4);
+
+  // The paper's variant: variance/covariance at every t, averaged.
+  cfg.var_cov_all_steps = true;
+  JepaLoss all(cfg, std::vector<int64_t>{2}, 2);
+  const auto out_all = all->forward(z, zhat, acts);
+  double cov_all = 0;
+  for (int t = 0; t < 3; ++t)
+    cov_all += covarianceLoss(z[t]).item<double>();
+  for (const auto& kv : out_all.terms)
+    if (kv.first == "cov")
+      EXPECT_NEAR(kv.second.item<double>(), cov_all / 3.0, 1e-5);
+}
+
+TEST(Losses, IdmHeadIsFrozenByDefaultAndTrainedOnRequest)
+{
+  LossConfig cfg;
+  JepaLoss frozen(cfg, std::vector<int64_t>{8}, 2);
+  EXPECT_TRUE(frozen->trainableParameters().empty());
+  for (const auto& p : frozen->parameters())
+    EXPECT_FALSE(p.requires_grad());
+  cfg.idm_trained = true;
+  JepaLoss trained(cfg, std::vector<int64_t>{8}, 2);
+  EXPECT_EQ(trained->trainableParameters().size(), 4u);  // two Linear layers
+}
+
+TEST(Losses, GradientsReachTheEncoderAndThePredictor)
+{
+  for (const char* enc : {"impala", "fast_cnn"})
+  {
+    SCOPED_TRACE(enc);
+    ModelConfig c;
+    c.encoder = enc;
+    c.predictor = std::string(enc) == "impala" ? "gru" : "mlp";
+    c.latent_dim = std::string(enc) == "impala" ? 512 : 16;
+    auto m = makeWorldModel(c);
+    JepaLoss loss(LossConfig{}, m->latentShape(), 2);
+    const int T = 4, B = 4;
+    auto z = m->encode(torch::randn({T * B, 2, 65, 65})).view({T, B, -1});
+    auto acts = torch::randn({T - 1, B, 2});
+    auto out = loss->forward(z, m->rolloutAll(z[0], acts), acts);
+    out.total.backward();
+    double enc_grad = 0, pred_grad = 0;
+    for (const auto& p : m->encoder()->parameters())
+      if (p.grad().defined())
+        enc_grad += p.grad().abs().sum().item<double>();
+    for (const auto& p : m->predictor(0)->parameters())
+      if (p.grad().defined())
+        pred_grad += p.grad().abs().sum().item<double>();
+    EXPECT_GT(enc_grad, 0.0);
+    EXPECT_GT(pred_grad, 0.0);
+  }
+}
+
+TEST(Losses, MazePropioAndSpatialIdm)
+{
+  LossConfig cfg;
+  cfg.vicreg_channels = 16;
+  cfg.propio = 1.4108;
+  JepaLoss loss(cfg, std::vector<int64_t>{18, 26, 26}, 2);
+  auto z = torch::randn({3, 4, 18, 26, 26});
+  auto zhat = z.unsqueeze(0).clone();
+  zhat.narrow(3, 16, 2).add_(1.0);  // proprio planes off by exactly 1 everywhere (t = 0 included, but it is skipped)
+  const auto out = loss->forward(z, zhat, torch::zeros({2, 4, 2}));
+  for (const auto& kv : out.terms)
+  {
+    if (kv.first == "propio")
+      EXPECT_NEAR(kv.second.item<double>(), 1.0, 1e-5);
+    if (kv.first == "sim")
+      EXPECT_NEAR(kv.second.item<double>(), 0.0, 1e-6);  // obs channels identical
+  }
+}
+
+}  // namespace model
+}  // namespace pldm

@@ -1,0 +1,261 @@
+// The trainer end to end: the LR schedule, a short run that lowers the loss without collapse, checkpoint round
+// trips and every bad checkpoint, and SIGKILL + --resume on a real pldm_train process.
+
+#include "pldm/train/trainer.h"
+#include "../core/test_util.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+namespace pldm
+{
+namespace train
+{
+namespace
+{
+TrainConfig tinyConfig()
+{
+  return TrainConfig::fromFile(test::source("test/data/tiny_train.yaml"));
+}
+
+std::string errorOf(const std::function<void()>& f)
+{
+  try
+  {
+    f();
+  }
+  catch (const std::exception& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+
+double lastCsvTotal(const std::string& csv)
+{
+  std::ifstream in(csv);
+  std::string header, line, last;
+  std::getline(in, header);
+  while (std::getline(in, line))
+    last = line;
+  // column index of "total"
+  std::vector<std::string> cols, vals;
+  std::stringstream hs(header), ls(last);
+  std::string tok;
+  while (std::getline(hs, tok, ','))
+    cols.push_back(tok);
+  while (std::getline(ls, tok, ','))
+    vals.push_back(tok);
+  for (size_t i = 0; i < cols.size(); ++i)
+    if (cols[i] == "total")
+      return std::stod(vals.at(i));
+  return NAN;
+}
+}  // namespace
+
+TEST(Trainer, LearningRateScheduleFollowsTheReference)
+{
+  OptimConfig o;
+  o.base_lr = 0.0007;
+  const int64_t total = 1000;
+  const double peak = 0.0007 * 64 / 256;
+  EXPECT_DOUBLE_EQ(learningRate(o, 64, 0, total), 0.0);
+  EXPECT_NEAR(learningRate(o, 64, 50, total), peak / 2, 1e-12);  // linear warm-up over 10 %
+  EXPECT_NEAR(learningRate(o, 64, 100, total), peak, 1e-12);
+  EXPECT_NEAR(learningRate(o, 64, 1000, total), 0.001 * peak, 1e-12);  // cosine to 0.1 % of the peak
+  EXPECT_GT(learningRate(o, 64, 1500, total), learningRate(o, 64, 1000, total));  // the extra epoch rebounds
+}
+
+TEST(Trainer, ShortRunLowersTheLossAndDoesNotCollapse)
+{
+  test::TempDir dir;
+  Trainer t(tinyConfig(), dir.file("run"), false);
+  std::vector<TrainProgress> log;
+  const auto r = t.run(nullptr, [&](const TrainProgress& p) { log.push_back(p); });
+  ASSERT_EQ(r.steps, 240);
+  ASSERT_GE(log.size(), 3u);
+  EXPECT_LT(log.back().losses.at("total"), 0.8 * log.front().losses.at("total"));
+  EXPECT_LT(log.back().losses.at("sim"), log.front().losses.at("sim"));
+  EXPECT_GT(log.back().embedding_std, 0.05);
+  EXPECT_GT(log.back().steps_per_s, 0.0);
+  // Outputs: checkpoint, CSV log with one row per log step, the resolved config.
+  EXPECT_TRUE(std::filesystem::exists(dir.file("run/checkpoint.pt")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("run/config.json")));
+  EXPECT_NEAR(lastCsvTotal(dir.file("run/losses.csv")), log.back().losses.at("total"), 1e-4);
+
+  // Round trip: the loaded model computes what the trained one does.
+  LoadedModel lm = loadModel(dir.file("run/checkpoint.pt"));
+  EXPECT_EQ(lm.meta.step, 240);
+  EXPECT_EQ(lm.meta.config.at("model").at("latent_dim"), 16);
+  EXPECT_GT(lm.meta.normalizer.state_std[1], 0.2f);
+  torch::manual_seed(3);
+  const auto x = torch::randn({5, 2, 65, 65});
+  const auto a = torch::randn({4, 5, 2});
+  LoadedModel again = loadModel(dir.file("run/checkpoint.pt"));
+  torch::NoGradGuard ng;
+  auto z1 = lm.model->rollout(0, lm.model->encode(x), a);
+  auto z2 = again.model->rollout(0, again.model->encode(x), a);
+  EXPECT_TRUE(torch::equal(z1, z2));
+
+  // Never overwrite a run without --resume.
+  EXPECT_NE(errorOf([&] { Trainer(tinyConfig(), dir.file("run"), false); }).find("already exists"), std::string::npos);
+}
+
+TEST(Trainer, BadCheckpointsGetClearErrors)
+{
+  test::TempDir dir;
+  auto cfg = tinyConfig();
+  cfg.optim.max_steps = 40;
+  Trainer(cfg, dir.file("run"), false).run();
+  const std::string good = dir.file("run/checkpoint.pt");
+
+  EXPECT_NE(errorOf([&] { loadModel(dir.file("missing.pt")); }).find("no such checkpoint"), std::string::npos);
+  std::ofstream(dir.file("text.pt")) << "not a checkpoint";
+  EXPECT_NE(errorOf([&] { loadModel(dir.file("text.pt")); }).find("not a readable pldm checkpoint"), std::string::npos);
+
+  std::filesystem::copy_file(good, dir.file("trunc.pt"));
+  std::filesystem::resize_file(dir.file("trunc.pt"), std::filesystem::file_size(good) / 2);
+  EXPECT_NE(errorOf([&] { loadModel(dir.file("trunc.pt")); }).find("truncated or corrupt"), std::string::npos);
+
+  // Flip bytes in the middle (weights): the zip CRC or our checksum must catch it.
+  std::filesystem::copy_file(good, dir.file("corrupt.pt"));
+  {
+    std::fstream f(dir.file("corrupt.pt"), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(good) / 2));
+    const char junk[16] = {};
+    f.write(junk, 16);
+  }
+  const std::string corrupt = errorOf([&] { loadModel(dir.file("corrupt.pt")); });
+  EXPECT_FALSE(corrupt.empty());
+  EXPECT_NE(corrupt.find("corrupt"), std::string::npos) << corrupt;
+
+  // Another format version.
+  {
+    torch::serialize::OutputArchive ar;
+    ar.write("format_version", torch::tensor(static_cast<int64_t>(99)));
+    ar.write("meta", torch::zeros({2}, torch::kUInt8));
+    ar.save_to(dir.file("v99.pt"));
+  }
+  EXPECT_NE(errorOf([&] { loadModel(dir.file("v99.pt")); }).find("format version 99"), std::string::npos);
+
+  // A config whose architecture differs cannot resume this checkpoint.
+  auto other = tinyConfig();
+  other.model.latent_dim = 24;
+  const std::string mismatch = errorOf([&] { Trainer(other, dir.file("run"), true); });
+  EXPECT_NE(mismatch.find("model.latent_dim"), std::string::npos) << mismatch;
+
+  EXPECT_NE(errorOf([&] { Trainer(tinyConfig(), dir.file("fresh"), true); }).find("no checkpoint to resume"),
+            std::string::npos);
+}
+
+TEST(Trainer, SigkillThenResumeReachesTheSameLoss)
+{
+  test::TempDir dir;
+  const std::string train = test::bin("pldm_train");
+  const std::string cfg = test::source("test/data/tiny_train.yaml");
+  // Uninterrupted reference run.
+  auto a = test::run(train + " --config " + cfg + " --output " + dir.file("a"));
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+
+  // Killed run: SIGKILL once a mid-run checkpoint exists, then --resume.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0)
+  {
+    const std::string out = dir.file("b");
+    const std::string log = dir.file("b.log");
+    freopen(log.c_str(), "w", stderr);
+    freopen(log.c_str(), "a", stdout);
+    execl(train.c_str(), train.c_str(), "--config", cfg.c_str(), "--output", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int64_t killed_at = -1;
+  for (int i = 0; i < 1200 && killed_at < 0; ++i)
+  {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (!std::filesystem::exists(dir.file("b/checkpoint.pt")))
+      continue;
+    try
+    {
+      const auto m = readCheckpointMeta(dir.file("b/checkpoint.pt"));
+      if (m.step >= 80)
+      {
+        kill(pid, SIGKILL);
+        killed_at = m.step;
+      }
+    }
+    catch (const std::exception&)
+    {
+      // a checkpoint being renamed into place: try again
+    }
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_GT(killed_at, 0) << "no checkpoint appeared";
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the trainer finished before it could be killed";
+  const auto before = readCheckpointMeta(dir.file("b/checkpoint.pt"));
+  EXPECT_LT(before.step, 240);  // work up to the last checkpoint survived; the kill was mid-run
+
+  auto b = test::run(train + " --config " + cfg + " --output " + dir.file("b") + " --resume");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_NE(b.output.find("resuming"), std::string::npos) << b.output;
+  const double la = lastCsvTotal(dir.file("a/losses.csv")), lb = lastCsvTotal(dir.file("b/losses.csv"));
+  EXPECT_NEAR(lb, la, 1e-3 * std::fabs(la)) << "uninterrupted " << la << " vs resumed " << lb;
+  // The CSV has each logged step once.
+  std::ifstream in(dir.file("b/losses.csv"));
+  std::string line;
+  std::getline(in, line);
+  std::set<std::string> steps;
+  int rows = 0;
+  while (std::getline(in, line))
+  {
+    steps.insert(line.substr(0, line.find(',')));
+    ++rows;
+  }
+  EXPECT_EQ(static_cast<int>(steps.size()), rows);
+  EXPECT_EQ(rows, 240 / 40);
+}
+
+TEST(Trainer, ShippedConfigsParse)
+{
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(test::source("config/two_rooms/train")))
+  {
+    if (e.path().extension() != ".yaml")
+      continue;
+    SCOPED_TRACE(e.path().string());
+    const auto c = TrainConfig::fromFile(e.path().string());
+    EXPECT_EQ(c.name + ".yaml", e.path().filename().string());
+    EXPECT_TRUE(std::filesystem::exists(c.generate)) << c.generate;
+    ++n;
+  }
+  EXPECT_EQ(n, 20);  // the paper's 19 Two-Rooms settings + fast.yaml
+  const auto f = TrainConfig::fromFile(test::source("config/two_rooms/train/seqlen33_3M.yaml"));
+  EXPECT_DOUBLE_EQ(f.optim.base_lr, 0.0007);  // the YAML's value wins over the paper's 0.0014
+  EXPECT_EQ(f.model.encoder, "impala");
+}
+
+TEST(Trainer, BadTrainingConfigsNameTheKey)
+{
+  test::TempDir dir;
+  auto err = [&](const std::string& yaml) {
+    std::ofstream(dir.file("c.yaml")) << yaml;
+    return errorOf([&] { TrainConfig::fromFile(dir.file("c.yaml")); });
+  };
+  EXPECT_NE(err("data: {generate: x.yaml}\noptim: {base_lr: -1}\n").find("optim.base_lr"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\nloss: {std: -2}\n").find("loss.std"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\nloss: {reduction: median}\n").find("loss.reduction"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\nrun: {thread: 2}\n").find("unknown config key(s): run.thread"), std::string::npos);
+  EXPECT_NE(err("loader: {window: 16}\n").find("data.dataset"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\nmodel: {encoder: menet6, predictor: conv}\n").find("not a Two-Rooms encoder"),
+            std::string::npos);
+}
+
+}  // namespace train
+}  // namespace pldm
