@@ -70,6 +70,7 @@ add_library(pldm_learning
   src/train/checkpoint.cpp
   src/train/trainer.cpp
   src/train/probe.cpp
+  src/plan/mppi_planner.cpp
 )
 target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

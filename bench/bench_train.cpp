@@ -54,20 +54,45 @@ void BM_TrainStep(benchmark::State& state)
   auto x = torch::from_blob(b.states.data(), {B, T, 2, 65, 65}).transpose(0, 1).reshape({T * B, 2, 65, 65})
                .contiguous(torch::MemoryFormat::ChannelsLast);
   auto acts = torch::from_blob(b.actions.data(), {B, T - 1, 2}).transpose(0, 1).contiguous();
-  for (auto _ : state)
-  {
+  auto step = [&]() {
     auto z = m->encode(x).view(zs);
     auto out = loss->forward(z, m->rolloutAll(z[0], acts), acts);
     opt.zero_grad();
     out.total.backward();
     opt.step();
-    benchmark::DoNotOptimize(out.total.item<float>());
-  }
+    return out.total.item<float>();
+  };
+  // Warm-up: fills the allocator cache and creates oneDNN primitives, which the first steps pay for.
+  for (int i = 0; i < 2; ++i)
+    step();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(step());
   state.counters["windows_per_s"] = benchmark::Counter(static_cast<double>(B) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["threads"] = threads;
   state.SetLabel(which == 0 ? "faithful impala+gru" : "fast cnn+mlp");
 }
 BENCHMARK(BM_TrainStep)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+/// The planner's inner loop: `samples` action sequences rolled out `horizon` steps from one latent, no gradients.
+void BM_PredictorRollout(benchmark::State& state)
+{
+  const int which = static_cast<int>(state.range(0));
+  const int64_t samples = state.range(1), horizon = state.range(2);
+  runtime::initTorchRuntime({1, true});
+  torch::manual_seed(0);
+  auto m = model::makeWorldModel(configFor(which));
+  m->eval();
+  torch::NoGradGuard ng;
+  const auto z0 = m->encode(torch::randn({1, 2, 65, 65})).expand({samples, -1}).contiguous();
+  const auto acts = torch::randn({horizon, samples, 2});
+  m->rollout(0, z0, acts);  // warm-up
+  for (auto _ : state)
+    benchmark::DoNotOptimize(m->rollout(0, z0, acts).data_ptr());
+  state.counters["sample_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(samples * horizon) * state.iterations(), benchmark::Counter::kIsRate);
+  state.SetLabel(which == 0 ? "faithful gru-512" : "fast mlp-32");
+}
+BENCHMARK(BM_PredictorRollout)->ArgsProduct({{0, 1}, {500}, {16, 96}})->Unit(benchmark::kMillisecond)->UseRealTime();
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -398,6 +398,18 @@ WorldModelImpl::WorldModelImpl(const ModelConfig& c) : config_(c)
     register_module(fmt::format("predictor{}", k), predictors_[k]);
 }
 
+WorldModelImpl::WorldModelImpl(const ModelConfig& config, std::shared_ptr<EncoderImpl> encoder,
+                               std::vector<std::shared_ptr<PredictorImpl>> predictors)
+  : config_(config), encoder_(std::move(encoder)), predictors_(std::move(predictors))
+{
+  if (!encoder_ || predictors_.empty())
+    throw std::invalid_argument("WorldModel: needs an encoder and at least one predictor");
+  config_.ensemble = static_cast<int>(predictors_.size());
+  register_module("encoder", encoder_);
+  for (size_t k = 0; k < predictors_.size(); ++k)
+    register_module(fmt::format("predictor{}", k), predictors_[k]);
+}
+
 int64_t WorldModelImpl::latentNumel() const
 {
   int64_t n = 1;

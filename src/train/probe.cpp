@@ -15,11 +15,12 @@ namespace
 torch::Tensor predictedLatents(model::WorldModel& m, data::WindowBatch& b, bool channels_last)
 {
   const int64_t B = b.batch, T = b.window, H = b.height;
-  auto x = torch::from_blob(b.states.data(), {B, T, 2, H, H}).select(1, 0);
+  const auto dev = m->parameters().front().device();
+  auto x = torch::from_blob(b.states.data(), {B, T, 2, H, H}).select(1, 0).to(dev);
   if (channels_last)
     x = x.contiguous(torch::MemoryFormat::ChannelsLast);
-  auto acts = torch::from_blob(b.actions.data(), {B, T - 1, 2}).transpose(0, 1).contiguous();
-  return m->rollout(0, m->encode(x), acts);
+  auto acts = torch::from_blob(b.actions.data(), {B, T - 1, 2}).transpose(0, 1).contiguous().to(dev);
+  return m->rollout(0, m->encode(x), acts).to(torch::kCPU);
 }
 
 torch::Tensor locations(const data::WindowBatch& b)

@@ -83,6 +83,18 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
   const ConfigNode r = root.child("run");
   c.run.seed = static_cast<uint64_t>(r.getInt("seed", static_cast<int64_t>(c.run.seed), 0, std::numeric_limits<int64_t>::max()));
   c.run.threads = static_cast<int>(r.getInt("threads", c.run.threads, 1, 256));
+  c.run.device = r.getString("device", c.run.device);
+  try
+  {
+    const torch::Device dev(c.run.device);
+    if (dev.is_cuda() && !torch::cuda::is_available())
+      r.fail("device", fmt::format("= {}: this libtorch has no usable CUDA device (Debian's libtorch is CPU-only)",
+                                   c.run.device));
+  }
+  catch (const c10::Error&)
+  {
+    r.fail("device", fmt::format("= `{}` is not a torch device (expected cpu, cuda or cuda:N)", c.run.device));
+  }
   c.run.log_every = static_cast<int>(r.getInt("log_every", c.run.log_every, 1, 1000000));
   c.run.checkpoint_every = static_cast<int>(r.getInt("checkpoint_every", c.run.checkpoint_every, 1, 100000000));
   c.run.collapse_std = r.getDouble("collapse_std", c.run.collapse_std, 0.0, 10.0);
@@ -115,7 +127,7 @@ nlohmann::json TrainConfig::toJson() const
             {"final_lr_fraction", optim.final_lr_fraction}, {"epochs", optim.epochs}, {"extra_epoch", optim.extra_epoch},
             {"max_steps", optim.max_steps}}},
           {"run",
-           {{"seed", run.seed}, {"threads", run.threads}, {"log_every", run.log_every},
+           {{"seed", run.seed}, {"threads", run.threads}, {"device", run.device}, {"log_every", run.log_every},
             {"checkpoint_every", run.checkpoint_every}, {"collapse_std", run.collapse_std},
             {"channels_last", run.channels_last}, {"normalizer_frames", run.normalizer_frames}}},
           {"probe",
@@ -198,6 +210,8 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume) : s_(s
   torch::manual_seed(s.cfg.run.seed);
   s.model = model::makeWorldModel(s.cfg.model);
   s.loss = model::JepaLoss(s.cfg.loss, s.model->latentShape(), s.cfg.model.action_dim);
+  s.model->to(torch::Device(s.cfg.run.device));
+  s.loss->to(torch::Device(s.cfg.run.device));
   if (s.cfg.run.channels_last)
     toChannelsLast(*s.model);
   std::vector<torch::Tensor> params = s.model->parameters();
@@ -242,6 +256,7 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
   result.checkpoint = checkpointPath();
   const int B = s.cfg.loader.batch_size, T = s.cfg.loader.window, A = s.cfg.model.action_dim;
   const int64_t H = s.geometry.img_size;
+  const torch::Device device(s.cfg.run.device);
   std::vector<int64_t> zshape = {T, B};
   for (auto d : s.model->latentShape())
     zshape.push_back(d);
@@ -304,10 +319,10 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
       s.loader->next(batch);
     }
     auto states = torch::from_blob(batch.states.data(), {B, T, 2, H, H});
-    auto x = states.transpose(0, 1).reshape({T * B, 2, H, H});
+    auto x = states.transpose(0, 1).reshape({T * B, 2, H, H}).to(device);
     if (s.cfg.run.channels_last)
       x = x.contiguous(torch::MemoryFormat::ChannelsLast);
-    auto acts = torch::from_blob(batch.actions.data(), {B, T - 1, A}).transpose(0, 1).contiguous();
+    auto acts = torch::from_blob(batch.actions.data(), {B, T - 1, A}).transpose(0, 1).contiguous().to(device);
 
     auto z = s.model->encode(x).view(zshape);
     auto zhat = s.model->rolloutAll(z[0], acts);

@@ -81,6 +81,20 @@ TEST(Models, EnsembleMembersShareTheEncoderButNotTheirWeights)
   EXPECT_EQ(m->totalParameters(), m->encoderParameters() + 3 * pred);
 }
 
+TEST(Models, FastModelIsSmall)
+{
+  ModelConfig c;  // the fast.yaml architecture
+  c.encoder = "fast_cnn";
+  c.predictor = "mlp";
+  c.latent_dim = 32;
+  c.hidden = 256;
+  c.fast_channels = 32;
+  auto m = makeWorldModel(c);
+  EXPECT_EQ(m->encoderParameters(), 107952);
+  EXPECT_EQ(m->totalParameters(), 190928);
+  EXPECT_EQ(m->encode(torch::randn({2, 2, 65, 65})).sizes(), (std::vector<int64_t>{2, 32}));
+}
+
 TEST(Models, BadArchitectureIsRejected)
 {
   auto cfg = ConfigNode::loadString("model: {encoder: impala, predictor: conv}\n", "m.yaml");

@@ -253,6 +253,9 @@ TEST(Trainer, BadTrainingConfigsNameTheKey)
   EXPECT_NE(err("data: {generate: x.yaml}\nloss: {reduction: median}\n").find("loss.reduction"), std::string::npos);
   EXPECT_NE(err("data: {generate: x.yaml}\nrun: {thread: 2}\n").find("unknown config key(s): run.thread"), std::string::npos);
   EXPECT_NE(err("loader: {window: 16}\n").find("data.dataset"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\nrun: {device: gpu0}\n").find("run.device"), std::string::npos);
+  if (!torch::cuda::is_available())
+    EXPECT_NE(err("data: {generate: x.yaml}\nrun: {device: cuda}\n").find("no usable CUDA device"), std::string::npos);
   EXPECT_NE(err("data: {generate: x.yaml}\nmodel: {encoder: menet6, predictor: conv}\n").find("not a Two-Rooms encoder"),
             std::string::npos);
 }

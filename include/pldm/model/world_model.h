@@ -62,6 +62,9 @@ class WorldModelImpl : public torch::nn::Module
 {
 public:
   explicit WorldModelImpl(const ModelConfig& config);
+  /// A model from custom components (new architectures, tests). `config` still describes the action size.
+  WorldModelImpl(const ModelConfig& config, std::shared_ptr<EncoderImpl> encoder,
+                 std::vector<std::shared_ptr<PredictorImpl>> predictors);
 
   const ModelConfig& config() const { return config_; }
   std::vector<int64_t> latentShape() const { return encoder_->latentShape(); }

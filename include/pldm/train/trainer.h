@@ -36,6 +36,7 @@ struct RunConfig
 {
   uint64_t seed = 101;
   int threads = 1;
+  std::string device = "cpu";  ///< torch device ("cpu", "cuda", "cuda:1"); CUDA needs a CUDA build of libtorch
   int log_every = 100;
   int checkpoint_every = 1000;
   double collapse_std = 0.05;  ///< warn when the mean per-dim std of z_0 over the batch falls below this

@@ -1,0 +1,175 @@
+#pragma once
+/// @file planner.h
+/// Planning in the learned latent space. A Planner sees only the world model and encoded observations (never
+/// ground truth); it batches every environment of an evaluation and every sample of a plan into one predictor call
+/// per horizon step. Structure after nav2's MPPI (optimizer, noise and critics kept apart, plain data between stages)
+/// and mujoco_mpc (an abstract Planner that keeps its own timing).
+
+#include "pldm/common/config.h"
+#include "pldm/data/window_loader.h"
+#include "pldm/model/world_model.h"
+
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pldm
+{
+namespace plan
+{
+/// What the cost terms may look at besides the rollouts.
+struct CostContext
+{
+  torch::Tensor goal;   ///< [N, D] flat goal latents (undefined if no goal is set)
+  torch::Tensor avoid;  ///< [N, D] flat latents to stay away from (undefined if none)
+};
+
+/// One weighted term of the planning objective (nav2 "critic"). Every paper cost is a sum over the horizon, so a
+/// term is evaluated step by step on the predicted latents, and no [samples x horizon x latent] tensor is kept.
+class CostTerm
+{
+public:
+  virtual ~CostTerm() = default;
+  virtual std::string name() const = 0;
+  /// Cost increment of predicted step `t` (1..H) for every sample: `z` is [K, N, S, D] (ensemble member,
+  /// environment, sample, flat latent); returns [N, S], before the weight is applied.
+  virtual torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const = 0;
+  /// Whether the term can be evaluated with this context (e.g. the goal term needs a goal).
+  virtual bool active(const CostContext& ctx) const = 0;
+  double weight = 1.0;
+};
+
+/// Reference goal cost: sum over steps t = 1..H of the per-dimension mean squared error to the goal latent
+/// (averaged over ensemble members); with `l2`, the paper's un-squared L2 norm instead.
+class GoalCost : public CostTerm
+{
+public:
+  explicit GoalCost(bool l2 = false) : l2_(l2) {}
+  std::string name() const override { return "goal"; }
+  torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
+  bool active(const CostContext& ctx) const override { return ctx.goal.defined(); }
+
+private:
+  bool l2_;
+};
+
+/// Paper's ensemble-uncertainty cost: sum_t gamma^t sum_j Var_k(z_{k,t,j}) over the K predictors.
+class UncertaintyCost : public CostTerm
+{
+public:
+  explicit UncertaintyCost(double gamma) : gamma_(gamma) {}
+  std::string name() const override { return "uncertainty"; }
+  torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
+  bool active(const CostContext&) const override { return true; }
+
+private:
+  double gamma_;
+};
+
+/// Chase task: maximise the latent distance to a (moving) target, i.e. minus the squared-error goal cost.
+class AvoidCost : public CostTerm
+{
+public:
+  std::string name() const override { return "avoid"; }
+  torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
+  bool active(const CostContext& ctx) const override { return ctx.avoid.defined(); }
+};
+
+/// Per-call timing, kept by the planner (mujoco_mpc style).
+struct PlannerTiming
+{
+  double encode_ms = 0.0;   ///< filled by callers that encode through the planner
+  double rollout_ms = 0.0;  ///< sampling and predictor rollouts
+  double cost_ms = 0.0;     ///< cost terms
+  double update_ms = 0.0;   ///< weights and nominal update
+  double total_ms = 0.0;
+};
+
+/// A plan for every environment.
+struct Plan
+{
+  torch::Tensor actions;             ///< [N, H, A] in environment units (un-normalised, bounded)
+  torch::Tensor actions_normalized;  ///< [N, H, A] in model units
+  torch::Tensor latents;             ///< [N, H + 1, D] the nominal plan's predicted latents (member 0)
+  torch::Tensor cost;                ///< [N] cost of the nominal plan's best sample
+};
+
+/// The planner interface.
+class Planner
+{
+public:
+  virtual ~Planner() = default;
+  /// Forgets warm starts and sets the number of environments planned together.
+  virtual void reset(int num_envs) = 0;
+  /// Plans `horizon` steps from the latents `z0` [N, latent...] toward the goals set with setGoal.
+  /// `executed_steps` is how many actions of the previous plan were executed since (for warm starts).
+  virtual Plan plan(const torch::Tensor& z0, int horizon, int executed_steps = 1) = 0;
+  /// Goal latents [N, latent...]; undefined clears the goal.
+  virtual void setGoal(const torch::Tensor& goal) = 0;
+  /// Latents to avoid [N, latent...] (chase task); undefined clears them.
+  virtual void setAvoid(const torch::Tensor& avoid) = 0;
+  virtual const PlannerTiming& lastTiming() const = 0;
+};
+
+/// MPPI settings (`planner:`). Defaults are the paper's Two-Rooms values; the reference YAML uses 12 / 2000.
+struct MppiConfig
+{
+  int num_samples = 500;
+  double noise_sigma = 5.0;       ///< a VARIANCE (std = sqrt), in normalised action units, as in the reference
+  double lambda = 0.005;          ///< temperature
+  int iterations = 1;             ///< MPPI updates per call (reference: exactly one)
+  int max_horizon = 96;
+  double min_step = 0.0;          ///< action-norm bounds, in normalised action units
+  double max_step = 2.45;
+  int init_random_rows = 15;      ///< reference: the initial nominal's first 15 rows ~ N(0, Sigma), the rest 0
+  /// reference: keep the nominal between calls and shift it only when the horizon shrinks (the no-shift quirk);
+  /// shift: drop the executed step every call; none: start from zeros every call
+  std::string warm_start = "reference";
+  bool goal_l2 = false;           ///< paper's un-squared L2 goal cost instead of the reference's squared error
+  double goal_weight = 1.0;
+  double uncertainty_weight = 0.0;  ///< beta (paper: 1e-4 Two-Rooms, 1 Ant); 0 = off
+  double uncertainty_gamma = 0.9;
+  double avoid_weight = 1.0;
+  uint64_t seed = 0;
+
+  static MppiConfig fromConfig(const ConfigNode& node);
+  nlohmann::json toJson() const;
+};
+
+/// MPPI in latent space with pluggable cost terms.
+class MppiPlanner : public Planner
+{
+public:
+  MppiPlanner(model::WorldModel model, const data::Normalizer& normalizer, const MppiConfig& config);
+
+  void reset(int num_envs) override;
+  Plan plan(const torch::Tensor& z0, int horizon, int executed_steps = 1) override;
+  void setGoal(const torch::Tensor& goal) override;
+  void setAvoid(const torch::Tensor& avoid) override;
+  const PlannerTiming& lastTiming() const override { return timing_; }
+
+  const MppiConfig& config() const { return cfg_; }
+  /// The stored (unbounded, normalised) nominal sequences [N, H, A].
+  const torch::Tensor& nominal() const { return nominal_; }
+  /// Norm-clamps every action of [..., A] into [min_step, max_step] (direction kept).
+  torch::Tensor bound(const torch::Tensor& a) const;
+
+private:
+  void resizeNominal(int horizon, int executed_steps);
+
+  model::WorldModel model_;
+  MppiConfig cfg_;
+  torch::Tensor action_mean_, action_std_;
+  std::vector<std::unique_ptr<CostTerm>> costs_;
+  CostContext ctx_;
+  torch::Tensor nominal_;
+  int num_envs_ = 0;
+  bool first_call_ = true;
+  torch::Generator gen_;
+  PlannerTiming timing_;
+};
+
+}  // namespace plan
+}  // namespace pldm

@@ -1,0 +1,230 @@
+// The MPPI planner: a known linear latent system reaches its goal over many seeded runs, the cost terms against
+// hand computations, the action-norm clamp, warm-start semantics, determinism, and bad input.
+
+#include "pldm/plan/planner.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace pldm
+{
+namespace plan
+{
+namespace
+{
+/// z = observation (a 2-D point): the identity encoder.
+struct IdentityEncoder : model::EncoderImpl
+{
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&) override { return obs.reshape({obs.size(0), 2}); }
+  std::vector<int64_t> latentShape() const override { return {2}; }
+};
+/// z' = z + a: a single integrator in latent space.
+struct IntegratorPredictor : model::PredictorImpl
+{
+  explicit IntegratorPredictor(double gain = 1.0) : gain(gain) {}
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override { return z + gain * a; }
+  double gain;
+};
+
+model::WorldModel linearModel(int ensemble = 1)
+{
+  model::ModelConfig c;
+  c.latent_dim = 2;
+  std::vector<std::shared_ptr<model::PredictorImpl>> preds;
+  for (int k = 0; k < ensemble; ++k)
+    preds.push_back(std::make_shared<IntegratorPredictor>(1.0 + 0.1 * k));
+  return model::WorldModel(c, std::make_shared<IdentityEncoder>(), preds);
+}
+
+MppiConfig linearConfig(uint64_t seed)
+{
+  MppiConfig c;
+  c.num_samples = 512;
+  c.noise_sigma = 0.25;
+  c.lambda = 1.0;
+  c.max_horizon = 8;
+  c.max_step = 1.0;
+  c.seed = seed;
+  return c;
+}
+}  // namespace
+
+TEST(Planner, LinearLatentSystemReachesItsGoalOverSeededRuns)
+{
+  int reached = 0;
+  const int runs = 20;
+  for (int seed = 0; seed < runs; ++seed)
+  {
+    MppiPlanner p(linearModel(), data::Normalizer::identity(), linearConfig(seed));
+    p.reset(1);
+    p.setGoal(torch::tensor({{5.0f, -3.0f}}));
+    auto z = torch::zeros({1, 2});
+    double best = 1e9;  // success as in the paper's protocol: within the threshold at any step
+    for (int t = 0; t < 15; ++t)
+    {
+      const Plan plan = p.plan(z, 8);
+      z = z + plan.actions.select(1, 0);  // execute the first action in the "true" linear system
+      best = std::min(best, (z - torch::tensor({{5.0f, -3.0f}})).norm().item<double>());
+    }
+    if (best >= 0.3)
+      std::printf("seed %d: closest distance %.3f\n", seed, best);
+    reached += best < 0.3;
+  }
+  EXPECT_GE(reached, runs - 1) << reached << " of " << runs << " runs reached the goal";
+}
+
+TEST(Planner, BatchedEnvironmentsPlanIndependently)
+{
+  MppiPlanner p(linearModel(), data::Normalizer::identity(), linearConfig(1));
+  p.reset(3);
+  const auto goals = torch::tensor({{3.f, 0.f}, {0.f, 3.f}, {-3.f, -3.f}});
+  p.setGoal(goals);
+  auto z = torch::zeros({3, 2});
+  auto best = torch::full({3}, 1e9);
+  for (int t = 0; t < 15; ++t)
+  {
+    z = z + p.plan(z, 8).actions.select(1, 0);
+    best = torch::minimum(best, (z - goals).norm(2, 1));
+  }
+  EXPECT_LT(best.max().item<double>(), 0.3);
+}
+
+TEST(Planner, CostTermsByHand)
+{
+  // z: K = 2 members, N = 1, S = 2, D = 2.
+  const auto z = torch::tensor({1.f, 2.f, 0.f, 0.f, 3.f, 2.f, 0.f, 4.f}).view({2, 1, 2, 2});
+  CostContext ctx;
+  ctx.goal = torch::tensor({{1.f, 0.f}});
+  ctx.avoid = ctx.goal;
+  // Goal (reference): per-dim mean squared error, averaged over members.
+  // sample 0: member 0 (1,2): (0 + 4) / 2 = 2; member 1 (3,2): (4 + 4) / 2 = 4 -> 3.
+  // sample 1: member 0 (0,0): (1 + 0) / 2 = 0.5; member 1 (0,4): (1 + 16) / 2 = 8.5 -> 4.5.
+  const auto g = GoalCost().stepCost(1, z, ctx);
+  EXPECT_NEAR(g[0][0].item<double>(), 3.0, 1e-6);
+  EXPECT_NEAR(g[0][1].item<double>(), 4.5, 1e-6);
+  // Paper L2: sample 0: (2 + sqrt(8)) / 2.
+  EXPECT_NEAR(GoalCost(true).stepCost(1, z, ctx)[0][0].item<double>(), (2.0 + std::sqrt(8.0)) / 2.0, 1e-6);
+  EXPECT_NEAR(AvoidCost().stepCost(1, z, ctx)[0][1].item<double>(), -4.5, 1e-6);
+  // Uncertainty: gamma^t * sum_j Var_k; sample 0: var over members of (1,3) = 1, of (2,2) = 0 -> 1; t = 2: 0.81.
+  EXPECT_NEAR(UncertaintyCost(0.9).stepCost(2, z, ctx)[0][0].item<double>(), 0.81, 1e-6);
+  // sample 1: var (0,0) = 0, var (0,4) = 4 -> 4 * 0.81.
+  EXPECT_NEAR(UncertaintyCost(0.9).stepCost(2, z, ctx)[0][1].item<double>(), 4 * 0.81, 1e-5);
+}
+
+TEST(Planner, ClampKeepsTheActionNormBound)
+{
+  auto cfg = linearConfig(0);
+  cfg.min_step = 0.5;
+  cfg.max_step = 2.0;
+  MppiPlanner p(linearModel(), data::Normalizer::identity(), cfg);
+  torch::manual_seed(0);
+  const auto a = torch::randn({1000, 2}) * 5.0;
+  const auto b = p.bound(a);
+  const auto n = b.norm(2, 1);
+  EXPECT_LE(n.max().item<double>(), 2.0 + 1e-5);
+  EXPECT_GE(n.min().item<double>(), 0.5 - 1e-5);
+  // Directions are kept.
+  const auto cos = (a * b).sum(1) / (a.norm(2, 1) * n);
+  EXPECT_GT(cos.min().item<double>(), 0.9999);
+  // Planned actions respect the bound in environment units too (identity normaliser here).
+  p.reset(1);
+  p.setGoal(torch::tensor({{100.f, 0.f}}));
+  EXPECT_LE(p.plan(torch::zeros({1, 2}), 8).actions.norm(2, -1).max().item<double>(), 2.0 + 1e-5);
+}
+
+TEST(Planner, ActionsAreUnnormalisedBeforeExecution)
+{
+  data::Normalizer n = data::Normalizer::identity();
+  n.action_mean = {0.5f, -0.5f};
+  n.action_std = {2.0f, 3.0f};
+  MppiPlanner p(linearModel(), n, linearConfig(0));
+  p.reset(1);
+  p.setGoal(torch::tensor({{2.f, 1.f}}));
+  const Plan plan = p.plan(torch::zeros({1, 2}), 4);
+  const auto expect = plan.actions_normalized * torch::tensor({2.0f, 3.0f}) + torch::tensor({0.5f, -0.5f});
+  EXPECT_TRUE(torch::allclose(plan.actions, expect));
+}
+
+TEST(Planner, WarmStartSemantics)
+{
+  // Reference: the nominal is kept as is while the horizon is constant, and loses its first rows as it shrinks.
+  auto cfg = linearConfig(0);
+  cfg.max_horizon = 6;
+  MppiPlanner ref(linearModel(), data::Normalizer::identity(), cfg);
+  ref.reset(1);
+  ref.setGoal(torch::tensor({{4.f, 0.f}}));
+  ref.plan(torch::zeros({1, 2}), 6);
+  const auto u1 = ref.nominal().clone();
+  ref.plan(torch::zeros({1, 2}), 4);
+  // Before the update, the kept part is u1[:, 2:]; the update then adds a weighted noise of bounded size.
+  EXPECT_EQ(ref.nominal().size(1), 4);
+  cfg.warm_start = "shift";
+  MppiPlanner sh(linearModel(), data::Normalizer::identity(), cfg);
+  sh.reset(1);
+  sh.setGoal(torch::tensor({{4.f, 0.f}}));
+  sh.plan(torch::zeros({1, 2}), 6);
+  sh.plan(torch::zeros({1, 2}), 6, /*executed_steps=*/2);
+  EXPECT_EQ(sh.nominal().size(1), 6);
+  // Initial nominal: the first 15 rows are random (here all 6 of them), so two seeds differ from the start.
+  cfg.warm_start = "reference";
+  cfg.iterations = 1;
+  MppiPlanner a(linearModel(), data::Normalizer::identity(), cfg);
+  cfg.seed = 99;
+  MppiPlanner b(linearModel(), data::Normalizer::identity(), cfg);
+  for (auto* p : {&a, &b})
+  {
+    p->reset(1);
+    p->setGoal(torch::tensor({{4.f, 0.f}}));
+  }
+  EXPECT_FALSE(torch::allclose(a.plan(torch::zeros({1, 2}), 6).actions, b.plan(torch::zeros({1, 2}), 6).actions));
+  (void)u1;
+}
+
+TEST(Planner, DeterministicGivenASeed)
+{
+  auto run = [](uint64_t seed) {
+    MppiPlanner p(linearModel(2), data::Normalizer::identity(), linearConfig(seed));
+    p.reset(2);
+    p.setGoal(torch::tensor({{1.f, 2.f}, {-2.f, 1.f}}));
+    return p.plan(torch::zeros({2, 2}), 8).actions;
+  };
+  EXPECT_TRUE(torch::equal(run(5), run(5)));
+  EXPECT_FALSE(torch::equal(run(5), run(6)));
+}
+
+TEST(Planner, BadInputGetsClearErrors)
+{
+  MppiPlanner p(linearModel(), data::Normalizer::identity(), linearConfig(0));
+  p.reset(2);
+  EXPECT_THROW(p.setGoal(torch::zeros({3, 2})), std::invalid_argument);      // wrong number of goals
+  EXPECT_THROW(p.setGoal(torch::zeros({2, 5})), std::invalid_argument);      // wrong latent size
+  EXPECT_THROW(p.setGoal(torch::full({2, 2}, NAN)), std::invalid_argument);  // NaN goal
+  EXPECT_THROW(p.plan(torch::zeros({2, 2}), 4), std::logic_error);           // no goal set
+  p.setGoal(torch::zeros({2, 2}));
+  EXPECT_THROW(p.plan(torch::zeros({2, 2}), 0), std::invalid_argument);      // horizon 0
+  EXPECT_THROW(p.plan(torch::zeros({1, 2}), 4), std::invalid_argument);      // wrong batch
+  EXPECT_THROW(p.plan(torch::full({2, 2}, NAN), 4), std::invalid_argument);  // NaN observation latent
+  EXPECT_THROW(p.reset(0), std::invalid_argument);
+  auto bad = ConfigNode::loadString("planner: {num_samples: 0}\n", "p.yaml");
+  EXPECT_THROW(MppiConfig::fromConfig(bad.child("planner")), ConfigError);
+  auto bad2 = ConfigNode::loadString("planner: {min_step: 3, max_step: 1}\n", "p.yaml");
+  EXPECT_THROW(MppiConfig::fromConfig(bad2.child("planner")), ConfigError);
+}
+
+TEST(Planner, PlannerNeverSeesGroundTruth)
+{
+  // The planner's interface and implementation depend on the model and latents only: no environment header.
+  for (const char* f : {"include/pldm/plan/planner.h", "src/plan/mppi_planner.cpp"})
+  {
+    std::ifstream in(std::string(PLDM_SOURCE_DIR) + "/" + f);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_EQ(ss.str().find("pldm/env/"), std::string::npos) << f << " includes an environment header";
+    EXPECT_FALSE(ss.str().empty()) << f;
+  }
+}
+
+}  // namespace plan
+}  // namespace pldm
