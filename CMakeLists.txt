@@ -71,6 +71,7 @@ add_library(pldm_learning
   src/train/trainer.cpp
   src/train/probe.cpp
   src/plan/mppi_planner.cpp
+  src/eval/two_rooms_eval.cpp
 )
 target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -85,16 +86,18 @@ foreach(tool pldm_generate pldm_dataset_stats)
   target_link_libraries(${tool} PRIVATE pldm_core CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
-add_executable(pldm_train src/tools/pldm_train.cpp)
-target_link_libraries(pldm_train PRIVATE pldm_learning CLI11::CLI11)
-set_target_properties(pldm_train PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+foreach(tool pldm_train pldm_eval)
+  add_executable(${tool} src/tools/${tool}.cpp)
+  target_link_libraries(${tool} PRIVATE pldm_learning CLI11::CLI11)
+  set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
 add_executable(pldm_runtime_info src/tools/pldm_runtime_info.cpp)
 target_link_libraries(pldm_runtime_info PRIVATE pldm_runtime CLI11::CLI11)
 set_target_properties(pldm_runtime_info PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
-# Python tools get a pldm_ name without .py, so `rosrun pldm pldm_plot_dataset` does not also match scripts/.
-install(PROGRAMS scripts/plot_dataset.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION} RENAME pldm_plot_dataset)
-configure_file(scripts/plot_dataset.py ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/pldm_plot_dataset COPYONLY)
+# Python tools get a pldm_ name without .py, so `rosrun pldm pldm_plot` does not also match scripts/.
+install(PROGRAMS scripts/pldm_plot.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION} RENAME pldm_plot)
+configure_file(scripts/pldm_plot.py ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/pldm_plot COPYONLY)
 
 # ---------------------------------------------------------------------------------------------------------------
 # Benchmarks (machine-readable: run with --benchmark_format=json).
@@ -134,7 +137,7 @@ install(TARGETS pldm_core pldm_runtime pldm_learning
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info pldm_train
+install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info pldm_train pldm_eval
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/pldm/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} PATTERN README.md EXCLUDE)

@@ -13,5 +13,5 @@ rosrun pldm pldm_generate --config "$PLDM_ROOT/config/two_rooms/datasets/good_qu
   --output "$OUT/good_quality.npz" --transitions "${PLDM_TRANSITIONS:-300000}" > "$OUT/generate.json"
 rosrun pldm pldm_dataset_stats "$OUT/good_quality.npz" | tee "$OUT/stats.txt"
 tail -n 1 "$OUT/stats.txt" > "$OUT/stats.json"
-rosrun pldm pldm_plot_dataset "$OUT/good_quality.npz" --stats "$OUT/stats.json" --out "$OUT/trajectories.png"
+rosrun pldm pldm_plot dataset "$OUT/good_quality.npz" --stats "$OUT/stats.json" --out "$OUT/trajectories.png"
 echo "main job done: $OUT/{good_quality.npz,stats.json,trajectories.png}"

@@ -1,0 +1,122 @@
+#!/usr/bin/python3
+"""Plots for pldm: `dataset` draws sample trajectories of a Two-Rooms dataset over its layout with its statistics;
+`eval` draws an evaluation report's episodes (start, goal, actual path, planned path through the probe).
+
+Datasets are read with numpy alone (the documented format), so this doubles as the Python read example:
+
+    d = numpy.load("good.npz")
+    locations, actions, terminals = d["locations"], d["actions"], d["terminals"]
+"""
+import argparse
+import json
+import sys
+
+import numpy as np
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+
+DEFAULT_GEOMETRY = dict(img_size=65, border_wall_loc=5, wall_x=32, wall_width=3, door_y=10, door_space=4)
+
+
+def draw_layout(ax, g):
+    """Physical collision geometry: free space is the open box (lo, hi); the wall slab spans [wl, wr] outside the door."""
+    g = {**DEFAULT_GEOMETRY, **(g or {})}
+    size = g["img_size"]
+    lo, hi = g["border_wall_loc"] - 1, size - g["border_wall_loc"]
+    wl, wr = g["wall_x"] - g["wall_width"] // 2, g["wall_x"] + g["wall_width"] // 2
+    db, dt = g["door_y"] - g["door_space"], g["door_y"] + g["door_space"]
+    wall = dict(color="0.25", lw=0)
+    for r in [((lo - 1, lo - 1), hi - lo + 2, 1), ((lo - 1, hi), hi - lo + 2, 1), ((lo - 1, lo - 1), 1, hi - lo + 2),
+              ((hi, lo - 1), 1, hi - lo + 2), ((wl, lo), wr - wl, db - lo), ((wl, dt), wr - wl, hi - dt)]:
+        ax.add_patch(Rectangle(*r, **wall))
+    ax.set_xlim(-0.5, size - 0.5)
+    ax.set_ylim(size - 0.5, -0.5)  # image convention: y grows downward
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (px)")
+    ax.set_ylabel("y (px, image rows)")
+
+
+def cmd_dataset(args):
+    d = np.load(args.dataset)
+    meta = json.loads(str(d["metadata"])) if "metadata" in d.files else {}
+    stats = None
+    if args.stats:
+        text = sys.stdin.read() if args.stats == "-" else open(args.stats).read()
+        stats = json.loads(text.strip().splitlines()[-1])
+    ends = np.flatnonzero(d["terminals"]) + 1
+    trajs = list(zip(np.concatenate([[0], ends[:-1]]), ends))
+    pick = np.random.default_rng(args.seed).choice(len(trajs), size=min(args.n, len(trajs)), replace=False)
+    loc = d["locations"]
+    fig, ax = plt.subplots(figsize=(6.4, 6.8), dpi=120)
+    draw_layout(ax, meta.get("generator", {}).get("geometry"))
+    cmap = plt.get_cmap("tab20")
+    for k, i in enumerate(pick):
+        s, e = trajs[i]
+        xy = loc[s:e]
+        ax.plot(xy[:, 0], xy[:, 1], "-", lw=1.0, color=cmap(k % 20), alpha=0.9)
+        ax.plot(xy[0, 0], xy[0, 1], "o", ms=3.5, color=cmap(k % 20))
+    name = meta.get("generator", {}).get("name", args.dataset)
+    title = f"{name}: {len(pick)} of {len(trajs)} trajectories (dots = starts)"
+    if stats:
+        title += (f"\n{stats['transitions']:,} transitions, door-passing {100 * stats['door_passing_fraction']:.1f} %,"
+                  f" mean spread {stats['mean_max_pairwise_distance_px']:.1f} px")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(args.out)
+    print(f"wrote {args.out}")
+
+
+def cmd_eval(args):
+    rep = json.load(open(args.report))
+    runs = rep.get("runs", [rep])
+    episodes = [e for e in runs[0]["episode_results"] if "path" in e]
+    if not episodes:
+        sys.exit("the report holds no recorded paths (eval.record_paths = 0)")
+    cols = min(4, len(episodes))
+    rows = (len(episodes) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.4 * rows), dpi=110, squeeze=False)
+    for ax, e in zip(axes.flat, episodes):
+        draw_layout(ax, rep.get("geometry"))
+        p = np.asarray(e["path"])
+        ax.plot(p[:, 0], p[:, 1], "-", color="tab:blue", lw=1.2, label="actual")
+        if e.get("planned_path"):
+            q = np.asarray(e["planned_path"])
+            ax.plot(q[:, 0], q[:, 1], "--", color="tab:orange", lw=1.0, label="first plan (probe)")
+        ax.plot(*e["start"], "o", color="tab:green", ms=5, label="start")
+        ax.plot(*e["goal"], "*", color="tab:red", ms=9, label="goal")
+        ax.set_title(("success" if e["success"] else "fail") + f", min dist {e['min_distance']:.1f} px", fontsize=8)
+        ax.set_xlabel("")
+        ax.set_ylabel("")
+    for ax in list(axes.flat)[len(episodes):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=6, loc="lower left")
+    fig.suptitle(f"success {100 * rep['success_rate']:.1f} % over {rep['episodes']} episodes, "
+                 f"re-plan median {rep['replan_ms_median']:.1f} ms", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(args.out)
+    print(f"wrote {args.out}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    d = sub.add_parser("dataset", help="sample trajectories of a dataset")
+    d.add_argument("dataset")
+    d.add_argument("--out", required=True, help="output PNG")
+    d.add_argument("--stats", help="JSON file (or '-') with pldm_dataset_stats output to print in the title")
+    d.add_argument("-n", type=int, default=24, help="trajectories to draw")
+    d.add_argument("--seed", type=int, default=0)
+    d.set_defaults(fn=cmd_dataset)
+    e = sub.add_parser("eval", help="episodes of a pldm_eval report")
+    e.add_argument("report")
+    e.add_argument("--out", required=True, help="output PNG")
+    e.set_defaults(fn=cmd_eval)
+    args = ap.parse_args()
+    args.fn(args)
+
+
+if __name__ == "__main__":
+    main()

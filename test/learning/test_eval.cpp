@@ -1,0 +1,112 @@
+// MPC evaluation end to end: a small model trained for a few hundred steps plans easy Two-Rooms episodes to
+// success; the report is complete and reproducible; ground truth only scores.
+
+#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/train/trainer.h"
+#include "../core/test_util.h"
+
+#include <gtest/gtest.h>
+
+namespace pldm
+{
+namespace eval
+{
+namespace
+{
+/// Trains the e2e model once for every test in this file (about 25 s on one core).
+const train::LoadedModel& trainedModel()
+{
+  static test::TempDir dir;
+  static train::LoadedModel m = [] {
+    auto cfg = train::TrainConfig::fromFile(test::source("test/data/e2e_train.yaml"));
+    train::Trainer(cfg, dir.file("e2e"), false).run();
+    return train::loadModel(dir.file("e2e/checkpoint.pt"));
+  }();
+  return m;
+}
+
+plan::MppiConfig easyPlanner()
+{
+  plan::MppiConfig p;
+  p.num_samples = 300;
+  p.max_horizon = 40;
+  return p;
+}
+
+EvalConfig easyEval(int episodes)
+{
+  EvalConfig e;
+  e.episodes = episodes;
+  e.max_steps = 50;
+  e.level = "easy";
+  e.batch_envs = episodes;
+  e.record_paths = 2;
+  return e;
+}
+}  // namespace
+
+TEST(Eval, TrainedModelPlansEasyEpisodesToSuccess)
+{
+  const auto& m = trainedModel();
+  const auto r = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), easyEval(10), nullptr);
+  EXPECT_EQ(r.episodes, 10);
+  EXPECT_GE(r.success_rate, 0.7) << "success " << r.success_rate;
+  EXPECT_GT(r.mean_steps_to_success, 0.0);
+  EXPECT_LE(r.mean_steps_to_success, 50.0);
+  EXPECT_EQ(r.replan_ms.size(), 50u);  // one planner call per step, all envs batched
+  EXPECT_GT(r.replan_ms_median, 0.0);
+  EXPECT_GE(r.replan_ms_p95, r.replan_ms_median);
+  ASSERT_EQ(r.records.size(), 10u);
+  EXPECT_EQ(r.records[0].path.size(), 51u);  // recorded: start + 50 steps
+  EXPECT_TRUE(r.records[5].path.empty());    // not recorded
+  for (const auto& rec : r.records)
+    if (rec.success)
+      EXPECT_LT(rec.min_distance, std::sqrt(2.0));
+  const auto j = r.toJson();
+  for (const char* k : {"success_rate", "episodes", "replan_ms_median", "replan_ms_p95", "threads"})
+    EXPECT_TRUE(j.contains(k)) << k;
+}
+
+TEST(Eval, EpisodesAreSeededAndIndependentOfTheBatchSize)
+{
+  const auto& m = trainedModel();
+  auto a_cfg = easyEval(4);
+  auto b_cfg = easyEval(4);
+  b_cfg.batch_envs = 2;
+  const auto a = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), a_cfg, nullptr);
+  const auto b = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), b_cfg, nullptr);
+  for (int i = 0; i < 4; ++i)
+  {
+    EXPECT_EQ(a.records[i].start, b.records[i].start);
+    EXPECT_EQ(a.records[i].goal, b.records[i].goal);
+  }
+  b_cfg.seed = 7;
+  const auto c = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), b_cfg, nullptr);
+  EXPECT_NE(a.records[0].start, c.records[0].start);
+}
+
+TEST(Eval, BadEvalConfigNamesTheKey)
+{
+  auto c = ConfigNode::loadString("eval: {episodes: 0}\n", "e.yaml");
+  EXPECT_THROW(EvalConfig::fromConfig(c.child("eval")), ConfigError);
+  auto d = ConfigNode::loadString("eval: {level: hard}\n", "e.yaml");
+  EXPECT_THROW(EvalConfig::fromConfig(d.child("eval")), ConfigError);
+  EXPECT_THROW(LocationProbe("/nonexistent/probe.pt"), std::runtime_error);
+}
+
+TEST(Eval, ObservationsAreEncodedWithTheTrainingNormaliser)
+{
+  const auto& m = trainedModel();
+  std::vector<uint8_t> obs(2 * 65 * 65);
+  env::renderObservation(env::TwoRoomsGeometry(), Eigen::Vector2d(20, 30), obs.data());
+  auto model = m.model;
+  const auto z = encodeObservations(model, m.meta.normalizer, obs.data(), 1, 65);
+  std::vector<float> norm(2 * 65 * 65);
+  m.meta.normalizer.normalizeObservation(obs.data(), 65 * 65, norm.data());
+  torch::NoGradGuard ng;
+  const auto direct = model->encode(torch::from_blob(norm.data(), {1, 2, 65, 65}).contiguous(torch::MemoryFormat::ChannelsLast));
+  EXPECT_TRUE(torch::allclose(z, direct, 1e-5, 1e-5));
+}
+
+}  // namespace eval
+}  // namespace pldm
