@@ -1,6 +1,8 @@
 #include "pldm/eval/two_rooms_eval.h"
 
 #include <ATen/Parallel.h>
+#include "pldm/common/stopwatch.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -15,11 +17,7 @@ namespace eval
 {
 namespace
 {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0)
-{
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+using Clock = SteadyClock;
 
 double percentile(std::vector<double> v, double q)
 {

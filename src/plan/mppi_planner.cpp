@@ -1,5 +1,7 @@
 #include "pldm/plan/planner.h"
 
+#include "pldm/common/stopwatch.h"
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -12,11 +14,7 @@ namespace plan
 {
 namespace
 {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0)
-{
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+using Clock = SteadyClock;
 }  // namespace
 
 torch::Tensor GoalCost::stepCost(int, const torch::Tensor& z, const CostContext& ctx) const
