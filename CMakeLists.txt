@@ -86,7 +86,7 @@ foreach(tool pldm_generate pldm_dataset_stats)
   target_link_libraries(${tool} PRIVATE pldm_core CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
-foreach(tool pldm_train pldm_eval)
+foreach(tool pldm_train pldm_eval pldm_latent_map)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} PRIVATE pldm_learning CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -126,7 +126,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_learning PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
   target_precompile_headers(test_learning PRIVATE <torch/torch.h>)
-  add_dependencies(test_learning pldm_train)
+  add_dependencies(test_learning pldm_train pldm_latent_map)
 
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
   target_link_libraries(test_runtime pldm_runtime gtest_main)
@@ -137,7 +137,7 @@ install(TARGETS pldm_core pldm_runtime pldm_learning
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info pldm_train pldm_eval
+install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info pldm_train pldm_eval pldm_latent_map
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/pldm/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} PATTERN README.md EXCLUDE)

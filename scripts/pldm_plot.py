@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Plots for pldm: `dataset` draws sample trajectories of a Two-Rooms dataset over its layout with its statistics;
-`eval` draws an evaluation report's episodes (start, goal, actual path, planned path through the probe).
+`eval` draws an evaluation report's episodes (start, goal, actual path, planned path through the probe);
+`latent` draws latent goal-cost maps written by pldm_latent_map.
 
 Datasets are read with numpy alone (the documented format), so this doubles as the Python read example:
 
@@ -100,6 +101,25 @@ def cmd_eval(args):
     print(f"wrote {args.out}")
 
 
+def cmd_latent(args):
+    fig, axes = plt.subplots(1, len(args.csv), figsize=(4.6 * len(args.csv), 4.4), dpi=110, squeeze=False)
+    for ax, path, label in zip(axes.flat, args.csv, args.labels or args.csv):
+        header = open(path).readline()
+        d = np.loadtxt(path, delimiter=",", comments="#")
+        lo = int(header.split("y = ")[1].split("..")[0])
+        hi = lo + d.shape[0] - 1
+        goal = [float(v) for v in header.rsplit("goal ", 1)[1].split()]
+        im = ax.imshow(d, extent=(lo - 0.5, hi + 0.5, hi + 0.5, lo - 0.5), cmap="viridis")
+        ax.plot(*goal, "r*", ms=10)
+        ax.set_title(f"{label}: latent goal cost", fontsize=9)
+        ax.set_xlabel("x (px)")
+        ax.set_ylabel("y (px)")
+        fig.colorbar(im, ax=ax, shrink=0.8)
+    fig.tight_layout()
+    fig.savefig(args.out)
+    print(f"wrote {args.out}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -114,6 +134,11 @@ def main():
     e.add_argument("report")
     e.add_argument("--out", required=True, help="output PNG")
     e.set_defaults(fn=cmd_eval)
+    m = sub.add_parser("latent", help="latent goal-cost maps written by pldm_latent_map")
+    m.add_argument("csv", nargs="+")
+    m.add_argument("--labels", nargs="*")
+    m.add_argument("--out", required=True, help="output PNG")
+    m.set_defaults(fn=cmd_latent)
     args = ap.parse_args()
     args.fn(args)
 

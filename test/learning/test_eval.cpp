@@ -7,20 +7,28 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 namespace pldm
 {
 namespace eval
 {
 namespace
 {
+test::TempDir& runDir()
+{
+  static test::TempDir dir;
+  return dir;
+}
+
 /// Trains the e2e model once for every test in this file (about 25 s on one core).
 const train::LoadedModel& trainedModel()
 {
-  static test::TempDir dir;
   static train::LoadedModel m = [] {
     auto cfg = train::TrainConfig::fromFile(test::source("test/data/e2e_train.yaml"));
-    train::Trainer(cfg, dir.file("e2e"), false).run();
-    return train::loadModel(dir.file("e2e/checkpoint.pt"));
+    train::Trainer(cfg, runDir().file("e2e"), false).run();
+    return train::loadModel(runDir().file("e2e/checkpoint.pt"));
   }();
   return m;
 }
@@ -83,6 +91,42 @@ TEST(Eval, EpisodesAreSeededAndIndependentOfTheBatchSize)
   b_cfg.seed = 7;
   const auto c = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), b_cfg, nullptr);
   EXPECT_NE(a.records[0].start, c.records[0].start);
+}
+
+TEST(Eval, LatentMapHasItsMinimumAtTheGoal)
+{
+  trainedModel();
+  const std::string csv = runDir().file("map.csv");
+  auto r = test::run(test::bin("pldm_latent_map") + " --checkpoint " + runDir().file("e2e/checkpoint.pt") +
+                     " --goal 45 30 --output " + csv);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  int rows = 0, best_x = -1, best_y = -1;
+  double best = 1e9;
+  while (std::getline(in, line))
+  {
+    std::stringstream ss(line);
+    std::string tok;
+    int cols = 0;
+    while (std::getline(ss, tok, ','))
+    {
+      const double v = std::stod(tok);
+      ASSERT_TRUE(std::isfinite(v));
+      if (v < best)
+        best = v, best_x = 5 + cols, best_y = 5 + rows;
+      ++cols;
+    }
+    ASSERT_EQ(cols, 55);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 55);
+  EXPECT_LE(std::abs(best_x - 45) + std::abs(best_y - 30), 2) << "minimum at " << best_x << ", " << best_y;
+  r = test::run(test::bin("pldm_latent_map") + " --checkpoint " + runDir().file("e2e/checkpoint.pt") +
+                " --goal 80 30 --output " + csv);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("outside the free box"), std::string::npos) << r.output;
 }
 
 TEST(Eval, BadEvalConfigNamesTheKey)
