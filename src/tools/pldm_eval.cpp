@@ -60,7 +60,7 @@ int main(int argc, char** argv)
       auto lm = pldm::train::loadModel(ck);
       if (lm.meta.env != "two_rooms")
         throw std::runtime_error(fmt::format("{}: a checkpoint for env `{}`, not two_rooms", ck, lm.meta.env));
-      pldm::env::TwoRoomsGeometry g;  // the paper's fixed layout; datasets with another layout record theirs
+      const pldm::env::TwoRoomsGeometry g = pldm::train::checkpointGeometry(lm.meta);  // the layout it was trained on
       std::unique_ptr<pldm::eval::LocationProbe> probe;
       const auto probe_path = std::filesystem::path(ck).parent_path() / "probe.pt";
       if (std::filesystem::exists(probe_path))

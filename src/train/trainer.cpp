@@ -297,6 +297,7 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
   CheckpointMeta meta;
   meta.total_steps = s.run_steps;
   meta.config = s.cfg.toJson();
+  meta.config["geometry"] = s.geometry.toJson();  // the layout the model saw, for evaluators
   meta.normalizer = s.normalizer;
   meta.env = s.cfg.env;
 
