@@ -90,13 +90,15 @@ Normalizer fitNormalizer(const TrajectoryDataset& ds, const env::TwoRoomsGeometr
   std::vector<float> mm(2 * static_cast<size_t>(plane));
   Normalizer raw;  // min-max only: mean 0, std 1
   raw.state_std = {1.f - 1e-6f, 1.f - 1e-6f};
+  const std::vector<uint8_t> walls = env::renderWalls(g);
+  std::memcpy(obs.data() + plane, walls.data(), static_cast<size_t>(plane));
   Rng rng = Rng::derive(seed, 77);
   double ps[2] = {0, 0}, pq[2] = {0, 0};
   const int64_t frames = std::max<int64_t>(1, sample_frames);
   for (int64_t f = 0; f < frames; ++f)
   {
     const int64_t r = rng.uniformInt(0, rows - 1);
-    env::renderObservation(g, Eigen::Vector2d(ds.locations[2 * r], ds.locations[2 * r + 1]), obs.data());
+    env::renderDot(g, Eigen::Vector2d(ds.locations[2 * r], ds.locations[2 * r + 1]), obs.data());
     raw.normalizeObservation(obs.data(), plane, mm.data());
     for (int c = 0; c < 2; ++c)
     {

@@ -18,6 +18,7 @@ namespace eval
 namespace
 {
 using Clock = SteadyClock;
+}  // namespace
 
 double percentile(std::vector<double> v, double q)
 {
@@ -28,7 +29,6 @@ double percentile(std::vector<double> v, double q)
   const size_t lo = static_cast<size_t>(std::floor(pos)), hi = static_cast<size_t>(std::ceil(pos));
   return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
 }
-}  // namespace
 
 EvalConfig EvalConfig::fromConfig(const ConfigNode& n)
 {
@@ -217,11 +217,12 @@ EvalReport evaluateTwoRooms(model::WorldModel model, const data::Normalizer& nor
                     {px[i][h][0].item<float>(), px[i][h][1].item<float>()});
         }
       }
-      const auto a = current.actions.select(1, std::min<int64_t>(k, current.actions.size(1) - 1));
+      const auto a = current.actions.select(1, std::min<int64_t>(k, current.actions.size(1) - 1)).contiguous();
+      const auto acc = a.accessor<float, 2>();
       for (int i = 0; i < n; ++i)
       {
-        actions(i, 0) = a[i][0].item<double>();
-        actions(i, 1) = a[i][1].item<double>();
+        actions(i, 0) = acc[i][0];
+        actions(i, 1) = acc[i][1];
       }
       env.step(actions);
       score(t + 1);

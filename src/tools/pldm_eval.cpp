@@ -1,6 +1,7 @@
 // pldm_eval: the paper's Two-Rooms MPC evaluation of one or more checkpoints (one per training seed).
 // Writes a JSON report (success rate, standard error over seeds, re-plan latency, resolved config, hashes).
 
+#include "pldm/common/hash.h"
 #include "pldm/eval/two_rooms_eval.h"
 #include "pldm/runtime/torch_runtime.h"
 #include "pldm/train/checkpoint.h"
@@ -16,13 +17,12 @@ namespace
 std::string fileHash(const std::string& path)
 {
   std::ifstream in(path, std::ios::binary);
-  uint64_t h = 1469598103934665603ULL;
+  uint64_t h = pldm::kFnv1aOffset;
   char buf[1 << 16];
   while (in)
   {
     in.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < in.gcount(); ++i)
-      h = (h ^ static_cast<uint8_t>(buf[i])) * 1099511628211ULL;
+    h = pldm::fnv1a(h, buf, static_cast<size_t>(in.gcount()));
   }
   return fmt::format("fnv1a64:{:016x}", h);
 }
@@ -87,8 +87,6 @@ int main(int argc, char** argv)
       mean += v / rates.size();
     for (double v : rates)
       var += (v - mean) * (v - mean) / std::max<size_t>(1, rates.size() - 1);
-    std::sort(latencies.begin(), latencies.end());
-    auto pct = [&](double q) { return latencies.empty() ? 0.0 : latencies[static_cast<size_t>(q * (latencies.size() - 1))]; };
     nlohmann::json report = {
         {"success_rate", mean},
         {"success_rate_stderr", rates.size() > 1 ? std::sqrt(var / rates.size()) : 0.0},
@@ -96,8 +94,8 @@ int main(int argc, char** argv)
         {"seeds", rates.size()},
         {"episodes", eval_cfg.episodes},
         {"mean_steps_to_success", runs[0]["mean_steps_to_success"]},
-        {"replan_ms_median", pct(0.5)},
-        {"replan_ms_p95", pct(0.95)},
+        {"replan_ms_median", pldm::eval::percentile(latencies, 0.5)},
+        {"replan_ms_p95", pldm::eval::percentile(latencies, 0.95)},
         {"threads", info.threads},
         {"eval_seed", eval_cfg.seed},
         {"config", {{"planner", planner_cfg.toJson()}, {"eval", eval_cfg.toJson()}}},

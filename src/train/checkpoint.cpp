@@ -1,5 +1,6 @@
 #include "pldm/train/checkpoint.h"
 
+#include "pldm/common/hash.h"
 #include "pldm/data/npz.h"
 
 #include <fcntl.h>
@@ -33,17 +34,12 @@ std::string tensorString(const torch::Tensor& t)
 /// FNV-1a over every named tensor's name and bytes, in order.
 uint64_t checksum(const std::vector<std::pair<std::string, torch::Tensor>>& tensors)
 {
-  uint64_t h = 1469598103934665603ULL;
-  auto mix = [&](const void* data, size_t n) {
-    const auto* p = static_cast<const uint8_t*>(data);
-    for (size_t i = 0; i < n; ++i)
-      h = (h ^ p[i]) * 1099511628211ULL;
-  };
+  uint64_t h = kFnv1aOffset;
   for (const auto& kv : tensors)
   {
-    mix(kv.first.data(), kv.first.size());
+    h = fnv1a(h, kv.first.data(), kv.first.size());
     const auto c = kv.second.detach().contiguous().to(torch::kCPU);
-    mix(c.data_ptr(), static_cast<size_t>(c.numel()) * c.element_size());
+    h = fnv1a(h, c.data_ptr(), static_cast<size_t>(c.numel()) * c.element_size());
   }
   return h;
 }

@@ -369,20 +369,17 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
       if (last_std < s.cfg.run.collapse_std)
         spdlog::warn("embedding collapse: the mean per-dimension std of z_0 over the batch is {:.4f} < {} "
                      "(run.collapse_std); check the variance/covariance coefficients", last_std, s.cfg.run.collapse_std);
-      if (!header_written)
-      {
-        csv << "step,lr,steps_per_s,embedding_std";
-        for (const auto& kv : out.terms)
-        {
-          csv << "," << kv.first;
-          s.csv_columns.push_back(kv.first);
-        }
-        csv << "\n";
-        header_written = true;
-      }
       if (s.csv_columns.empty())
         for (const auto& kv : out.terms)
           s.csv_columns.push_back(kv.first);
+      if (!header_written)
+      {
+        csv << "step,lr,steps_per_s,embedding_std";
+        for (const auto& c : s.csv_columns)
+          csv << "," << c;
+        csv << "\n";
+        header_written = true;
+      }
       csv << s.step << "," << lr << "," << p.steps_per_s << "," << last_std;
       for (const auto& c : s.csv_columns)
         csv << "," << p.losses[c];

@@ -81,6 +81,9 @@ struct EvalReport
   nlohmann::json toJson(bool with_paths = true) const;
 };
 
+/// The q-quantile (0..1) of `v` with linear interpolation; 0 for an empty vector.
+double percentile(std::vector<double> v, double q);
+
 /// Encodes rendered uint8 observations [N, 2, H, W] with the reference normalisation.
 torch::Tensor encodeObservations(model::WorldModel& model, const data::Normalizer& normalizer, const uint8_t* obs,
                                  int n, int img_size, bool channels_last = true);
