@@ -72,6 +72,7 @@ add_library(pldm_learning
   src/train/probe.cpp
   src/plan/mppi_planner.cpp
   src/eval/two_rooms_eval.cpp
+  src/eval/experiment.cpp
 )
 target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -86,7 +87,7 @@ foreach(tool pldm_generate pldm_dataset_stats)
   target_link_libraries(${tool} PRIVATE pldm_core CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
-foreach(tool pldm_train pldm_eval pldm_latent_map)
+foreach(tool pldm_train pldm_eval pldm_latent_map pldm_experiment)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} PRIVATE pldm_learning CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -107,6 +108,7 @@ if(benchmark_FOUND)
   target_link_libraries(pldm_bench_data PRIVATE pldm_core benchmark::benchmark)
   add_executable(pldm_bench_train bench/bench_train.cpp)
   target_link_libraries(pldm_bench_train PRIVATE pldm_learning benchmark::benchmark)
+  target_compile_definitions(pldm_bench_train PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   set_target_properties(pldm_bench_data pldm_bench_train PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
@@ -126,7 +128,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_learning PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
   target_precompile_headers(test_learning PRIVATE <torch/torch.h>)
-  add_dependencies(test_learning pldm_train pldm_latent_map)
+  add_dependencies(test_learning pldm_train pldm_latent_map pldm_experiment)
 
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
   target_link_libraries(test_runtime pldm_runtime gtest_main)
@@ -137,7 +139,7 @@ install(TARGETS pldm_core pldm_runtime pldm_learning
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info pldm_train pldm_eval pldm_latent_map
+install(TARGETS pldm_generate pldm_dataset_stats pldm_runtime_info pldm_train pldm_eval pldm_latent_map pldm_experiment
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/pldm/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} PATTERN README.md EXCLUDE)

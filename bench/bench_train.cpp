@@ -5,9 +5,13 @@
 #include "pldm/data/window_loader.h"
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
+#include "pldm/plan/planner.h"
 #include "pldm/runtime/torch_runtime.h"
+#include "pldm/train/trainer.h"
 
 #include <benchmark/benchmark.h>
+
+#include <chrono>
 
 namespace
 {
@@ -93,6 +97,52 @@ void BM_PredictorRollout(benchmark::State& state)
   state.SetLabel(which == 0 ? "faithful gru-512" : "fast mlp-32");
 }
 BENCHMARK(BM_PredictorRollout)->ArgsProduct({{0, 1}, {500}, {16, 96}})->Unit(benchmark::kMillisecond)->UseRealTime();
+/// One full MPC re-plan of the shipped default model (config/two_rooms/train/fast.yaml) with the shipped fast eval
+/// planner (config/two_rooms/eval/fast.yaml): encode the observation, then one MPPI call over the whole horizon,
+/// for `envs` robots planned together. Weights are random: the cost of a re-plan does not depend on them.
+void BM_Replan(benchmark::State& state)
+{
+  const int envs = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  runtime::initTorchRuntime({threads, true});
+  const auto tc = train::TrainConfig::fromFile(PLDM_SOURCE_DIR "/config/two_rooms/train/fast.yaml");
+  auto root = ConfigNode::loadFile(PLDM_SOURCE_DIR "/config/two_rooms/eval/fast.yaml");
+  const auto pc = plan::MppiConfig::fromConfig(root.child("planner"));
+  torch::manual_seed(0);
+  auto m = model::makeWorldModel(tc.model);
+  m->eval();
+  {
+    torch::NoGradGuard ng;
+    for (auto& p : m->parameters())
+      if (p.dim() == 4)
+        p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
+  }
+  plan::MppiPlanner planner(m, data::Normalizer::identity(), pc);
+  planner.reset(envs);
+  const auto obs = torch::randn({envs, 2, 65, 65}).contiguous(torch::MemoryFormat::ChannelsLast);
+  {
+    torch::NoGradGuard ng;
+    planner.setGoal(m->encode(torch::randn({envs, 2, 65, 65}).contiguous(torch::MemoryFormat::ChannelsLast)));
+  }
+  auto replan = [&]() {
+    torch::NoGradGuard ng;
+    return planner.plan(m->encode(obs), pc.max_horizon, 1).actions;
+  };
+  replan();  // warm-up: allocator cache and oneDNN primitives
+  double total_ms = 0.0;
+  for (auto _ : state)
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(replan().data_ptr());
+    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+  state.counters["ms_per_env"] = total_ms / static_cast<double>(state.iterations()) / envs;
+  state.counters["threads"] = threads;
+  state.counters["samples"] = pc.num_samples;
+  state.counters["horizon"] = pc.max_horizon;
+  state.SetLabel(tc.model.encoder + "+" + tc.model.predictor);
+}
+BENCHMARK(BM_Replan)->ArgsProduct({{1, 20}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 }  // namespace
 
 BENCHMARK_MAIN();

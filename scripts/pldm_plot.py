@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Plots for pldm: `dataset` draws sample trajectories of a Two-Rooms dataset over its layout with its statistics;
 `eval` draws an evaluation report's episodes (start, goal, actual path, planned path through the probe);
-`latent` draws latent goal-cost maps written by pldm_latent_map.
+`latent` draws latent goal-cost maps written by pldm_latent_map; `sweep` draws a pldm_experiment results.json in the
+paper's style (success against the knob, mean and standard error over training seeds, seeds as dots).
 
 Datasets are read with numpy alone (the documented format), so this doubles as the Python read example:
 
@@ -120,6 +121,44 @@ def cmd_latent(args):
     print(f"wrote {args.out}")
 
 
+def _paper_value(text):
+    """The paper's number for a point ("97.8 +- 0.7", "~80") as a float percentage, or None."""
+    try:
+        return float(str(text).replace("~", "").split("+-")[0].split("±")[0].strip())
+    except ValueError:
+        return None
+
+
+def cmd_sweep(args):
+    r = json.load(open(args.results))
+    pts = r["points"]
+    if not pts:
+        sys.exit("results.json holds no finished points")
+    x = np.array([p["x"] for p in pts], dtype=float)
+    m = np.array([100 * p["success_mean"] for p in pts])
+    e = np.array([100 * p["success_stderr"] for p in pts])
+    fig, ax = plt.subplots(figsize=(5.2, 3.8), dpi=120)
+    ax.errorbar(x, m, yerr=e, fmt="o-", color="C0", capsize=3, label=f"PLDM here ({len(r['seeds'])} seeds)")
+    for p in pts:
+        ax.plot([p["x"]] * len(p["runs"]), [100 * q["success_rate"] for q in p["runs"]], ".", color="C0", alpha=0.35)
+    paper = [(p["x"], _paper_value(p["paper"])) for p in pts if "paper" in p and _paper_value(p["paper"]) is not None]
+    if paper:
+        ax.plot(*zip(*paper), "s--", color="C3", mfc="none", label="PLDM, paper")
+    if r.get("log_x"):
+        ax.set_xscale("log")
+    ax.set_xticks(x)
+    ax.set_xticklabels([p["label"] for p in pts], rotation=30 if len(pts) > 5 else 0)
+    ax.set_ylim(-3, 103)
+    ax.set_xlabel(r.get("knob", "knob"))
+    ax.set_ylabel("success rate (%)")
+    ax.set_title(r.get("name", ""), fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(args.out)
+    print(f"wrote {args.out}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -139,6 +178,10 @@ def main():
     m.add_argument("--labels", nargs="*")
     m.add_argument("--out", required=True, help="output PNG")
     m.set_defaults(fn=cmd_latent)
+    w = sub.add_parser("sweep", help="a pldm_experiment results.json: success against the knob")
+    w.add_argument("results")
+    w.add_argument("--out", required=True, help="output PNG")
+    w.set_defaults(fn=cmd_sweep)
     args = ap.parse_args()
     args.fn(args)
 

@@ -42,6 +42,7 @@ EvalConfig EvalConfig::fromConfig(const ConfigNode& n)
   c.success_distance = n.getDouble("success_distance", c.success_distance, 1e-6, 1000.0);
   c.batch_envs = static_cast<int>(n.getInt("batch_envs", c.batch_envs, 1, 100000));
   c.record_paths = static_cast<int>(n.getInt("record_paths", c.record_paths, 0, 100000));
+  c.stop_on_success = n.getBool("stop_on_success", c.stop_on_success);
   return c;
 }
 
@@ -49,7 +50,8 @@ nlohmann::json EvalConfig::toJson() const
 {
   return {{"episodes", episodes},       {"max_steps", max_steps}, {"replan_every", replan_every},
           {"level", level},             {"easy_span_steps", easy_span_steps}, {"seed", seed},
-          {"success_distance", success_distance}, {"batch_envs", batch_envs}, {"record_paths", record_paths}};
+          {"success_distance", success_distance}, {"batch_envs", batch_envs}, {"record_paths", record_paths},
+          {"stop_on_success", stop_on_success}};
 }
 
 LocationProbe::LocationProbe(const std::string& path)
@@ -111,6 +113,7 @@ nlohmann::json EvalReport::toJson(bool with_paths) const
           {"mean_steps_to_success", mean_steps_to_success},
           {"replan_ms_median", replan_ms_median},
           {"replan_ms_p95", replan_ms_p95},
+          {"replan_ms_per_env_median", percentile(replan_ms_per_env, 0.5)},
           {"encode_ms_median", percentile(encode_ms, 0.5)},
           {"episode_seconds_mean", episode_seconds_mean},
           {"threads", threads},
@@ -170,6 +173,12 @@ EvalReport evaluateTwoRooms(model::WorldModel model, const data::Normalizer& nor
       goal_env.render(obs.data());
     }
     planner.reset(n);
+    {
+      std::vector<uint64_t> ids(static_cast<size_t>(n));
+      for (int i = 0; i < n; ++i)
+        ids[static_cast<size_t>(i)] = static_cast<uint64_t>(first + i);  // streams follow episodes, not batches
+      planner.seedStreams(ids);
+    }
     planner.setGoal(encodeObservations(model, normalizer, obs.data(), n, geometry.img_size));
 
     std::vector<double> min_dist(static_cast<size_t>(n), 1e9);
@@ -194,18 +203,50 @@ EvalReport evaluateTwoRooms(model::WorldModel model, const data::Normalizer& nor
     push_path();
     plan::Plan current;
     env::BatchMatrix actions(n, 2);
+    std::vector<int64_t> active(static_cast<size_t>(n));  // environments still planned, in planner order
+    for (int i = 0; i < n; ++i)
+      active[static_cast<size_t>(i)] = i;
+    std::vector<uint8_t> active_obs;
     for (int t = 0; t < cfg.max_steps; ++t)
     {
       const int k = t % cfg.replan_every;
       if (k == 0)
       {
+        if (cfg.stop_on_success && t > 0)
+        {
+          std::vector<int64_t> keep_pos, keep_env;
+          for (size_t j = 0; j < active.size(); ++j)
+            if (first_success[static_cast<size_t>(active[j])] < 0)
+            {
+              keep_pos.push_back(static_cast<int64_t>(j));
+              keep_env.push_back(active[j]);
+            }
+          if (keep_env.empty())
+            break;  // every episode of the batch is decided
+          if (keep_env.size() < active.size())
+          {
+            planner.retain(keep_pos);
+            active = keep_env;
+          }
+        }
         const auto t0 = Clock::now();
         env.render(obs.data());
-        const auto z = encodeObservations(model, normalizer, obs.data(), n, geometry.img_size);
+        const int m = static_cast<int>(active.size());
+        const uint8_t* enc_obs = obs.data();
+        if (m < n)
+        {
+          active_obs.resize(static_cast<size_t>(m * obs_size));
+          for (int j = 0; j < m; ++j)
+            std::copy_n(obs.data() + active[static_cast<size_t>(j)] * obs_size, obs_size,
+                        active_obs.data() + static_cast<int64_t>(j) * obs_size);
+          enc_obs = active_obs.data();
+        }
+        const auto z = encodeObservations(model, normalizer, enc_obs, m, geometry.img_size);
         const double enc = msSince(t0);
         current = planner.plan(z, cfg.max_steps - t, t == 0 ? 0 : cfg.replan_every);
         report.encode_ms.push_back(enc);
         report.replan_ms.push_back(msSince(t0));
+        report.replan_ms_per_env.push_back(report.replan_ms.back() / m);
         if (t == 0 && probe)
         {
           const int64_t H = current.latents.size(1);
@@ -219,10 +260,11 @@ EvalReport evaluateTwoRooms(model::WorldModel model, const data::Normalizer& nor
       }
       const auto a = current.actions.select(1, std::min<int64_t>(k, current.actions.size(1) - 1)).contiguous();
       const auto acc = a.accessor<float, 2>();
-      for (int i = 0; i < n; ++i)
+      actions.setZero();  // decided episodes stand still
+      for (size_t j = 0; j < active.size(); ++j)
       {
-        actions(i, 0) = acc[i][0];
-        actions(i, 1) = acc[i][1];
+        actions(active[j], 0) = acc[static_cast<int64_t>(j)][0];
+        actions(active[j], 1) = acc[static_cast<int64_t>(j)][1];
       }
       env.step(actions);
       score(t + 1);

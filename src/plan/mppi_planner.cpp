@@ -42,6 +42,7 @@ MppiConfig MppiConfig::fromConfig(const ConfigNode& n)
   c.num_samples = static_cast<int>(n.getInt("num_samples", c.num_samples, 1, 100000));
   c.noise_sigma = n.getDouble("noise_sigma", c.noise_sigma, 1e-8, 1e4);
   c.lambda = n.getDouble("lambda", c.lambda, 1e-8, 1e4);
+  c.noise_correlation = n.getDouble("noise_correlation", c.noise_correlation, 0.0, 0.999);
   c.iterations = static_cast<int>(n.getInt("iterations", c.iterations, 1, 1000));
   c.max_horizon = static_cast<int>(n.getInt("max_horizon", c.max_horizon, 1, 10000));
   c.min_step = n.getDouble("min_step", c.min_step, 0.0, 1e4);
@@ -64,6 +65,7 @@ nlohmann::json MppiConfig::toJson() const
   return {{"num_samples", num_samples},
           {"noise_sigma", noise_sigma},
           {"lambda", lambda},
+          {"noise_correlation", noise_correlation},
           {"iterations", iterations},
           {"max_horizon", max_horizon},
           {"min_step", min_step},
@@ -79,7 +81,7 @@ nlohmann::json MppiConfig::toJson() const
 }
 
 MppiPlanner::MppiPlanner(model::WorldModel model, const data::Normalizer& normalizer, const MppiConfig& config)
-  : model_(std::move(model)), cfg_(config), gen_(at::detail::createCPUGenerator(config.seed))
+  : model_(std::move(model)), cfg_(config)
 {
   if (!model_)
     throw std::invalid_argument("MppiPlanner: null world model");
@@ -115,6 +117,10 @@ void MppiPlanner::reset(int num_envs)
   nominal_ = torch::Tensor();
   first_call_ = true;
   ctx_ = CostContext();
+  std::vector<uint64_t> ids(static_cast<size_t>(num_envs));
+  for (int i = 0; i < num_envs; ++i)
+    ids[static_cast<size_t>(i)] = static_cast<uint64_t>(i);
+  seedStreams(ids);
 }
 
 void MppiPlanner::setGoal(const torch::Tensor& goal)
@@ -153,7 +159,8 @@ void MppiPlanner::resizeNominal(int horizon, int executed_steps)
     if (first_call_ && cfg_.init_random_rows > 0 && cfg_.warm_start != "none")
     {
       const int rows = std::min(horizon, cfg_.init_random_rows);
-      nominal_.narrow(1, 0, rows).copy_(torch::randn({num_envs_, rows, a}, gen_) * std);
+      for (int i = 0; i < num_envs_; ++i)
+        nominal_[i].narrow(0, 0, rows).copy_(torch::randn({rows, a}, gens_[static_cast<size_t>(i)]) * std);
     }
     first_call_ = false;
     return;
@@ -177,6 +184,53 @@ void MppiPlanner::resizeNominal(int horizon, int executed_steps)
   if (horizon > cur)
     nominal_ = torch::cat({nominal_, torch::zeros({num_envs_, horizon - cur, a})}, 1);
   nominal_ = nominal_.contiguous();
+}
+
+void MppiPlanner::retain(const std::vector<int64_t>& envs)
+{
+  if (envs.empty())
+    throw std::invalid_argument("MppiPlanner::retain: keep at least one environment (or reset)");
+  for (auto i : envs)
+    if (i < 0 || i >= num_envs_)
+      throw std::invalid_argument(fmt::format("MppiPlanner::retain: environment {} of {}", i, num_envs_));
+  const auto idx = torch::tensor(envs, torch::kLong);
+  auto pick = [&](torch::Tensor& t) {
+    if (t.defined())
+      t = t.index_select(0, idx).contiguous();
+  };
+  pick(nominal_);
+  pick(ctx_.goal);
+  pick(ctx_.avoid);
+  std::vector<torch::Generator> kept;
+  for (auto i : envs)
+    kept.push_back(gens_[static_cast<size_t>(i)]);
+  gens_ = std::move(kept);
+  num_envs_ = static_cast<int>(envs.size());
+}
+
+void MppiPlanner::seedStreams(const std::vector<uint64_t>& ids)
+{
+  if (static_cast<int>(ids.size()) != num_envs_)
+    throw std::invalid_argument(fmt::format("seedStreams: {} stream ids for {} environments", ids.size(), num_envs_));
+  gens_.clear();
+  for (auto id : ids)
+    gens_.push_back(at::detail::createCPUGenerator(cfg_.seed * 0x9E3779B97F4A7C15ULL + id * 1000003ULL + 1));
+}
+
+torch::Tensor MppiPlanner::sampleNoise(int s, int h)
+{
+  const int a = model_->config().action_dim;
+  auto eps = torch::empty({num_envs_, s, h, a});
+  for (int i = 0; i < num_envs_; ++i)
+    eps[i].copy_(torch::randn({s, h, a}, gens_[static_cast<size_t>(i)]));
+  eps.mul_(std::sqrt(cfg_.noise_sigma));
+  if (cfg_.noise_correlation > 0.0)
+  {
+    const double rho = cfg_.noise_correlation, fresh = std::sqrt(1.0 - rho * rho);
+    for (int t = 1; t < h; ++t)
+      eps.select(2, t).mul_(fresh).add_(eps.select(2, t - 1), rho);
+  }
+  return eps;
 }
 
 Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_steps)
@@ -206,7 +260,6 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
   const int K = model_->ensembleSize();
   const int64_t D = model_->latentNumel();
   resizeNominal(H, executed_steps);
-  const double std = std::sqrt(cfg_.noise_sigma);
 
   std::vector<int64_t> flat_shape = {static_cast<int64_t>(N) * S};
   for (auto d : latent_shape)
@@ -216,7 +269,7 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
   for (int it = 0; it < cfg_.iterations; ++it)
   {
     auto t0 = Clock::now();
-    auto eps = torch::randn({N, S, H, A}, gen_) * std;
+    auto eps = sampleNoise(S, H);
     const auto v = bound(nominal_.unsqueeze(1) + eps);  // [N, S, H, A]
     eps = v - nominal_.unsqueeze(1);                   // the noise actually applied, after bounding
     auto cost = torch::zeros({N, S});

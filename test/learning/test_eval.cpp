@@ -88,6 +88,24 @@ TEST(Eval, EpisodesAreSeededAndIndependentOfTheBatchSize)
     EXPECT_EQ(a.records[i].start, b.records[i].start);
     EXPECT_EQ(a.records[i].goal, b.records[i].goal);
   }
+  // Stopping decided episodes: until the first episode is decided the runs are the same computation, so the first
+  // success is identical; later ones may differ in the last float bits (smaller batches), so only the count is
+  // compared, within one.
+  auto s_cfg = easyEval(4);
+  s_cfg.stop_on_success = true;
+  const auto s = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), s_cfg, nullptr);
+  ASSERT_GT(a.successes, 0);
+  EXPECT_LE(std::abs(s.successes - a.successes), 1);
+  int first_a = 1 << 30, first_s = 1 << 30;
+  for (int i = 0; i < 4; ++i)
+  {
+    if (a.records[i].success)
+      first_a = std::min(first_a, a.records[i].steps_to_success);
+    if (s.records[i].success)
+      first_s = std::min(first_s, s.records[i].steps_to_success);
+  }
+  EXPECT_EQ(first_s, first_a);
+  EXPECT_LT(s.replan_ms.size(), a.replan_ms.size() + 1);
   b_cfg.seed = 7;
   const auto c = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), b_cfg, nullptr);
   EXPECT_NE(a.records[0].start, c.records[0].start);

@@ -194,6 +194,48 @@ TEST(Planner, DeterministicGivenASeed)
   EXPECT_FALSE(torch::equal(run(5), run(6)));
 }
 
+TEST(Planner, CorrelatedNoiseKeepsTheVarianceAndHasTheLagOneCorrelation)
+{
+  for (double rho : {0.0, 0.9})
+  {
+    auto cfg = linearConfig(3);
+    cfg.noise_sigma = 4.0;
+    cfg.noise_correlation = rho;
+    MppiPlanner p(linearModel(), data::Normalizer::identity(), cfg);
+    p.reset(4);
+    const auto eps = p.sampleNoise(2000, 32);  // [N, S, H, A]
+    ASSERT_EQ(eps.sizes(), (std::vector<int64_t>{4, 2000, 32, 2}));
+    // Every step keeps variance noise_sigma (the reference's marginal), whatever the correlation.
+    const auto var_t = eps.var({0, 1, 3});
+    EXPECT_NEAR(var_t.min().item<double>(), 4.0, 0.25);
+    EXPECT_NEAR(var_t.max().item<double>(), 4.0, 0.25);
+    const auto a = eps.narrow(2, 0, 31), b = eps.narrow(2, 1, 31);
+    const double corr = ((a * b).mean() / (a.std() * b.std())).item<double>();
+    EXPECT_NEAR(corr, rho, 0.02);
+  }
+}
+
+TEST(Planner, RetainedEnvironmentsKeepTheirStreamsAndWarmStarts)
+{
+  // Environment 2 planned alone (after retain) gets exactly what it gets in the batch of 3.
+  auto cfg = linearConfig(4);
+  const auto goals = torch::tensor({{1.f, 2.f}, {-2.f, 1.f}, {0.5f, -1.f}});
+  MppiPlanner all(linearModel(), data::Normalizer::identity(), cfg), one(linearModel(), data::Normalizer::identity(), cfg);
+  all.reset(3);
+  all.setGoal(goals);
+  one.reset(3);
+  one.setGoal(goals);
+  const auto z = torch::zeros({3, 2});
+  all.plan(z, 8);
+  one.plan(z, 8);
+  one.retain({2});
+  EXPECT_TRUE(torch::equal(one.nominal()[0], all.nominal()[2]));
+  const auto a = all.plan(z, 8, 1).actions[2], b = one.plan(z.narrow(0, 2, 1), 8, 1).actions[0];
+  EXPECT_TRUE(torch::allclose(a, b, 1e-5, 1e-6));
+  EXPECT_THROW(one.retain({}), std::invalid_argument);
+  EXPECT_THROW(one.retain({1}), std::invalid_argument);
+}
+
 TEST(Planner, BadInputGetsClearErrors)
 {
   MppiPlanner p(linearModel(), data::Normalizer::identity(), linearConfig(0));

@@ -35,6 +35,10 @@ struct EvalConfig
   double success_distance = 1.41421356237;  ///< mean((p - g)^2) < 1, i.e. distance < sqrt(2) px
   int batch_envs = 100;              ///< environments planned together (memory grows with it)
   int record_paths = 8;              ///< episodes whose paths go into the report
+  /// Stop planning for an episode once it has succeeded. The success rate and steps to success are unchanged
+  /// (success is decided at the first step within the distance); the final distance is then the one at which the
+  /// episode stopped. The reference runs all max_steps steps (false).
+  bool stop_on_success = false;
 
   static EvalConfig fromConfig(const ConfigNode& node);
   nlohmann::json toJson() const;
@@ -72,6 +76,7 @@ struct EvalReport
   int episodes = 0, successes = 0;
   double mean_steps_to_success = 0.0;
   std::vector<double> replan_ms;  ///< latency of each planner call (encode + plan) for a batch of `batch_envs`
+  std::vector<double> replan_ms_per_env;  ///< each call's latency divided by the environments it planned
   std::vector<double> encode_ms;
   double replan_ms_median = 0.0, replan_ms_p95 = 0.0;
   double episode_seconds_mean = 0.0;  ///< wall time per episode (batch wall time / environments)

@@ -119,6 +119,11 @@ struct MppiConfig
   int num_samples = 500;
   double noise_sigma = 5.0;       ///< a VARIANCE (std = sqrt), in normalised action units, as in the reference
   double lambda = 0.005;          ///< temperature
+  /// AR(1) correlation of the sampling noise across horizon steps, eps_t = rho eps_{t-1} + sqrt(1 - rho^2) w_t,
+  /// which keeps each step's variance at noise_sigma. 0 = the reference's white noise. Correlated samples travel
+  /// further (a random walk of H steps spreads ~sqrt(H) steps, a correlated one up to H), which a cost that is
+  /// flat far from the goal needs.
+  double noise_correlation = 0.0;
   int iterations = 1;             ///< MPPI updates per call (reference: exactly one)
   int max_horizon = 96;
   double min_step = 0.0;          ///< action-norm bounds, in normalised action units
@@ -153,6 +158,15 @@ public:
   const MppiConfig& config() const { return cfg_; }
   /// The stored (unbounded, normalised) nominal sequences [N, H, A].
   const torch::Tensor& nominal() const { return nominal_; }
+  /// Seeds environment i's random stream with (seed, ids[i]); reset() uses ids 0..N-1. An evaluation passes
+  /// episode numbers, so that an episode's plans do not depend on which episodes share its batch.
+  void seedStreams(const std::vector<uint64_t>& ids);
+  /// Keeps only the environments `envs` (indices into the current ones, in that order), with their warm starts
+  /// and goals; an evaluation drops episodes whose outcome is decided.
+  void retain(const std::vector<int64_t>& envs);
+  /// Sampling noise [N, s, h, A] (one slice per environment, from its stream): N(0, noise_sigma) per step,
+  /// AR(1)-correlated over h with noise_correlation.
+  torch::Tensor sampleNoise(int s, int h);
   /// Norm-clamps every action of [..., A] into [min_step, max_step] (direction kept).
   torch::Tensor bound(const torch::Tensor& a) const;
 
@@ -167,7 +181,7 @@ private:
   torch::Tensor nominal_;
   int num_envs_ = 0;
   bool first_call_ = true;
-  torch::Generator gen_;
+  std::vector<torch::Generator> gens_;  // one random stream per environment, so batching never changes a result
   PlannerTiming timing_;
 };
 

@@ -1,0 +1,26 @@
+# Two-Rooms evaluation of the CPU-fast default model (config/two_rooms/train/fast.yaml). Planner settings are the
+# paper's (noise 5, 500 samples, lambda 0.005, horizon 96) unless a comment says otherwise.
+planner:
+  num_samples: 500
+  noise_sigma: 5.0          # a variance in normalised action units (std = sqrt(5)), as in the reference
+  lambda: 0.005
+  iterations: 1             # the reference makes exactly one MPPI update per re-plan
+  max_horizon: 96           # horizon = min(remaining steps, 96)
+  min_step: 0.0             # action-norm bound in normalised units; 2.45 is ~1.84 px in the env
+  max_step: 2.45
+  init_random_rows: 15
+  warm_start: reference     # keep the nominal; shift only when the horizon shrinks (reference quirk). Or: shift, none
+  goal_l2: false            # reference: per-dim mean squared latent error summed over the horizon
+  uncertainty_weight: 0.0   # beta; the paper's Two-Rooms value with K = 5 is 1e-4
+  uncertainty_gamma: 0.9
+  seed: 0
+eval:
+  episodes: 100
+  max_steps: 200
+  replan_every: 1
+  level: medium             # start and goal in opposite rooms
+  seed: 42
+  success_distance: 1.41421356237   # mean((p - g)^2) < 1
+  batch_envs: 100
+  record_paths: 8
+  stop_on_success: true     # ours: a decided episode stops planning; success is unchanged (the reference runs 200 steps)

@@ -1,0 +1,81 @@
+#pragma once
+/// @file experiment.h
+/// Sweeps behind the paper's Two-Rooms figures (`pldm_experiment`): one knob varied over a list of points; at each
+/// point the dataset is generated once, one model is trained per seed, and each model is evaluated with the MPC
+/// protocol. Results are written after every run, so an interrupted sweep resumes where it stopped.
+
+#include "pldm/common/config.h"
+#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/train/trainer.h"
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace pldm
+{
+namespace eval
+{
+/// One point of a sweep: a label on the x-axis and the overrides it applies to the base configs.
+struct SweepPoint
+{
+  std::string label;   ///< the knob's value as shown in plots and tables ("17", "3M", "K=5, beta=1e-4")
+  double x = 0.0;      ///< numeric position on the x-axis (the index if the label is not a number)
+  YAML::Node train;    ///< merged into the base training config (paths relative to the experiment file)
+  YAML::Node eval;     ///< merged into the base evaluation config
+};
+
+/// An experiment file (config/experiments/*.yaml).
+struct ExperimentConfig
+{
+  std::string name;
+  std::string knob;                 ///< x-axis label
+  bool log_x = false;               ///< plot the x-axis on a log scale (dataset sizes)
+  std::string train_file, eval_file;  ///< base configs (absolute)
+  std::vector<uint64_t> seeds = {101, 102, 103};  ///< training seeds (run.seed)
+  int episodes = 100;               ///< evaluation episodes per trained model
+  int64_t max_steps = 0;            ///< > 0 overrides optim.max_steps of every point (CPU scale)
+  int64_t transitions = 0;          ///< > 0 overrides the generated dataset size of every point
+  std::vector<SweepPoint> points;
+  /// The paper's numbers for this sweep, by label (success %, for the results table); may be empty.
+  std::vector<std::pair<std::string, std::string>> paper;
+  std::string source_file;
+
+  static ExperimentConfig fromFile(const std::string& path);
+};
+
+/// The fully resolved configs of one (point, seed) run.
+struct ResolvedRun
+{
+  train::TrainConfig train;
+  plan::MppiConfig planner;
+  EvalConfig eval;
+};
+
+/// Resolves one point: base configs + the point's overrides + the experiment-wide overrides + the seed. Every key
+/// is validated as in the single-run tools, and an unknown key names the experiment file and the point.
+ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t point, uint64_t seed);
+
+/// Options of a sweep run.
+struct SweepOptions
+{
+  std::string output_dir;   ///< <output_dir>/<point>/seed<k>/ holds each run; results.json sits at the top
+  int threads = 1;
+  int episodes_override = 0;   ///< > 0: fewer episodes (smoke runs)
+  int64_t max_steps_override = 0;
+  const std::atomic<bool>* stop = nullptr;
+  std::function<void(const std::string&)> log;  ///< progress lines
+};
+
+/// Runs (or resumes) the sweep and returns results.json's content: per point the per-seed success rates, their
+/// mean and standard error, the re-plan latency, training time, and the configs' hashes.
+nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& options);
+
+/// A Markdown table of a results.json (ours beside the paper's numbers).
+std::string resultsMarkdown(const nlohmann::json& results);
+
+}  // namespace eval
+}  // namespace pldm

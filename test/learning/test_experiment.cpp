@@ -1,0 +1,140 @@
+// pldm_experiment's sweep runner: configs resolve and validate per point, a tiny sweep runs end to end, a finished
+// run is never redone, and the command-line tool writes the results table and the plot.
+
+#include "pldm/eval/experiment.h"
+#include "../core/test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace pldm
+{
+namespace eval
+{
+namespace
+{
+namespace fs = std::filesystem;
+
+/// Writes an experiment file into `dir` whose base configs are the test's tiny model and an easy evaluation.
+std::string writeExperiment(const test::TempDir& dir, const std::string& points, const std::string& extra = "")
+{
+  std::ofstream(dir.file("eval.yaml")) << "planner: {num_samples: 100, max_horizon: 20}\n"
+                                          "eval: {level: easy, max_steps: 30, batch_envs: 4, record_paths: 0}\n";
+  const std::string path = dir.file("exp.yaml");
+  std::ofstream(path) << "name: tiny_sweep\nknob: latent size\n"
+                      << "train: " << test::source("test/data/tiny_train.yaml") << "\n"
+                      << "eval: eval.yaml\nseeds: [5]\nepisodes: 2\nmax_steps: 30\n"
+                      << extra << "points:\n"
+                      << points;
+  return path;
+}
+
+const char* kTwoPoints = "  - {label: \"8\", train: {model: {latent_dim: 8}}}\n"
+                         "  - {label: \"16\", train: {model: {latent_dim: 16}}, eval: {planner: {num_samples: 50}}}\n";
+
+TEST(Experiment, PointsOverrideTheBaseConfigs)
+{
+  test::TempDir dir;
+  const auto cfg = ExperimentConfig::fromFile(writeExperiment(dir, kTwoPoints));
+  ASSERT_EQ(cfg.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(cfg.points[1].x, 16.0);
+  const auto a = resolveRun(cfg, 0, 5), b = resolveRun(cfg, 1, 9);
+  EXPECT_EQ(a.train.model.latent_dim, 8);
+  EXPECT_EQ(b.train.model.latent_dim, 16);
+  EXPECT_EQ(a.train.model.hidden, 64);  // from the base config
+  EXPECT_EQ(a.train.optim.max_steps, 30);  // the experiment-wide override
+  EXPECT_EQ(b.train.run.seed, 9u);
+  EXPECT_EQ(a.planner.num_samples, 100);
+  EXPECT_EQ(b.planner.num_samples, 50);
+  EXPECT_EQ(b.eval.episodes, 2);
+  EXPECT_EQ(b.eval.level, "easy");
+  // The base config's relative dataset path still resolves against the base config's folder.
+  EXPECT_TRUE(fs::exists(a.train.generate)) << a.train.generate;
+}
+
+TEST(Experiment, BadExperimentsNameTheProblem)
+{
+  test::TempDir dir;
+  auto error = [&](const std::string& points, const std::string& extra = "") {
+    try
+    {
+      const auto cfg = ExperimentConfig::fromFile(writeExperiment(dir, points, extra));
+      for (size_t i = 0; i < cfg.points.size(); ++i)
+        resolveRun(cfg, i, 1);
+    }
+    catch (const std::exception& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("  - {label: a}\n  - {label: a}\n").find("appears twice"), std::string::npos);
+  EXPECT_NE(error("  - {label: a, trian: {}}\n").find("points[0].trian"), std::string::npos);
+  const auto typo = error("  - {label: a, train: {model: {latnt_dim: 8}}}\n");
+  EXPECT_NE(typo.find("latnt_dim"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("point `a`"), std::string::npos) << typo;
+  const auto bound = error("  - {label: a, train: {model: {latent_dim: -3}}}\n");
+  EXPECT_NE(bound.find("latent_dim"), std::string::npos) << bound;
+  EXPECT_NE(error("  - {label: a}\n", "transitions: -5\n").find("transitions"), std::string::npos);
+  EXPECT_NE(error("  - {label: a}\n", "paper: {b: \"1\"}\n").find("names no point"), std::string::npos);
+  EXPECT_NE(error("").find("points"), std::string::npos);
+  EXPECT_THROW(ExperimentConfig::fromFile(dir.file("missing.yaml")), ConfigError);
+}
+
+TEST(Experiment, TinySweepRunsAndResumesWithoutRedoingWork)
+{
+  test::TempDir dir;
+  const auto cfg = ExperimentConfig::fromFile(writeExperiment(dir, kTwoPoints));
+  SweepOptions o;
+  o.output_dir = dir.file("out");
+  const auto r = runSweep(cfg, o);
+  ASSERT_TRUE(r.at("complete").get<bool>());
+  ASSERT_EQ(r.at("points").size(), 2u);
+  for (const auto& p : r.at("points"))
+  {
+    const double s = p.at("success_mean").get<double>();
+    EXPECT_GE(s, 0.0);
+    EXPECT_LE(s, 1.0);
+    EXPECT_EQ(p.at("runs").size(), 1u);
+  }
+  const fs::path eval_json = fs::path(o.output_dir) / "8" / "seed5" / "eval.json";
+  ASSERT_TRUE(fs::exists(eval_json));
+  EXPECT_TRUE(fs::exists(fs::path(o.output_dir) / "results.json"));
+  const auto before = fs::last_write_time(eval_json);
+  std::vector<std::string> lines;
+  o.log = [&](const std::string& s) { lines.push_back(s); };
+  const auto again = runSweep(cfg, o);
+  EXPECT_EQ(fs::last_write_time(eval_json), before);  // reused, not recomputed
+  EXPECT_EQ(again.at("points"), r.at("points"));
+  bool reused = false;
+  for (const auto& l : lines)
+    reused = reused || l.find("done before") != std::string::npos;
+  EXPECT_TRUE(reused);
+  EXPECT_NE(resultsMarkdown(r).find("| 16 |"), std::string::npos);
+  // A different config for the same folder is refused rather than mixed in.
+  auto changed = cfg;
+  changed.points[0].train["model"]["hidden"] = 32;
+  EXPECT_THROW(runSweep(changed, o), std::runtime_error);
+}
+
+TEST(Experiment, ToolWritesTableAndPlot)
+{
+  test::TempDir dir;
+  const auto path = writeExperiment(dir, "  - {label: \"8\", train: {model: {latent_dim: 8}}}\n");
+  const auto dry = test::run(std::string(PLDM_BIN_DIR) + "/pldm_experiment " + path + " --dry-run");
+  ASSERT_EQ(dry.exit_code, 0) << dry.output;
+  EXPECT_NE(dry.output.find("\"latent_dim\":8"), std::string::npos) << dry.output;
+  const auto out = dir.file("out");
+  const auto r = test::run(std::string(PLDM_BIN_DIR) + "/pldm_experiment " + path + " --output " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/results.md"));
+  EXPECT_GT(fs::file_size(out + "/tiny_sweep.png"), 1000u);
+  const auto bad = test::run(std::string(PLDM_BIN_DIR) + "/pldm_experiment " + dir.file("nope.yaml"));
+  EXPECT_NE(bad.exit_code, 0);
+}
+
+}  // namespace
+}  // namespace eval
+}  // namespace pldm
