@@ -33,9 +33,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(Torch REQUIRED)
 
+# ROS layer: messages, services, actions, dynamic_reconfigure (must come before catkin_package).
+include(cmake/ros_interfaces.cmake)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES pldm_core pldm_runtime pldm_learning
+  CATKIN_DEPENDS ${PLDM_ROS_CATKIN_DEPENDS}
 )
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -44,11 +48,13 @@ add_library(pldm_core
   src/common/config.cpp
   src/common/rng.cpp
   src/env/two_rooms.cpp
+  src/env/two_rooms_sim.cpp
   src/data/npz.cpp
   src/data/trajectory_dataset.cpp
   src/data/two_rooms_generator.cpp
   src/data/dataset_stats.cpp
   src/data/window_loader.cpp
+  src/data/stream_dataset.cpp
 )
 target_include_directories(pldm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -72,6 +78,8 @@ add_library(pldm_learning
   src/train/probe.cpp
   src/plan/mppi_planner.cpp
   src/eval/two_rooms_eval.cpp
+  src/eval/episode_tracker.cpp
+  src/plan/mpc_controller.cpp
 )
 target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -131,6 +139,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
   target_link_libraries(test_runtime pldm_runtime gtest_main)
 endif()
+
+# ---------------------------------------------------------------------------------------------------------------
+# ROS layer, part 2 of 2: nodes, rostests, install rules.
+include(cmake/ros.cmake)
 
 # ---------------------------------------------------------------------------------------------------------------
 install(TARGETS pldm_core pldm_runtime pldm_learning

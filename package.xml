@@ -25,7 +25,28 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
 
+  <!-- ROS layer (src/ros/, msg/, srv/, action/, cfg/, launch/) -->
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
+  <depend>roscpp</depend>
+  <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>actionlib_msgs</depend>
+  <depend>actionlib</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>cv_bridge</depend>
+  <depend>image_transport</depend>
+  <depend>rosbag</depend>
+  <depend>dynamic_reconfigure</depend>
+  <exec_depend>roslaunch</exec_depend>
+
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
   <test_depend>benchmark</test_depend>
 
   <export>

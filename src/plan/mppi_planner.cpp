@@ -213,11 +213,14 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
     flat_shape.push_back(d);
   const auto z0 = z0_in.reshape({N, 1, D}).expand({N, S, D}).reshape(flat_shape);
 
+  torch::Tensor recorded;
   for (int it = 0; it < cfg_.iterations; ++it)
   {
     auto t0 = Clock::now();
     auto eps = torch::randn({N, S, H, A}, gen_) * std;
     const auto v = bound(nominal_.unsqueeze(1) + eps);  // [N, S, H, A]
+    if (record_samples_ > 0 && it == cfg_.iterations - 1)
+      recorded = v.narrow(1, 0, std::min(record_samples_, S)).clone();
     eps = v - nominal_.unsqueeze(1);                   // the noise actually applied, after bounding
     auto cost = torch::zeros({N, S});
     std::vector<torch::Tensor> z(static_cast<size_t>(K), z0);
@@ -252,6 +255,7 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
   }
 
   Plan out;
+  out.sample_actions_normalized = recorded;
   out.actions_normalized = bound(nominal_);
   out.actions = out.actions_normalized * action_std_ + action_mean_;
   {

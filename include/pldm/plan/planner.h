@@ -94,6 +94,9 @@ struct Plan
   torch::Tensor actions_normalized;  ///< [N, H, A] in model units
   torch::Tensor latents;             ///< [N, H + 1, D] the nominal plan's predicted latents (member 0)
   torch::Tensor cost;                ///< [N] cost of the nominal plan's best sample
+  /// [N, M, H, A] the first M sampled (bounded, normalised) action sequences of the last update; only defined
+  /// after MppiPlanner::setRecordSamples(M > 0), for visualisation
+  torch::Tensor sample_actions_normalized;
 };
 
 /// The planner interface.
@@ -155,6 +158,8 @@ public:
   const torch::Tensor& nominal() const { return nominal_; }
   /// Norm-clamps every action of [..., A] into [min_step, max_step] (direction kept).
   torch::Tensor bound(const torch::Tensor& a) const;
+  /// Keeps the first `m` sampled action sequences of every plan in Plan::sample_actions_normalized (0 = none).
+  void setRecordSamples(int m) { record_samples_ = m < 0 ? 0 : m; }
 
 private:
   void resizeNominal(int horizon, int executed_steps);
@@ -169,6 +174,7 @@ private:
   bool first_call_ = true;
   torch::Generator gen_;
   PlannerTiming timing_;
+  int record_samples_ = 0;
 };
 
 }  // namespace plan

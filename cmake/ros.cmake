@@ -1,0 +1,30 @@
+# ROS layer, part 2 of 2: the node adapters, the rostests and their install rules. Included at the end of
+# CMakeLists.txt; every node is a thin wrapper over pldm_core / pldm_learning.
+set(PLDM_ROS_BIN ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# Message <-> core conversions and bag reading, shared by the nodes.
+add_library(pldm_ros_adapters src/ros/conversions.cpp src/ros/bag_stream.cpp)
+target_include_directories(pldm_ros_adapters SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(pldm_ros_adapters PUBLIC pldm_core ${catkin_LIBRARIES} ${OpenCV_LIBS})
+add_dependencies(pldm_ros_adapters ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+
+function(pldm_ros_node name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE pldm_ros_adapters ${ARGN})
+  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PLDM_ROS_BIN})
+  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endfunction()
+
+pldm_ros_node(two_rooms_sim src/ros/two_rooms_sim_node.cpp)
+pldm_ros_node(pldm_controller src/ros/pldm_controller_node.cpp pldm_learning)
+pldm_ros_node(world_model_trainer src/ros/world_model_trainer_node.cpp pldm_learning)
+pldm_ros_node(pldm_bag_to_dataset src/ros/pldm_bag_to_dataset.cpp CLI11::CLI11)
+pldm_ros_node(pldm_experiment_runner src/ros/pldm_experiment_runner.cpp pldm_learning)
+
+install(DIRECTORY msg srv action cfg rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  include(cmake/ros_tests.cmake)
+endif()

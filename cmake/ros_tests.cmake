@@ -1,0 +1,29 @@
+# rostests of the ROS layer (each is a ctest test, so scripts/test.sh fails when one fails). Included from
+# cmake/ros.cmake inside if(CATKIN_ENABLE_TESTING).
+
+# The small model the controller tests use is trained by a ctest fixture on every run (about 30 s), never
+# committed: test/ros/train_test_model.sh -> ${PLDM_ROS_TEST_MODEL}/checkpoint.pt (+ probe.pt).
+set(PLDM_ROS_TEST_MODEL ${CMAKE_BINARY_DIR}/ros_test_model)
+add_test(NAME pldm_ros_test_model
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/train_test_model.sh ${PLDM_ROS_BIN}/pldm_train ${PLDM_ROS_TEST_MODEL})
+set_tests_properties(pldm_ros_test_model PROPERTIES FIXTURES_SETUP pldm_ros_model TIMEOUT 300)
+
+function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL] [LIBS ...] [DEPENDS ...])
+  cmake_parse_arguments(arg "NEEDS_MODEL" "" "LIBS;DEPENDS" ${ARGN})
+  add_rostest_gtest(test_ros_${name} test/ros/${name}.test test/ros/test_${name}.cpp)
+  target_link_libraries(test_ros_${name} pldm_ros_adapters ${arg_LIBS})
+  add_dependencies(test_ros_${name} ${PROJECT_NAME}_generate_messages_cpp ${arg_DEPENDS})
+  target_compile_definitions(test_ros_${name} PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PLDM_BIN_DIR="${PLDM_ROS_BIN}")
+  set(ctest_name _ctest_${PROJECT_NAME}_rostest_test_ros_${name}.test)
+  set_tests_properties(${ctest_name} PROPERTIES TIMEOUT 300)
+  if(arg_NEEDS_MODEL)
+    set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_model
+      ENVIRONMENT "PLDM_TEST_MODEL=${PLDM_ROS_TEST_MODEL}/checkpoint.pt")
+  endif()
+endfunction()
+
+pldm_rostest(sim DEPENDS two_rooms_sim)
+pldm_rostest(controller NEEDS_MODEL DEPENDS two_rooms_sim pldm_controller)
+pldm_rostest(bag DEPENDS two_rooms_sim pldm_bag_to_dataset)
+pldm_rostest(trainer LIBS pldm_learning DEPENDS world_model_trainer)

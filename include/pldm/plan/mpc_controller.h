@@ -1,0 +1,141 @@
+#pragma once
+/// @file mpc_controller.h
+/// A thread-safe receding-horizon controller for one robot: a loaded checkpoint (model, normaliser, optional
+/// probe), an MPPI planner and a goal or avoid target. The ROS-free logic behind the `pldm_controller` node.
+///
+/// Threading: tick() may run on one thread while every other call runs on others. loadCheckpoint() builds the new
+/// model outside any lock the control tick takes and then swaps a pointer, so a tick in progress finishes with the
+/// old model and the next one uses the new one; the goal carries over (it is re-encoded by the new model). The
+/// header is deliberately torch-free, so adapters that include it compile quickly.
+
+#include "pldm/env/two_rooms.h"
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pldm
+{
+namespace plan
+{
+/// Controller tunables (all can change at run time through updateSettings()).
+struct MpcSettings
+{
+  std::string planner_config;  ///< optional YAML with a `planner:` section for the other MppiConfig keys
+  int num_samples = 300;
+  int horizon = 40;             ///< planning horizon in steps (fixed: the controller has no episode budget)
+  double lambda = 0.005;        ///< MPPI temperature
+  double noise_sigma = 5.0;     ///< sampling noise VARIANCE in normalised action units (as MppiConfig)
+  int replan_every = 1;         ///< ticks between re-plans; the plan's next action is executed in between
+  double uncertainty_weight = 0.0;
+  std::string warm_start = "shift";  ///< shift (receding horizon), reference or none; see MppiConfig
+  double goal_tolerance_px = 1.41421356237;  ///< goal reached when the probe puts the robot this close to the goal
+  double latent_tolerance = 0.05;  ///< without a probe: goal reached when the latent goal cost falls below this
+  int visualize_samples = 0;       ///< sampled rollouts decoded through the probe per re-plan (0 = none)
+  uint64_t seed = 0;
+
+  /// Empty if every field is in range, else the first problem in words.
+  std::string check() const;
+};
+
+enum class MpcMode
+{
+  kIdle,
+  kGoal,
+  kAvoid,
+};
+std::string toString(MpcMode m);
+
+/// Success flag and a message for people.
+struct MpcResult
+{
+  bool success = false;
+  std::string message;
+};
+
+/// What one control tick decided.
+struct MpcOutput
+{
+  bool active = false;                     ///< false: no model, idle or an error; the command is zero
+  std::array<double, 2> action_px{0.0, 0.0};  ///< displacement for the next step, pixels (x column, y row)
+  bool replanned = false;
+  double replan_ms = 0.0;                  ///< encode + plan time of this tick's re-plan (0 if none)
+  double latent_distance = std::numeric_limits<double>::quiet_NaN();  ///< mean squared latent error to the target
+  double probe_distance_px = std::numeric_limits<double>::quiet_NaN();  ///< probe position to target, pixels
+  std::array<double, 2> probe_position_px{std::numeric_limits<double>::quiet_NaN(),
+                                          std::numeric_limits<double>::quiet_NaN()};
+  bool goal_reached = false;               ///< latched once per goal
+  int64_t steps = 0;                       ///< ticks since the target was set
+  int horizon = 0, samples = 0;
+  std::vector<std::array<float, 2>> planned_path_px;  ///< nominal plan through the probe (re-plan ticks, probe only)
+  std::vector<std::vector<std::array<float, 2>>> sample_paths_px;  ///< sampled rollouts through the probe
+  std::string error;                       ///< why the tick could not control (empty otherwise)
+};
+
+/// The controller. Every method is safe to call from any thread.
+class MpcController
+{
+public:
+  /// Throws std::invalid_argument if `settings` fail check().
+  explicit MpcController(const MpcSettings& settings);
+  ~MpcController();
+
+  /// Loads `path` (and `probe.pt` beside it, if present). On any problem returns success = false and keeps the
+  /// current model. `summary_json` receives the checkpoint's resolved config summary.
+  MpcResult loadCheckpoint(const std::string& path, std::string* summary_json = nullptr);
+  /// Sets a goal observation (2 x H x W bytes, channels first) and, optionally, its true pixel position (for the
+  /// probe distance and goal-reached test). Needs a loaded model; validates the size and contents.
+  MpcResult setGoal(const std::vector<uint8_t>& observation, const std::optional<std::array<double, 2>>& goal_px);
+  /// Sets (or, with `update_only` in avoid mode, moves) the target to stay away from.
+  MpcResult setAvoid(const std::vector<uint8_t>& observation, const std::optional<std::array<double, 2>>& target_px,
+                     bool update_only = false);
+  /// Back to idle (zero commands).
+  void clearGoal();
+  /// Applies new tunables from the next tick on; rejects out-of-range ones (keeping the old).
+  MpcResult updateSettings(const MpcSettings& settings);
+  MpcSettings settings() const;
+
+  /// One control step from the current observation (2 x H x W bytes, channels first).
+  MpcOutput tick(const uint8_t* observation, size_t size);
+
+  bool loaded() const;
+  bool hasProbe() const;
+  std::string checkpointPath() const;
+  std::string summaryJson() const;
+  MpcMode mode() const;
+  /// The layout the loaded model was trained on (the default layout if none is loaded).
+  env::TwoRoomsGeometry geometry() const;
+  /// Bytes of one observation for the loaded model (0 if none).
+  int64_t observationSize() const;
+
+  struct Session;
+
+private:
+  struct Target
+  {
+    MpcMode mode = MpcMode::kIdle;
+    std::vector<uint8_t> observation;
+    std::optional<std::array<double, 2>> position_px;
+    uint64_t mode_version = 0;    ///< bumps when the task changes (planner warm start is dropped)
+    uint64_t target_version = 0;  ///< bumps when the target observation changes
+    int64_t steps = 0;
+    bool reached = false;
+  };
+  MpcResult setTarget(MpcMode mode, const std::vector<uint8_t>& observation,
+                      const std::optional<std::array<double, 2>>& position_px, bool update_only);
+
+  std::mutex load_mutex_;     // one checkpoint load at a time (never taken by tick)
+  mutable std::mutex mutex_;  // guards everything below; never held while the model runs
+  std::shared_ptr<Session> session_;
+  MpcSettings settings_;
+  uint64_t settings_version_ = 1;
+  Target target_;
+};
+
+}  // namespace plan
+}  // namespace pldm

@@ -1,0 +1,486 @@
+#include "pldm/plan/mpc_controller.h"
+
+#include "pldm/common/config.h"
+#include "pldm/common/stopwatch.h"
+#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/plan/planner.h"
+#include "pldm/train/checkpoint.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace pldm
+{
+namespace plan
+{
+namespace
+{
+constexpr uint64_t kNever = ~0ULL;
+
+MppiConfig plannerConfig(const MpcSettings& s)
+{
+  MppiConfig c;
+  if (!s.planner_config.empty())
+  {
+    ConfigNode root = ConfigNode::loadFile(s.planner_config);
+    c = MppiConfig::fromConfig(root.child("planner"));
+  }
+  c.num_samples = s.num_samples;
+  c.max_horizon = s.horizon;
+  c.lambda = s.lambda;
+  c.noise_sigma = s.noise_sigma;
+  c.uncertainty_weight = s.uncertainty_weight;
+  c.warm_start = s.warm_start;
+  c.seed = s.seed;
+  return c;
+}
+
+std::vector<std::array<float, 2>> toPath(const torch::Tensor& px)
+{
+  const auto p = px.contiguous();
+  const auto a = p.accessor<float, 2>();
+  std::vector<std::array<float, 2>> out(static_cast<size_t>(p.size(0)));
+  for (int64_t i = 0; i < p.size(0); ++i)
+    out[static_cast<size_t>(i)] = {a[i][0], a[i][1]};
+  return out;
+}
+}  // namespace
+
+std::string MpcSettings::check() const
+{
+  if (num_samples < 1 || num_samples > 100000)
+    return fmt::format("samples must be in [1, 100000], got {}", num_samples);
+  if (horizon < 1 || horizon > 1000)
+    return fmt::format("horizon must be in [1, 1000], got {}", horizon);
+  if (!std::isfinite(lambda) || lambda <= 0.0)
+    return fmt::format("lambda must be a positive number, got {}", lambda);
+  if (!std::isfinite(noise_sigma) || noise_sigma <= 0.0)
+    return fmt::format("noise_sigma must be a positive number, got {}", noise_sigma);
+  if (replan_every < 1)
+    return fmt::format("replan_every must be at least 1, got {}", replan_every);
+  if (!std::isfinite(uncertainty_weight) || uncertainty_weight < 0.0)
+    return fmt::format("uncertainty_weight must be a non-negative number, got {}", uncertainty_weight);
+  if (warm_start != "shift" && warm_start != "reference" && warm_start != "none")
+    return fmt::format("warm_start must be shift, reference or none, got `{}`", warm_start);
+  if (!std::isfinite(goal_tolerance_px) || goal_tolerance_px <= 0.0)
+    return fmt::format("goal_tolerance must be a positive number, got {}", goal_tolerance_px);
+  if (!std::isfinite(latent_tolerance) || latent_tolerance <= 0.0)
+    return fmt::format("latent_tolerance must be a positive number, got {}", latent_tolerance);
+  if (visualize_samples < 0 || visualize_samples > 1000)
+    return fmt::format("visualize_samples must be in [0, 1000], got {}", visualize_samples);
+  if (!planner_config.empty() && !std::filesystem::exists(planner_config))
+    return fmt::format("planner_config {}: no such file", planner_config);
+  return "";
+}
+
+std::string toString(MpcMode m)
+{
+  switch (m)
+  {
+    case MpcMode::kIdle:
+      return "idle";
+    case MpcMode::kGoal:
+      return "goal";
+    case MpcMode::kAvoid:
+      return "avoid";
+  }
+  return "?";
+}
+
+/// A loaded model and the planner state that goes with it.
+struct MpcController::Session
+{
+  std::string path;
+  train::LoadedModel lm;
+  std::unique_ptr<eval::LocationProbe> probe;
+  env::TwoRoomsGeometry geometry;
+  std::string summary;
+
+  std::mutex mutex;  // serialises ticks on this session
+  std::unique_ptr<MppiPlanner> planner;
+  uint64_t settings_version = kNever, mode_version = kNever, target_version = kNever;
+  Plan current;
+  bool have_plan = false;
+  int since_plan = 0;
+  torch::Tensor target_latent;
+
+  int64_t obsSize() const { return 2LL * geometry.img_size * geometry.img_size; }
+  torch::Tensor encode(const uint8_t* obs)
+  {
+    return eval::encodeObservations(lm.model, lm.meta.normalizer, obs, 1, geometry.img_size);
+  }
+};
+
+MpcController::MpcController(const MpcSettings& settings) : settings_(settings)
+{
+  const std::string why = settings.check();
+  if (!why.empty())
+    throw std::invalid_argument("MpcController: " + why);
+}
+
+MpcController::~MpcController() = default;
+
+MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* summary_json)
+{
+  std::lock_guard<std::mutex> load_lock(load_mutex_);
+  MpcResult r;
+  if (path.empty())
+  {
+    r.message = "empty checkpoint path";
+    return r;
+  }
+  if (!std::filesystem::is_regular_file(path))
+  {
+    r.message = fmt::format("{}: no such checkpoint file", path);
+    return r;
+  }
+  // Everything slow happens here, before the swap, without the lock a tick takes.
+  auto s = std::make_shared<Session>();
+  std::string probe_note = "no probe.pt beside it";
+  try
+  {
+    s->path = path;
+    s->lm = train::loadModel(path);
+    if (s->lm.meta.env != "two_rooms")
+      throw std::runtime_error(fmt::format("a checkpoint for env `{}`, not two_rooms", s->lm.meta.env));
+    s->geometry = train::checkpointGeometry(s->lm.meta);
+    const auto& mc = s->lm.model->config();
+    if (mc.input_channels != 2 || mc.image_size != s->geometry.img_size || mc.action_dim != 2)
+      throw std::runtime_error(fmt::format("model takes {}x{}x{} observations and {}-d actions; Two-Rooms needs 2x{}x{} "
+                                           "and 2-d", mc.input_channels, mc.image_size, mc.image_size, mc.action_dim,
+                                           s->geometry.img_size, s->geometry.img_size));
+    s->lm.model->eval();
+    const auto probe_path = std::filesystem::path(path).parent_path() / "probe.pt";
+    if (std::filesystem::exists(probe_path))
+    {
+      try
+      {
+        s->probe = std::make_unique<eval::LocationProbe>(probe_path.string());
+        probe_note = "probe " + probe_path.string();
+      }
+      catch (const std::exception& e)
+      {
+        probe_note = fmt::format("probe ignored: {}", e.what());
+      }
+    }
+    // A dry run catches a model that loads but cannot encode this layout.
+    std::vector<uint8_t> obs(static_cast<size_t>(s->obsSize()));
+    env::renderObservation(s->geometry, {16.0, 32.0}, obs.data());
+    const auto z = s->encode(obs.data());
+    if (!torch::isfinite(z).all().item<bool>())
+      throw std::runtime_error("the model encodes a valid observation to non-finite latents");
+  }
+  catch (const std::exception& e)
+  {
+    std::string what = e.what();
+    r.message = fmt::format("{}: not loaded ({}); the previous model stays", path, what.substr(0, what.find('\n')));
+    return r;
+  }
+  nlohmann::json summary = {{"checkpoint", path},
+                            {"step", s->lm.meta.step},
+                            {"total_steps", s->lm.meta.total_steps},
+                            {"env", s->lm.meta.env},
+                            {"model", s->lm.model->config().toJson()},
+                            {"parameters", s->lm.model->totalParameters()},
+                            {"geometry", s->geometry.toJson()},
+                            {"probe", static_cast<bool>(s->probe)},
+                            {"losses", s->lm.meta.losses}};
+  if (s->lm.meta.config.contains("name"))
+    summary["name"] = s->lm.meta.config["name"];
+  s->summary = summary.dump();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto old = session_;
+    if (target_.mode != MpcMode::kIdle && static_cast<int64_t>(target_.observation.size()) != s->obsSize())
+    {
+      // The new model sees another image size: the old target cannot carry over.
+      target_ = Target{MpcMode::kIdle, {}, std::nullopt, target_.mode_version + 1, target_.target_version + 1, 0, false};
+      probe_note += "; the previous target was cleared (different observation size)";
+    }
+    session_ = s;
+  }
+  if (summary_json)
+    *summary_json = s->summary;
+  r.success = true;
+  r.message = fmt::format("loaded {} (step {}, {}+{}, latent {}; {})", path, s->lm.meta.step,
+                          s->lm.model->config().encoder,
+                          s->lm.model->config().predictor, s->lm.model->latentNumel(), probe_note);
+  return r;
+}
+
+MpcResult MpcController::setTarget(MpcMode mode, const std::vector<uint8_t>& obs,
+                                   const std::optional<std::array<double, 2>>& px, bool update_only)
+{
+  MpcResult r;
+  std::shared_ptr<Session> s;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    s = session_;
+  }
+  if (!s)
+  {
+    r.message = "no checkpoint loaded: call load_checkpoint first";
+    return r;
+  }
+  if (static_cast<int64_t>(obs.size()) != s->obsSize())
+  {
+    r.message = fmt::format("the target observation has {} bytes; the model needs 2x{}x{} = {}", obs.size(),
+                            s->geometry.img_size, s->geometry.img_size, s->obsSize());
+    return r;
+  }
+  const int64_t plane = s->obsSize() / 2;
+  uint8_t agent_max = 0;
+  for (int64_t i = 0; i < plane; ++i)
+    agent_max = std::max(agent_max, obs[static_cast<size_t>(i)]);
+  if (agent_max == 0)
+  {
+    r.message = "the target observation's agent channel (channel 0) is empty: there is no robot to reach";
+    return r;
+  }
+  if (px && (!std::isfinite((*px)[0]) || !std::isfinite((*px)[1])))
+  {
+    r.message = "the target position is not finite";
+    return r;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool same_task = update_only && target_.mode == mode;
+  target_.mode = mode;
+  target_.observation = obs;
+  target_.position_px = px;
+  ++target_.target_version;
+  if (!same_task)
+  {
+    ++target_.mode_version;
+    target_.steps = 0;
+    target_.reached = false;
+  }
+  r.success = true;
+  r.message = fmt::format("{} set", toString(mode));
+  return r;
+}
+
+MpcResult MpcController::setGoal(const std::vector<uint8_t>& obs, const std::optional<std::array<double, 2>>& px)
+{
+  return setTarget(MpcMode::kGoal, obs, px, false);
+}
+
+MpcResult MpcController::setAvoid(const std::vector<uint8_t>& obs, const std::optional<std::array<double, 2>>& px,
+                                  bool update_only)
+{
+  return setTarget(MpcMode::kAvoid, obs, px, update_only);
+}
+
+void MpcController::clearGoal()
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  target_.mode = MpcMode::kIdle;
+  target_.observation.clear();
+  target_.position_px.reset();
+  ++target_.mode_version;
+  ++target_.target_version;
+  target_.steps = 0;
+  target_.reached = false;
+}
+
+MpcResult MpcController::updateSettings(const MpcSettings& settings)
+{
+  MpcResult r;
+  r.message = settings.check();
+  if (!r.message.empty())
+    return r;
+  try
+  {
+    plannerConfig(settings);  // the planner_config file must parse
+  }
+  catch (const std::exception& e)
+  {
+    r.message = e.what();
+    return r;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  settings_ = settings;
+  ++settings_version_;
+  r.success = true;
+  r.message = "settings applied";
+  return r;
+}
+
+MpcSettings MpcController::settings() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return settings_;
+}
+
+MpcOutput MpcController::tick(const uint8_t* obs, size_t size)
+{
+  MpcOutput out;
+  std::shared_ptr<Session> s;
+  MpcSettings st;
+  uint64_t sv = 0;
+  Target tg;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    s = session_;
+    st = settings_;
+    sv = settings_version_;
+    tg = target_;
+  }
+  out.samples = st.num_samples;
+  out.horizon = st.horizon;
+  if (!s)
+  {
+    out.error = "no checkpoint loaded";
+    return out;
+  }
+  if (tg.mode == MpcMode::kIdle)
+    return out;
+  if (obs == nullptr || static_cast<int64_t>(size) != s->obsSize())
+  {
+    out.error = fmt::format("observation has {} bytes; the model needs 2x{}x{} = {}", size, s->geometry.img_size,
+                            s->geometry.img_size, s->obsSize());
+    return out;
+  }
+  try
+  {
+    std::lock_guard<std::mutex> lock(s->mutex);
+    torch::NoGradGuard ng;
+    if (!s->planner || s->settings_version != sv)
+    {
+      s->planner = std::make_unique<MppiPlanner>(s->lm.model, s->lm.meta.normalizer, plannerConfig(st));
+      s->planner->setRecordSamples(s->probe ? st.visualize_samples : 0);
+      s->settings_version = sv;
+      s->mode_version = s->target_version = kNever;
+    }
+    if (s->mode_version != tg.mode_version)
+    {
+      s->planner->reset(1);
+      s->have_plan = false;
+      s->mode_version = tg.mode_version;
+      s->target_version = kNever;
+    }
+    if (s->target_version != tg.target_version)
+    {
+      s->target_latent = s->encode(tg.observation.data());
+      if (tg.mode == MpcMode::kGoal)
+        s->planner->setGoal(s->target_latent);
+      else
+        s->planner->setAvoid(s->target_latent);
+      s->target_version = tg.target_version;
+    }
+    const auto t0 = SteadyClock::now();
+    const auto z = s->encode(obs);
+    if (!torch::isfinite(z).all().item<bool>())
+      throw std::runtime_error("the observation encodes to non-finite latents");
+    const int plan_len = s->have_plan ? static_cast<int>(s->current.actions.size(1)) : 0;
+    if (!s->have_plan || s->since_plan >= st.replan_every || s->since_plan >= plan_len)
+    {
+      s->current = s->planner->plan(z, st.horizon, s->have_plan ? s->since_plan : 0);
+      s->have_plan = true;
+      s->since_plan = 0;
+      out.replanned = true;
+      out.replan_ms = msSince(t0);
+    }
+    const auto a = s->current.actions[0][s->since_plan];
+    out.action_px = {a[0].item<double>(), a[1].item<double>()};
+    ++s->since_plan;
+    out.active = true;
+    out.latent_distance = (z.flatten(1) - s->target_latent.flatten(1)).pow(2).mean().item<double>();
+    if (s->probe)
+    {
+      const auto p = s->probe->predict(z.flatten(1));
+      out.probe_position_px = {p[0][0].item<double>(), p[0][1].item<double>()};
+      if (tg.position_px)
+        out.probe_distance_px = std::hypot(out.probe_position_px[0] - (*tg.position_px)[0],
+                                           out.probe_position_px[1] - (*tg.position_px)[1]);
+      if (out.replanned)
+      {
+        out.planned_path_px = toPath(s->probe->predict(s->current.latents[0]));
+        if (s->current.sample_actions_normalized.defined())
+        {
+          // Sampled rollouts of member 0 from the current latent, decoded through the probe.
+          const auto acts = s->current.sample_actions_normalized[0].transpose(0, 1).contiguous();  // [H, M, A]
+          const int64_t m = acts.size(1);
+          std::vector<int64_t> shape = {m};
+          for (auto d : s->lm.model->latentShape())
+            shape.push_back(d);
+          const auto z0 = z.expand(shape).contiguous();
+          const auto roll = s->lm.model->rollout(0, z0, acts);  // [H + 1, M, latent...]
+          const int64_t H1 = roll.size(0);
+          const auto px = s->probe->predict(roll.reshape({H1 * m, -1})).view({H1, m, 2});
+          for (int64_t j = 0; j < m; ++j)
+            out.sample_paths_px.push_back(toPath(px.select(1, j)));
+        }
+      }
+    }
+  }
+  catch (const std::exception& e)
+  {
+    std::string what = e.what();
+    out = MpcOutput();
+    out.samples = st.num_samples;
+    out.horizon = st.horizon;
+    out.error = fmt::format("control tick failed: {}", what.substr(0, what.find('\n')));
+    return out;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (target_.mode_version == tg.mode_version)
+  {
+    ++target_.steps;
+    if (target_.mode == MpcMode::kGoal && !target_.reached)
+    {
+      const bool close = std::isfinite(out.probe_distance_px) ? out.probe_distance_px < st.goal_tolerance_px
+                                                              : out.latent_distance < st.latent_tolerance;
+      target_.reached = close;
+    }
+    out.goal_reached = target_.reached;
+    out.steps = target_.steps;
+  }
+  return out;
+}
+
+bool MpcController::loaded() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return static_cast<bool>(session_);
+}
+
+bool MpcController::hasProbe() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return session_ && session_->probe;
+}
+
+std::string MpcController::checkpointPath() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return session_ ? session_->path : "";
+}
+
+std::string MpcController::summaryJson() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return session_ ? session_->summary : "";
+}
+
+MpcMode MpcController::mode() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return target_.mode;
+}
+
+env::TwoRoomsGeometry MpcController::geometry() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return session_ ? session_->geometry : env::TwoRoomsGeometry();
+}
+
+int64_t MpcController::observationSize() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return session_ ? session_->obsSize() : 0;
+}
+
+}  // namespace plan
+}  // namespace pldm

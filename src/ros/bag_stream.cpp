@@ -1,0 +1,95 @@
+#include "bag_stream.h"
+
+#include <geometry_msgs/TwistStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace pldm_ros
+{
+BagStream readBagStream(const std::string& path, const BagTopics& topics, const pldm::env::TwoRoomsFrame& frame,
+                        double sim_rate)
+{
+  if (!std::filesystem::is_regular_file(path))
+    throw std::runtime_error(fmt::format("{}: no such bag file", path));
+  if (!(sim_rate > 0.0))
+    throw std::runtime_error(fmt::format("sim_rate must be positive, got {}", sim_rate));
+  if (!ros::Time::isValid())
+    ros::Time::init();  // rosbag needs a clock, not a master
+  BagStream out;
+  try
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Read);
+    rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{topics.odom, topics.applied_cmd}));
+    for (const rosbag::MessageInstance& m : view)
+    {
+      if (m.getTopic() == topics.odom)
+      {
+        const auto o = m.instantiate<nav_msgs::Odometry>();
+        if (!o)
+          throw std::runtime_error(fmt::format("topic {} holds {}, not nav_msgs/Odometry", topics.odom, m.getDataType()));
+        const Eigen::Vector2d px = frame.toPixel({o->pose.pose.position.x, o->pose.pose.position.y});
+        out.states.push_back({static_cast<int64_t>(o->header.stamp.toNSec()), static_cast<float>(px.x()),
+                              static_cast<float>(px.y())});
+      }
+      else
+      {
+        const auto t = m.instantiate<geometry_msgs::TwistStamped>();
+        if (!t)
+          throw std::runtime_error(fmt::format("topic {} holds {}, not geometry_msgs/TwistStamped", topics.applied_cmd,
+                                               m.getDataType()));
+        const Eigen::Vector2d a = frame.velocityToAction({t->twist.linear.x, t->twist.linear.y}, 1.0 / sim_rate);
+        out.actions.push_back({static_cast<int64_t>(t->header.stamp.toNSec()), static_cast<float>(a.x()),
+                               static_cast<float>(a.y())});
+      }
+    }
+  }
+  catch (const rosbag::BagException& e)
+  {
+    throw std::runtime_error(fmt::format("{}: not a readable bag ({})", path, e.what()));
+  }
+  if (out.states.empty())
+    throw std::runtime_error(fmt::format("{}: no nav_msgs/Odometry messages on {}", path, topics.odom));
+  if (out.actions.empty())
+    throw std::runtime_error(fmt::format("{}: no geometry_msgs/TwistStamped messages on {}", path, topics.applied_cmd));
+  return out;
+}
+
+pldm::data::TrajectoryDataset bagsToDataset(const std::vector<std::string>& paths, const BagTopics& topics,
+                                            const pldm::env::TwoRoomsFrame& frame, double sim_rate,
+                                            const pldm::data::StreamDatasetOptions& options, std::string* report)
+{
+  pldm::data::TrajectoryDataset all;
+  std::string text;
+  for (const auto& p : paths)
+  {
+    const BagStream s = readBagStream(p, topics, frame, sim_rate);
+    pldm::data::StreamDatasetStats st;
+    auto ds = pldm::data::datasetFromStream(s.states, s.actions, frame.geometry, options, &st);
+    text += fmt::format("{}: {} states, {} actions ({} unmatched), {} gaps -> {} trajectories, {} rows ({} too short)\n",
+                        p, st.states, st.actions, st.unmatched_actions, st.gaps, st.trajectories, st.rows,
+                        st.dropped_short);
+    if (all.numTrajectories() == 0)
+    {
+      all = std::move(ds);
+      all.metadata["bags"] = nlohmann::json::array();
+    }
+    else
+      all.appendAll(ds);
+    all.metadata["bags"].push_back(p);
+  }
+  if (all.numTrajectories() == 0)
+    throw std::runtime_error("no bag files given");
+  all.metadata["metres_per_pixel"] = frame.metres_per_pixel;
+  all.metadata["sim_rate"] = sim_rate;
+  if (report)
+    *report = text;
+  return all;
+}
+
+}  // namespace pldm_ros

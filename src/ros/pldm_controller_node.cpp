@@ -1,0 +1,445 @@
+// pldm_controller: latent-MPPI model-predictive control as a ROS node. A thin adapter over
+// pldm::plan::MpcController (model, planner, goal, thread-safe checkpoint swap; include/pldm/plan/mpc_controller.h).
+//
+// Subscribes observation (sensor_msgs/Image 8UC2). Publishes cmd_vel (geometry_msgs/Twist, while a goal or avoid
+// target is active, then one zero command), ~status (pldm/ControllerStatus, every tick), ~planned_path
+// (nav_msgs/Path, the nominal plan through the probe) and ~rollouts (visualization_msgs/MarkerArray, sampled
+// rollouts through the probe; only with ~visualize). Services: ~set_goal, ~set_avoid_target, ~clear_goal,
+// ~load_checkpoint. dynamic_reconfigure: samples, horizon, lambda, noise_sigma, replan_every, uncertainty_weight.
+//
+// Threads: the control timer has its own callback queue and thread, so a slow service (a checkpoint load, a
+// render request) never delays a control tick; services and subscriptions run on a 2-thread spinner.
+
+#include "conversions.h"
+
+#include "pldm/plan/mpc_controller.h"
+#include "pldm/runtime/torch_runtime.h"
+
+#include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Path.h>
+#include <pldm/ControllerConfig.h>
+#include <pldm/ControllerStatus.h>
+#include <pldm/LoadCheckpoint.h>
+#include <pldm/RenderObservation.h>
+#include <pldm/SetAvoidTarget.h>
+#include <pldm/SetGoal.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+namespace pldm_ros
+{
+class ControllerNode
+{
+public:
+  ControllerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
+  {
+    pldm::plan::MpcSettings s;
+    pnh.param<std::string>("planner_config", s.planner_config, "");
+    pnh.param("samples", s.num_samples, s.num_samples);
+    pnh.param("horizon", s.horizon, s.horizon);
+    pnh.param("lambda", s.lambda, s.lambda);
+    pnh.param("noise_sigma", s.noise_sigma, s.noise_sigma);
+    pnh.param("replan_every", s.replan_every, s.replan_every);
+    pnh.param("uncertainty_weight", s.uncertainty_weight, s.uncertainty_weight);
+    pnh.param<std::string>("warm_start", s.warm_start, s.warm_start);
+    pnh.param("latent_tolerance", s.latent_tolerance, s.latent_tolerance);
+    int seed = 0;
+    pnh.param("seed", seed, seed);
+    s.seed = static_cast<uint64_t>(std::max(0, seed));
+    pnh.param("metres_per_pixel", mpp_, 0.1);
+    pnh.param("sim_rate", sim_rate_, 10.0);
+    pnh.param("rate", rate_, 10.0);
+    double tol_m = std::sqrt(2.0) * mpp_;
+    pnh.param("goal_tolerance", tol_m, tol_m);
+    s.goal_tolerance_px = tol_m / mpp_;
+    pnh.param("visualize", visualize_, false);
+    pnh.param("visualize_samples", visualize_samples_, 16);
+    s.visualize_samples = visualize_ ? visualize_samples_ : 0;
+    pnh.param("stop_when_reached", stop_when_reached_, false);
+    pnh.param("observation_timeout", observation_timeout_, 1.0);
+    pnh.param<std::string>("map_frame", map_frame_, "map");
+    pnh.param<std::string>("render_service", render_service_, "/two_rooms_sim/render_observation");
+    for (double v : {mpp_, sim_rate_, rate_, observation_timeout_})
+      if (!std::isfinite(v) || v <= 0.0)
+        throw std::invalid_argument("metres_per_pixel, sim_rate, rate and observation_timeout must be positive");
+    ctrl_ = std::make_unique<pldm::plan::MpcController>(s);  // throws with the reason on bad settings
+
+    std::string checkpoint;
+    pnh.param<std::string>("checkpoint", checkpoint, "");
+    if (!checkpoint.empty())
+    {
+      const auto r = ctrl_->loadCheckpoint(checkpoint);
+      if (r.success)
+        ROS_INFO("pldm_controller: %s", r.message.c_str());
+      else
+        ROS_ERROR("pldm_controller: %s (waiting for load_checkpoint)", r.message.c_str());
+    }
+    else
+      ROS_WARN("pldm_controller: no ~checkpoint parameter: waiting for load_checkpoint");
+
+    cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 2);
+    status_pub_ = pnh.advertise<pldm::ControllerStatus>("status", 10);
+    path_pub_ = pnh.advertise<nav_msgs::Path>("planned_path", 2, true);
+    marker_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("rollouts", 2);
+    obs_sub_ = nh.subscribe("observation", 2, &ControllerNode::onObservation, this);
+    goal_srv_ = pnh.advertiseService("set_goal", &ControllerNode::onSetGoal, this);
+    avoid_srv_ = pnh.advertiseService("set_avoid_target", &ControllerNode::onSetAvoid, this);
+    clear_srv_ = pnh.advertiseService("clear_goal", &ControllerNode::onClear, this);
+    load_srv_ = pnh.advertiseService("load_checkpoint", &ControllerNode::onLoad, this);
+    render_client_ = nh.serviceClient<pldm::RenderObservation>(render_service_);
+
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<pldm::ControllerConfig>>(reconfigure_mutex_, pnh);
+    pldm::ControllerConfig init;
+    init.samples = s.num_samples;
+    init.horizon = s.horizon;
+    init.lambda = s.lambda;
+    init.noise_sigma = s.noise_sigma;
+    init.replan_every = s.replan_every;
+    init.uncertainty_weight = s.uncertainty_weight;
+    {
+      std::lock_guard<boost::recursive_mutex> lock(reconfigure_mutex_);
+      reconfigure_->updateConfig(init);
+    }
+    reconfigure_->setCallback(boost::bind(&ControllerNode::onReconfigure, this, _1, _2));
+
+    ros::NodeHandle control_nh(nh);
+    control_nh.setCallbackQueue(&control_queue_);
+    timer_ = control_nh.createTimer(ros::Duration(1.0 / rate_), &ControllerNode::onTimer, this);
+    control_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &control_queue_);
+    control_spinner_->start();
+  }
+
+  ~ControllerNode()
+  {
+    control_spinner_->stop();
+  }
+
+private:
+  void onObservation(const sensor_msgs::ImageConstPtr& msg)
+  {
+    std::lock_guard<std::mutex> lock(obs_mutex_);
+    last_obs_ = msg;
+  }
+
+  void onReconfigure(pldm::ControllerConfig& c, uint32_t)
+  {
+    auto s = ctrl_->settings();
+    s.num_samples = c.samples;
+    s.horizon = c.horizon;
+    s.lambda = c.lambda;
+    s.noise_sigma = c.noise_sigma;
+    s.replan_every = c.replan_every;
+    s.uncertainty_weight = c.uncertainty_weight;
+    const auto r = ctrl_->updateSettings(s);
+    if (r.success)
+      ROS_INFO("pldm_controller: reconfigured: %d samples, horizon %d, lambda %g, noise %g, re-plan every %d, "
+               "uncertainty %g", s.num_samples, s.horizon, s.lambda, s.noise_sigma, s.replan_every,
+               s.uncertainty_weight);
+    else
+      ROS_WARN("pldm_controller: reconfigure rejected: %s", r.message.c_str());
+  }
+
+  void onTimer(const ros::TimerEvent&)
+  {
+    sensor_msgs::ImageConstPtr img;
+    {
+      std::lock_guard<std::mutex> lock(obs_mutex_);
+      img = last_obs_;
+    }
+    pldm::plan::MpcOutput out;
+    const int n = ctrl_->geometry().img_size;
+    if (ctrl_->mode() == pldm::plan::MpcMode::kIdle)
+      out = ctrl_->tick(nullptr, 0);  // idle: fills the status only
+    else if (!img)
+      out.error = "no observation received yet";
+    else if ((ros::Time::now() - img->header.stamp).toSec() > observation_timeout_)
+      out.error = fmt::format("the last observation is {:.2f} s old (observation_timeout {:.2f} s)",
+                              (ros::Time::now() - img->header.stamp).toSec(), observation_timeout_);
+    else
+    {
+      std::vector<uint8_t> obs;
+      const std::string why = imageToObservation(*img, n, &obs);
+      if (!why.empty())
+        out.error = "bad observation: " + why;
+      else
+        out = ctrl_->tick(obs.data(), obs.size());
+    }
+    if (!out.error.empty() && ctrl_->mode() != pldm::plan::MpcMode::kIdle)
+      ROS_WARN_THROTTLE(2.0, "pldm_controller: %s", out.error.c_str());
+
+    const pldm::env::TwoRoomsFrame frame{ctrl_->geometry(), mpp_};
+    if (out.active)
+    {
+      const Eigen::Vector2d v = frame.actionToVelocity({out.action_px[0], out.action_px[1]}, 1.0 / sim_rate_);
+      geometry_msgs::Twist cmd;
+      cmd.linear.x = v.x();
+      cmd.linear.y = v.y();
+      cmd_pub_.publish(cmd);
+      was_active_ = true;
+    }
+    else if (was_active_)
+    {
+      cmd_pub_.publish(geometry_msgs::Twist());  // one stop command when control ends
+      was_active_ = false;
+    }
+    if (out.goal_reached && !reported_reached_)
+    {
+      ROS_INFO("pldm_controller: goal reached after %ld steps", static_cast<long>(out.steps));
+      reported_reached_ = true;
+      if (stop_when_reached_)
+        ctrl_->clearGoal();
+    }
+    const ros::Time now = ros::Time::now();
+    if (!out.planned_path_px.empty())
+      publishPath(frame, out.planned_path_px, now);
+    if (visualize_ && !out.sample_paths_px.empty())
+      publishRollouts(frame, out.sample_paths_px, now);
+    publishStatus(out, now);
+  }
+
+  void publishPath(const pldm::env::TwoRoomsFrame& frame, const std::vector<std::array<float, 2>>& px,
+                   const ros::Time& now)
+  {
+    nav_msgs::Path path;
+    path.header.stamp = now;
+    path.header.frame_id = map_frame_;
+    for (const auto& p : px)
+    {
+      geometry_msgs::PoseStamped ps;
+      ps.header = path.header;
+      const Eigen::Vector2d m = frame.toMap({p[0], p[1]});
+      ps.pose.position.x = m.x();
+      ps.pose.position.y = m.y();
+      ps.pose.orientation.w = 1.0;
+      path.poses.push_back(ps);
+    }
+    path_pub_.publish(path);
+  }
+
+  void publishRollouts(const pldm::env::TwoRoomsFrame& frame,
+                       const std::vector<std::vector<std::array<float, 2>>>& paths, const ros::Time& now)
+  {
+    visualization_msgs::MarkerArray arr;
+    visualization_msgs::Marker clear;
+    clear.action = visualization_msgs::Marker::DELETEALL;
+    arr.markers.push_back(clear);
+    for (size_t i = 0; i < paths.size(); ++i)
+    {
+      visualization_msgs::Marker m;
+      m.header.stamp = now;
+      m.header.frame_id = map_frame_;
+      m.ns = "rollouts";
+      m.id = static_cast<int>(i);
+      m.type = visualization_msgs::Marker::LINE_STRIP;
+      m.action = visualization_msgs::Marker::ADD;
+      m.pose.orientation.w = 1.0;
+      m.scale.x = 0.2 * mpp_;
+      m.color.r = 0.2f;
+      m.color.g = 0.6f;
+      m.color.b = 1.0f;
+      m.color.a = 0.5f;
+      for (const auto& p : paths[i])
+      {
+        const Eigen::Vector2d q = frame.toMap({p[0], p[1]});
+        geometry_msgs::Point pt;
+        pt.x = q.x();
+        pt.y = q.y();
+        m.points.push_back(pt);
+      }
+      arr.markers.push_back(m);
+    }
+    marker_pub_.publish(arr);
+  }
+
+  void publishStatus(const pldm::plan::MpcOutput& out, const ros::Time& now)
+  {
+    pldm::ControllerStatus st;
+    st.header.stamp = now;
+    st.header.frame_id = map_frame_;
+    const auto mode = ctrl_->mode();
+    st.mode = mode == pldm::plan::MpcMode::kGoal    ? pldm::ControllerStatus::MODE_GOAL
+              : mode == pldm::plan::MpcMode::kAvoid ? pldm::ControllerStatus::MODE_AVOID
+                                                    : pldm::ControllerStatus::MODE_IDLE;
+    st.mode_name = pldm::plan::toString(mode);
+    st.model_loaded = ctrl_->loaded();
+    st.checkpoint = ctrl_->checkpointPath();
+    st.goal_reached = out.goal_reached;
+    st.latent_distance = out.latent_distance;
+    st.probe_distance = out.probe_distance_px * mpp_;
+    if (out.replanned)
+      last_replan_ms_ = out.replan_ms;
+    st.replan_ms = last_replan_ms_;
+    st.samples = out.samples;
+    st.horizon = out.horizon;
+    st.steps = out.steps;
+    st.last_error = out.error;
+    status_pub_.publish(st);
+  }
+
+  /// Validates a target pose and gets its observation (from the request's image, or rendered by the simulator).
+  std::string targetObservation(const geometry_msgs::PoseStamped& pose, const sensor_msgs::Image& image,
+                                std::vector<uint8_t>* obs, std::array<double, 2>* px)
+  {
+    if (!ctrl_->loaded())
+      return "no checkpoint loaded: call load_checkpoint first";
+    Eigen::Vector2d xy;
+    std::string why = poseToMap(pose, map_frame_, &xy);
+    if (!why.empty())
+      return why;
+    const pldm::env::TwoRoomsFrame frame{ctrl_->geometry(), mpp_};
+    why = frame.checkPosition(xy);
+    if (!why.empty())
+      return why;
+    const Eigen::Vector2d p = frame.toPixel(xy);
+    *px = {p.x(), p.y()};
+    if (!image.data.empty())
+    {
+      why = imageToObservation(image, frame.geometry.img_size, obs);
+      return why.empty() ? "" : "goal image: " + why;
+    }
+    pldm::RenderObservation srv;
+    srv.request.pose = pose;
+    if (!render_client_.waitForExistence(ros::Duration(2.0)))
+      return fmt::format("no goal image given, and the render service {} is not available", render_service_);
+    if (!render_client_.call(srv))
+      return fmt::format("the render service {} failed", render_service_);
+    if (!srv.response.success)
+      return "the simulator could not render the goal: " + srv.response.message;
+    why = imageToObservation(srv.response.observation, frame.geometry.img_size, obs);
+    return why.empty() ? "" : "rendered goal: " + why;
+  }
+
+  bool onSetGoal(pldm::SetGoal::Request& req, pldm::SetGoal::Response& res)
+  {
+    std::vector<uint8_t> obs;
+    std::array<double, 2> px{};
+    res.message = targetObservation(req.goal, req.goal_image, &obs, &px);
+    if (res.message.empty())
+    {
+      avoid_sub_.shutdown();
+      const auto r = ctrl_->setGoal(obs, px);
+      res.success = r.success;
+      res.message = r.success ? fmt::format("goal set at ({:.3f}, {:.3f}) m", req.goal.pose.position.x,
+                                            req.goal.pose.position.y)
+                              : r.message;
+      if (r.success)
+        reported_reached_ = false;
+    }
+    (res.success ? ROS_INFO("pldm_controller: set_goal: %s", res.message.c_str())
+                 : ROS_WARN("pldm_controller: set_goal rejected: %s", res.message.c_str()));
+    return true;
+  }
+
+  bool onSetAvoid(pldm::SetAvoidTarget::Request& req, pldm::SetAvoidTarget::Response& res)
+  {
+    std::vector<uint8_t> obs;
+    std::array<double, 2> px{};
+    res.message = targetObservation(req.target, req.target_image, &obs, &px);
+    if (res.message.empty())
+    {
+      const auto r = ctrl_->setAvoid(obs, px);
+      res.success = r.success;
+      res.message = r.message;
+      avoid_sub_.shutdown();
+      if (r.success && !req.target_topic.empty())
+      {
+        avoid_sub_ = nh_.subscribe(req.target_topic, 1, &ControllerNode::onMovingTarget, this);
+        res.message += "; following " + avoid_sub_.getTopic();
+      }
+    }
+    (res.success ? ROS_INFO("pldm_controller: set_avoid_target: %s", res.message.c_str())
+                 : ROS_WARN("pldm_controller: set_avoid_target rejected: %s", res.message.c_str()));
+    return true;
+  }
+
+  void onMovingTarget(const geometry_msgs::PoseStamped& pose)
+  {
+    std::vector<uint8_t> obs;
+    std::array<double, 2> px{};
+    const std::string why = targetObservation(pose, sensor_msgs::Image(), &obs, &px);
+    if (!why.empty())
+    {
+      ROS_WARN_THROTTLE(2.0, "pldm_controller: moving target ignored: %s", why.c_str());
+      return;
+    }
+    const auto r = ctrl_->setAvoid(obs, px, /*update_only=*/true);
+    if (!r.success)
+      ROS_WARN_THROTTLE(2.0, "pldm_controller: moving target ignored: %s", r.message.c_str());
+  }
+
+  bool onClear(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+  {
+    avoid_sub_.shutdown();
+    ctrl_->clearGoal();
+    res.success = true;
+    res.message = "goal cleared";
+    return true;
+  }
+
+  bool onLoad(pldm::LoadCheckpoint::Request& req, pldm::LoadCheckpoint::Response& res)
+  {
+    const auto r = ctrl_->loadCheckpoint(req.path, &res.config_summary);
+    res.success = r.success;
+    res.message = r.message;
+    (r.success ? ROS_INFO("pldm_controller: %s", r.message.c_str())
+               : ROS_WARN("pldm_controller: load_checkpoint failed: %s", r.message.c_str()));
+    return true;
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  std::unique_ptr<pldm::plan::MpcController> ctrl_;
+  double mpp_ = 0.1, sim_rate_ = 10.0, rate_ = 10.0, observation_timeout_ = 1.0;
+  bool visualize_ = false, stop_when_reached_ = false;
+  int visualize_samples_ = 16;
+  std::string map_frame_, render_service_;
+  std::mutex obs_mutex_;
+  sensor_msgs::ImageConstPtr last_obs_;
+  bool was_active_ = false;         // control thread only
+  std::atomic<bool> reported_reached_{false};  // set by the control thread, reset by set_goal
+  double last_replan_ms_ = 0.0;     // control thread only
+  ros::Publisher cmd_pub_, status_pub_, path_pub_, marker_pub_;
+  ros::Subscriber obs_sub_, avoid_sub_;
+  ros::ServiceServer goal_srv_, avoid_srv_, clear_srv_, load_srv_;
+  ros::ServiceClient render_client_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<pldm::ControllerConfig>> reconfigure_;
+  ros::CallbackQueue control_queue_;
+  std::unique_ptr<ros::AsyncSpinner> control_spinner_;
+  ros::Timer timer_;
+};
+
+}  // namespace pldm_ros
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "pldm_controller");
+  ros::NodeHandle nh, pnh("~");
+  int threads = 1;
+  pnh.param("threads", threads, threads);
+  try
+  {
+    pldm::runtime::initTorchRuntime({std::max(1, threads), true});
+    pldm_ros::ControllerNode node(nh, pnh);
+    ros::AsyncSpinner spinner(2);  // services and subscriptions; the control timer has its own thread
+    spinner.start();
+    ros::waitForShutdown();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_FATAL("pldm_controller: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

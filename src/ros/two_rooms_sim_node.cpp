@@ -1,0 +1,235 @@
+// two_rooms_sim: the Two-Rooms robot as a ROS node. A thin adapter over pldm::env::TwoRoomsSim, which holds the
+// frame conversion, command clamping, watchdog and rendering (see include/pldm/env/two_rooms_sim.h).
+//
+// Publishes (each step, at ~rate Hz): observation (sensor_msgs/Image 8UC2, the exact 2x65x65 model input),
+// image (rgb8, for people), odom (nav_msgs/Odometry), applied_cmd (geometry_msgs/TwistStamped: the velocity
+// applied from the state stamped header.stamp, after clamp and watchdog; what pldm_bag_to_dataset reads),
+// tf map->odom (static identity) and odom->base_link. Subscribes cmd_vel (geometry_msgs/Twist, base_link =
+// map axes). Services: ~reset (std_srvs/Trigger), ~teleport (pldm/Teleport), ~render_observation
+// (pldm/RenderObservation).
+
+#include "conversions.h"
+
+#include "pldm/env/two_rooms_sim.h"
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <pldm/RenderObservation.h>
+#include <pldm/Teleport.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <cmath>
+#include <memory>
+
+namespace pldm_ros
+{
+class TwoRoomsSimNode
+{
+public:
+  explicit TwoRoomsSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
+  {
+    pldm::env::TwoRoomsSimConfig cfg;
+    pnh.param("metres_per_pixel", cfg.frame.metres_per_pixel, cfg.frame.metres_per_pixel);
+    pnh.param("rate", cfg.rate_hz, cfg.rate_hz);
+    pnh.param("max_step_px", cfg.max_step_px, cfg.max_step_px);
+    pnh.param("command_timeout", cfg.command_timeout_s, cfg.command_timeout_s);
+    int seed = 0;
+    pnh.param("seed", seed, seed);
+    cfg.seed = static_cast<uint64_t>(std::max(0, seed));
+    std::string collision = "slide";
+    pnh.param("collision", collision, collision);
+    cfg.collision = pldm::env::collisionModelFromString(collision);
+    const Eigen::Vector2d start_default = cfg.frame.toMap(cfg.start_px);
+    double sx = start_default.x(), sy = start_default.y();
+    pnh.param("start_x", sx, sx);
+    pnh.param("start_y", sy, sy);
+    cfg.start_px = cfg.frame.toPixel({sx, sy});
+    pnh.param<std::string>("map_frame", map_frame_, "map");
+    pnh.param<std::string>("odom_frame", odom_frame_, "odom");
+    pnh.param<std::string>("base_frame", base_frame_, "base_link");
+    pnh.param("publish_rgb", publish_rgb_, true);
+    sim_ = std::make_unique<pldm::env::TwoRoomsSim>(cfg);  // throws with the reason on a bad config
+
+    obs_pub_ = nh.advertise<sensor_msgs::Image>("observation", 2);
+    if (publish_rgb_)
+      rgb_pub_ = nh.advertise<sensor_msgs::Image>("image", 2);
+    odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
+    applied_pub_ = nh.advertise<geometry_msgs::TwistStamped>("applied_cmd", 10);
+    cmd_sub_ = nh.subscribe("cmd_vel", 10, &TwoRoomsSimNode::onCommand, this);
+    reset_srv_ = pnh.advertiseService("reset", &TwoRoomsSimNode::onReset, this);
+    teleport_srv_ = pnh.advertiseService("teleport", &TwoRoomsSimNode::onTeleport, this);
+    render_srv_ = pnh.advertiseService("render_observation", &TwoRoomsSimNode::onRender, this);
+
+    // The simulator is exact, so odom never drifts from map: map->odom is the identity (REP-105).
+    geometry_msgs::TransformStamped identity;
+    identity.header.stamp = ros::Time::now();
+    identity.header.frame_id = map_frame_;
+    identity.child_frame_id = odom_frame_;
+    identity.transform.rotation.w = 1.0;
+    static_tf_.sendTransform(identity);
+
+    state_stamp_ = ros::Time::now();
+    publishState(state_stamp_);
+    timer_ = nh.createTimer(ros::Duration(1.0 / cfg.rate_hz), &TwoRoomsSimNode::onTimer, this);
+    ROS_INFO("two_rooms_sim: %d px world, %.3f m/px, %.1f Hz, action bound %.2f px/step (%.3f m/s), watchdog %.2f s, "
+             "collision %s", cfg.frame.geometry.img_size, cfg.frame.metres_per_pixel, cfg.rate_hz, cfg.max_step_px,
+             cfg.maxSpeed(), cfg.command_timeout_s, collision.c_str());
+  }
+
+private:
+  void onCommand(const geometry_msgs::Twist& msg)
+  {
+    if (msg.linear.z != 0.0 || msg.angular.z != 0.0)
+      ROS_WARN_THROTTLE(5.0, "two_rooms_sim: cmd_vel linear.z and angular.* are ignored (a holonomic point robot)");
+    const auto r = sim_->setCommand({msg.linear.x, msg.linear.y}, ros::Time::now().toSec());
+    if (!r.accepted)
+      ROS_WARN_THROTTLE(1.0, "two_rooms_sim: %s", r.message.c_str());
+    else if (r.clamped)
+      ROS_WARN_THROTTLE(5.0, "two_rooms_sim: %s", r.message.c_str());
+  }
+
+  void onTimer(const ros::TimerEvent&)
+  {
+    const ros::Time now = ros::Time::now();
+    const auto info = sim_->step(now.toSec());
+    if (info.watchdog_stopped && !stopped_)
+      ROS_WARN("two_rooms_sim: no cmd_vel for %.2f s: stopping", sim_->config().command_timeout_s);
+    stopped_ = info.watchdog_stopped;
+    geometry_msgs::TwistStamped applied;
+    applied.header.stamp = state_stamp_;  // the state this action was applied from
+    applied.header.frame_id = base_frame_;
+    const Eigen::Vector2d v = sim_->lastVelocity();
+    applied.twist.linear.x = v.x();
+    applied.twist.linear.y = v.y();
+    applied_pub_.publish(applied);
+    state_stamp_ = now;
+    publishState(now);
+  }
+
+  void publishState(const ros::Time& stamp)
+  {
+    const Eigen::Vector2d p = sim_->positionMap(), v = sim_->lastVelocity();
+    geometry_msgs::TransformStamped tf;
+    tf.header.stamp = stamp;
+    tf.header.frame_id = odom_frame_;
+    tf.child_frame_id = base_frame_;
+    tf.transform.translation.x = p.x();
+    tf.transform.translation.y = p.y();
+    tf.transform.rotation.w = 1.0;
+    tf_.sendTransform(tf);
+
+    nav_msgs::Odometry odom;
+    odom.header.stamp = stamp;
+    odom.header.frame_id = odom_frame_;
+    odom.child_frame_id = base_frame_;
+    odom.pose.pose.position.x = p.x();
+    odom.pose.pose.position.y = p.y();
+    odom.pose.pose.orientation.w = 1.0;
+    odom.twist.twist.linear.x = v.x();
+    odom.twist.twist.linear.y = v.y();
+    odom_pub_.publish(odom);
+
+    const auto obs = sim_->observation();
+    const int n = sim_->config().frame.geometry.img_size;
+    obs_pub_.publish(observationToImage(obs, n, stamp, base_frame_));
+    if (publish_rgb_ && rgb_pub_.getNumSubscribers() > 0)
+      rgb_pub_.publish(observationToRgbImage(obs, n, stamp, base_frame_));
+  }
+
+  bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+  {
+    sim_->reset();
+    state_stamp_ = ros::Time::now();
+    publishState(state_stamp_);
+    const Eigen::Vector2d p = sim_->positionMap();
+    res.success = true;
+    res.message = "reset to (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ")";
+    return true;
+  }
+
+  bool onTeleport(pldm::Teleport::Request& req, pldm::Teleport::Response& res)
+  {
+    Eigen::Vector2d xy;
+    res.message = poseToMap(req.pose, map_frame_, &xy);
+    if (res.message.empty())
+    {
+      try
+      {
+        sim_->teleport(xy);
+        state_stamp_ = ros::Time::now();
+        publishState(state_stamp_);
+        res.success = true;
+        res.message = "teleported";
+        return true;
+      }
+      catch (const std::exception& e)
+      {
+        res.message = e.what();
+      }
+    }
+    res.success = false;
+    ROS_WARN("two_rooms_sim: teleport rejected: %s", res.message.c_str());
+    return true;
+  }
+
+  bool onRender(pldm::RenderObservation::Request& req, pldm::RenderObservation::Response& res)
+  {
+    Eigen::Vector2d xy;
+    res.message = poseToMap(req.pose, map_frame_, &xy);
+    if (res.message.empty())
+    {
+      try
+      {
+        const auto obs = sim_->renderAt(xy);
+        res.observation =
+            observationToImage(obs, sim_->config().frame.geometry.img_size, ros::Time::now(), map_frame_);
+        res.success = true;
+        res.message = "rendered";
+        return true;
+      }
+      catch (const std::exception& e)
+      {
+        res.message = e.what();
+      }
+    }
+    res.success = false;
+    return true;
+  }
+
+  std::unique_ptr<pldm::env::TwoRoomsSim> sim_;
+  std::string map_frame_, odom_frame_, base_frame_;
+  bool publish_rgb_ = true;
+  bool stopped_ = true;
+  ros::Time state_stamp_;
+  ros::Publisher obs_pub_, rgb_pub_, odom_pub_, applied_pub_;
+  ros::Subscriber cmd_sub_;
+  ros::ServiceServer reset_srv_, teleport_srv_, render_srv_;
+  ros::Timer timer_;
+  tf2_ros::TransformBroadcaster tf_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+};
+
+}  // namespace pldm_ros
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "two_rooms_sim");
+  ros::NodeHandle nh, pnh("~");
+  try
+  {
+    pldm_ros::TwoRoomsSimNode node(nh, pnh);
+    ros::spin();  // one thread: callbacks never race on the simulator
+  }
+  catch (const std::exception& e)
+  {
+    ROS_FATAL("two_rooms_sim: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

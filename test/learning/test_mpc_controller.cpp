@@ -1,0 +1,227 @@
+// MpcController, the logic behind pldm_controller: checkpoint loading with a kept model on failure, target
+// validation, ticks, re-plan interval, settings, and checkpoint swaps while another thread keeps ticking.
+
+#include "pldm/plan/mpc_controller.h"
+
+#include "pldm/plan/planner.h"
+#include "pldm/train/checkpoint.h"
+#include "../core/test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <fstream>
+#include <thread>
+
+namespace pldm
+{
+namespace plan
+{
+namespace
+{
+/// An untrained small model saved as a checkpoint (what is tested here is the plumbing, not planning quality).
+std::string saveRandomModel(const std::string& path, int latent = 16)
+{
+  model::ModelConfig mc;
+  mc.encoder = "fast_cnn";
+  mc.predictor = "mlp";
+  mc.latent_dim = latent;
+  mc.hidden = 32;
+  mc.fast_channels = 8;
+  torch::manual_seed(0);
+  auto m = model::makeWorldModel(mc);
+  train::CheckpointMeta meta;
+  meta.config = {{"name", "random"}, {"model", mc.toJson()}, {"geometry", env::TwoRoomsGeometry().toJson()}};
+  meta.normalizer.state_std = {10.f, 10.f};
+  train::saveCheckpoint(path, m, nullptr, nullptr, meta);
+  return path;
+}
+
+std::vector<uint8_t> observationAt(double x, double y)
+{
+  std::vector<uint8_t> obs(2 * 65 * 65);
+  env::renderObservation(env::TwoRoomsGeometry(), {x, y}, obs.data());
+  return obs;
+}
+
+MpcSettings smallSettings()
+{
+  MpcSettings s;
+  s.num_samples = 32;
+  s.horizon = 8;
+  return s;
+}
+}  // namespace
+
+TEST(MpcController, LoadFailuresKeepThePreviousModel)
+{
+  test::TempDir dir;
+  MpcController c(smallSettings());
+  auto r = c.loadCheckpoint(dir.file("missing.pt"));
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("no such checkpoint"), std::string::npos) << r.message;
+  EXPECT_FALSE(c.loaded());
+  EXPECT_FALSE(c.loadCheckpoint("").success);
+
+  const std::string good = saveRandomModel(dir.file("good.pt"));
+  std::string summary;
+  r = c.loadCheckpoint(good, &summary);
+  ASSERT_TRUE(r.success) << r.message;
+  const auto j = nlohmann::json::parse(summary);
+  EXPECT_EQ(j.at("model").at("encoder"), "fast_cnn");
+  EXPECT_EQ(j.at("probe"), false);
+  EXPECT_EQ(c.observationSize(), 2 * 65 * 65);
+
+  std::ofstream(dir.file("garbage.pt")) << "not a checkpoint";
+  r = c.loadCheckpoint(dir.file("garbage.pt"));
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("previous model stays"), std::string::npos) << r.message;
+  EXPECT_EQ(c.checkpointPath(), good);
+}
+
+TEST(MpcController, ValidatesTargetsAndObservations)
+{
+  test::TempDir dir;
+  MpcController c(smallSettings());
+  EXPECT_FALSE(c.setGoal(observationAt(20, 20), std::array<double, 2>{20, 20}).success) << "no model yet";
+  ASSERT_TRUE(c.loadCheckpoint(saveRandomModel(dir.file("m.pt"))).success);
+  auto r = c.setGoal(std::vector<uint8_t>(100), std::nullopt);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("bytes"), std::string::npos) << r.message;
+  r = c.setGoal(std::vector<uint8_t>(2 * 65 * 65, 0), std::nullopt);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("empty"), std::string::npos) << r.message;
+  r = c.setGoal(observationAt(20, 20), std::array<double, 2>{std::nan(""), 20});
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(c.mode(), MpcMode::kIdle);
+
+  auto idle = c.tick(nullptr, 0);
+  EXPECT_FALSE(idle.active);
+  EXPECT_TRUE(idle.error.empty()) << "idle is not an error";
+
+  ASSERT_TRUE(c.setGoal(observationAt(20, 20), std::array<double, 2>{20, 20}).success);
+  EXPECT_EQ(c.mode(), MpcMode::kGoal);
+  const auto bad = c.tick(nullptr, 7);
+  EXPECT_FALSE(bad.active);
+  EXPECT_NE(bad.error.find("7 bytes"), std::string::npos) << bad.error;
+  const auto obs = observationAt(16, 32);
+  const auto out = c.tick(obs.data(), obs.size());
+  ASSERT_TRUE(out.active) << out.error;
+  EXPECT_TRUE(out.replanned);
+  EXPECT_TRUE(std::isfinite(out.action_px[0]) && std::isfinite(out.action_px[1]));
+  EXPECT_TRUE(std::isfinite(out.latent_distance));
+  EXPECT_FALSE(std::isfinite(out.probe_distance_px)) << "no probe";
+  EXPECT_EQ(out.steps, 1);
+  c.clearGoal();
+  EXPECT_FALSE(c.tick(obs.data(), obs.size()).active);
+}
+
+TEST(MpcController, ReplansEveryNTicksAndAppliesSettings)
+{
+  test::TempDir dir;
+  auto s = smallSettings();
+  s.replan_every = 3;
+  MpcController c(s);
+  ASSERT_TRUE(c.loadCheckpoint(saveRandomModel(dir.file("m.pt"))).success);
+  ASSERT_TRUE(c.setGoal(observationAt(40, 20), std::nullopt).success);
+  const auto obs = observationAt(16, 32);
+  std::vector<bool> replans;
+  for (int i = 0; i < 7; ++i)
+    replans.push_back(c.tick(obs.data(), obs.size()).replanned);
+  EXPECT_EQ(replans, std::vector<bool>({true, false, false, true, false, false, true}));
+
+  auto bad = s;
+  bad.num_samples = 0;
+  EXPECT_FALSE(c.updateSettings(bad).success);
+  bad = s;
+  bad.lambda = std::nan("");
+  EXPECT_FALSE(c.updateSettings(bad).success);
+  bad = s;
+  bad.warm_start = "sideways";
+  EXPECT_FALSE(c.updateSettings(bad).success);
+  auto good = s;
+  good.num_samples = 12;
+  good.replan_every = 1;
+  ASSERT_TRUE(c.updateSettings(good).success);
+  const auto out = c.tick(obs.data(), obs.size());
+  EXPECT_TRUE(out.replanned) << "new settings rebuild the planner";
+  EXPECT_EQ(out.samples, 12);
+  EXPECT_TRUE(c.tick(obs.data(), obs.size()).replanned);
+  EXPECT_THROW(MpcController{bad}, std::invalid_argument);
+}
+
+TEST(MpcController, CheckpointSwapsNeverInterruptTicks)
+{
+  test::TempDir dir;
+  const std::string a = saveRandomModel(dir.file("a.pt"), 16), b = saveRandomModel(dir.file("b.pt"), 24);
+  MpcController c(smallSettings());
+  ASSERT_TRUE(c.loadCheckpoint(a).success);
+  ASSERT_TRUE(c.setGoal(observationAt(40, 20), std::array<double, 2>{40, 20}).success);
+  std::atomic<bool> stop{false};
+  std::atomic<int> ticks{0}, failures{0};
+  std::string first_error;
+  std::thread control([&] {
+    const auto obs = observationAt(16, 32);
+    while (!stop)
+    {
+      const auto out = c.tick(obs.data(), obs.size());
+      if (!out.active && failures++ == 0)
+        first_error = out.error;
+      ++ticks;
+    }
+  });
+  for (int i = 0; i < 6; ++i)
+  {
+    ASSERT_TRUE(c.loadCheckpoint(i % 2 ? a : b).success);
+    EXPECT_FALSE(c.loadCheckpoint(dir.file("missing.pt")).success);
+  }
+  while (ticks < 20)
+    std::this_thread::yield();
+  stop = true;
+  control.join();
+  EXPECT_EQ(failures, 0) << first_error;
+  EXPECT_EQ(c.mode(), MpcMode::kGoal) << "the goal carries over to the new model";
+  EXPECT_EQ(c.checkpointPath(), a);
+}
+
+TEST(MpcController, AvoidModeAndMovingTargets)
+{
+  test::TempDir dir;
+  MpcController c(smallSettings());
+  ASSERT_TRUE(c.loadCheckpoint(saveRandomModel(dir.file("m.pt"))).success);
+  ASSERT_TRUE(c.setAvoid(observationAt(20, 32), std::array<double, 2>{20, 32}).success);
+  EXPECT_EQ(c.mode(), MpcMode::kAvoid);
+  const auto obs = observationAt(16, 32);
+  auto out = c.tick(obs.data(), obs.size());
+  ASSERT_TRUE(out.active) << out.error;
+  EXPECT_FALSE(out.goal_reached);
+  ASSERT_TRUE(c.setAvoid(observationAt(22, 32), std::array<double, 2>{22, 32}, /*update_only=*/true).success);
+  out = c.tick(obs.data(), obs.size());
+  EXPECT_EQ(out.steps, 2) << "moving the target keeps the task";
+}
+
+TEST(MppiPlanner, RecordsSampledActionSequencesOnRequest)
+{
+  model::ModelConfig mc;
+  mc.encoder = "fast_cnn";
+  mc.predictor = "mlp";
+  mc.latent_dim = 8;
+  mc.hidden = 16;
+  mc.fast_channels = 4;
+  auto m = model::makeWorldModel(mc);
+  MppiConfig pc;
+  pc.num_samples = 20;
+  MppiPlanner p(m, data::Normalizer(), pc);
+  p.setGoal(torch::zeros({1, 8}));
+  auto plan = p.plan(torch::ones({1, 8}), 5);
+  EXPECT_FALSE(plan.sample_actions_normalized.defined()) << "off by default";
+  p.setRecordSamples(6);
+  plan = p.plan(torch::ones({1, 8}), 5);
+  ASSERT_TRUE(plan.sample_actions_normalized.defined());
+  EXPECT_EQ(plan.sample_actions_normalized.sizes(), torch::IntArrayRef({1, 6, 5, 2}));
+  EXPECT_LE(plan.sample_actions_normalized.norm(2, -1).max().item<double>(), pc.max_step + 1e-5);
+}
+
+}  // namespace plan
+}  // namespace pldm

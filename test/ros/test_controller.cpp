@@ -1,0 +1,317 @@
+// rostest of pldm_controller driving two_rooms_sim: goals are reached through set_goal within the step budget;
+// bad goals and bad checkpoints are rejected while control goes on; clear_goal and dynamic_reconfigure work.
+
+#include "test_util.h"
+
+#include "pldm/common/rng.h"
+#include "pldm/env/two_rooms.h"
+
+#include <dynamic_reconfigure/Reconfigure.h>
+#include <geometry_msgs/Twist.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <pldm/ControllerStatus.h>
+#include <pldm/LoadCheckpoint.h>
+#include <pldm/SetGoal.h>
+#include <pldm/Teleport.h>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+
+using pldm_ros_test::pose;
+using pldm_ros_test::waitFor;
+
+namespace
+{
+constexpr double kMpp = 0.1;
+
+Eigen::Vector2d toMap(const Eigen::Vector2d& px)
+{
+  return {px.x() * kMpp, (64.0 - px.y()) * kMpp};
+}
+
+class ControllerTest : public ::testing::Test
+{
+protected:
+  void SetUp() override
+  {
+    ros::NodeHandle pnh("~");
+    pnh.getParam("checkpoint", checkpoint_);
+    odom_sub_ = nh_.subscribe("odom", 100, &ControllerTest::onOdom, this);
+    cmd_sub_ = nh_.subscribe("cmd_vel", 100, &ControllerTest::onCmd, this);
+    status_sub_ = nh_.subscribe("/pldm_controller/status", 100, &ControllerTest::onStatus, this);
+    path_sub_ = nh_.subscribe("/pldm_controller/planned_path", 10, &ControllerTest::onPath, this);
+    marker_sub_ = nh_.subscribe("/pldm_controller/rollouts", 10, &ControllerTest::onMarkers, this);
+    for (const char* s : {"/pldm_controller/set_goal", "/pldm_controller/load_checkpoint",
+                          "/pldm_controller/clear_goal", "/two_rooms_sim/teleport"})
+      ASSERT_TRUE(ros::service::waitForService(s, ros::Duration(30))) << s;
+    ASSERT_TRUE(waitFor([&] { return statusCount() > 0 && lastStatus().model_loaded; }, 20.0))
+        << "the controller did not load " << checkpoint_;
+  }
+  void TearDown() override
+  {
+    std_srvs::Trigger t;
+    ros::service::call("/pldm_controller/clear_goal", t);
+  }
+
+  void onOdom(const nav_msgs::Odometry& o)
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    odom_.push_back(o);
+  }
+  void onCmd(const geometry_msgs::Twist& t)
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    cmds_.push_back(t);
+  }
+  void onStatus(const pldm::ControllerStatus& s)
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    status_.push_back(s);
+  }
+  void onPath(const nav_msgs::Path& p)
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    path_poses_ = p.poses.size();
+  }
+  void onMarkers(const visualization_msgs::MarkerArray& a)
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    markers_ = a.markers.size();
+  }
+  size_t statusCount()
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    return status_.size();
+  }
+  pldm::ControllerStatus lastStatus()
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    return status_.back();
+  }
+  size_t cmdCount()
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    return cmds_.size();
+  }
+  size_t odomCount()
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    return odom_.size();
+  }
+  Eigen::Vector2d position(size_t i)
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    return {odom_[i].pose.pose.position.x, odom_[i].pose.pose.position.y};
+  }
+
+  void teleport(const Eigen::Vector2d& xy)
+  {
+    pldm::Teleport tp;
+    tp.request.pose = pose(xy.x(), xy.y());
+    ASSERT_TRUE(ros::service::call("/two_rooms_sim/teleport", tp));
+    ASSERT_TRUE(tp.response.success) << tp.response.message;
+    ASSERT_TRUE(waitFor([&] { return odomCount() > 0 && (position(odomCount() - 1) - xy).norm() < 1e-6; }, 3.0));
+  }
+  pldm::SetGoal::Response setGoal(const geometry_msgs::PoseStamped& goal,
+                                  const sensor_msgs::Image& image = sensor_msgs::Image())
+  {
+    pldm::SetGoal srv;
+    srv.request.goal = goal;
+    srv.request.goal_image = image;
+    EXPECT_TRUE(ros::service::call("/pldm_controller/set_goal", srv));
+    return srv.response;
+  }
+  pldm::LoadCheckpoint::Response load(const std::string& path)
+  {
+    pldm::LoadCheckpoint srv;
+    srv.request.path = path;
+    EXPECT_TRUE(ros::service::call("/pldm_controller/load_checkpoint", srv));
+    return srv.response;
+  }
+
+  ros::NodeHandle nh_;
+  std::string checkpoint_;
+  ros::Subscriber odom_sub_, cmd_sub_, status_sub_, path_sub_, marker_sub_;
+  std::mutex m_;
+  std::vector<nav_msgs::Odometry> odom_;
+  std::vector<geometry_msgs::Twist> cmds_;
+  std::vector<pldm::ControllerStatus> status_;
+  size_t path_poses_ = 0, markers_ = 0;
+};
+
+TEST_F(ControllerTest, ReachesEasyGoalsWithinTheStepBudget)
+{
+  // Easy Two-Rooms episodes (start and goal near the door), 50 steps each, as pldm_eval's easy level.
+  pldm::env::TwoRoomsGeometry g;
+  pldm::Rng rng(42);
+  const int kEpisodes = 3, kBudget = 50;
+  int successes = 0;
+  for (int e = 0; e < kEpisodes; ++e)
+  {
+    const auto spec = pldm::env::sampleEpisode(g, "easy", rng);
+    const Eigen::Vector2d start = toMap(spec.start), goal = toMap(spec.goal);
+    teleport(start);
+    const auto r = setGoal(pose(goal.x(), goal.y()));
+    ASSERT_TRUE(r.success) << r.message;
+    const size_t first = odomCount();
+    bool reached = false;
+    int steps = 0;
+    waitFor(
+        [&] {
+          while (odomCount() > first + static_cast<size_t>(steps) && steps < kBudget && !reached)
+          {
+            ++steps;
+            reached = (position(first + steps - 1) - goal).norm() < std::sqrt(2.0) * kMpp;
+          }
+          return reached || steps >= kBudget;
+        },
+        kBudget / 10.0 + 20.0);
+    ROS_INFO("episode %d: start (%.1f, %.1f) px, goal (%.1f, %.1f) px: %s after %d steps", e, spec.start.x(),
+             spec.start.y(), spec.goal.x(), spec.goal.y(), reached ? "reached" : "missed", steps);
+    successes += reached ? 1 : 0;
+    const auto st = lastStatus();
+    EXPECT_EQ(st.mode, pldm::ControllerStatus::MODE_GOAL);
+    EXPECT_EQ(st.samples, 300);
+    EXPECT_TRUE(std::isfinite(st.latent_distance));
+    EXPECT_TRUE(std::isfinite(st.probe_distance)) << "the fixture model has a probe";
+    EXPECT_GT(st.replan_ms, 0.0);
+    EXPECT_TRUE(st.last_error.empty()) << st.last_error;
+    std_srvs::Trigger clear;
+    ASSERT_TRUE(ros::service::call("/pldm_controller/clear_goal", clear));
+  }
+  EXPECT_EQ(successes, kEpisodes) << "the small model reaches easy goals ~100 % of the time in pldm_eval";
+  std::lock_guard<std::mutex> lock(m_);
+  EXPECT_GT(path_poses_, 1u) << "no planned path was published";
+  EXPECT_GT(markers_, 1u) << "no rollout markers were published with visualize:=true";
+}
+
+TEST_F(ControllerTest, RejectsBadGoals)
+{
+  auto r = setGoal(pose(std::nan(""), 3.0));
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("not finite"), std::string::npos) << r.message;
+  r = setGoal(pose(10.0, 3.0));
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("outside the map"), std::string::npos) << r.message;
+  r = setGoal(pose(3.2, 2.4));
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("wall"), std::string::npos) << r.message;
+  r = setGoal(pose(1.6, 3.2, "base_link"));
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("frame"), std::string::npos) << r.message;
+  sensor_msgs::Image wrong;
+  wrong.encoding = "mono8";
+  wrong.width = wrong.height = 65;
+  wrong.step = 65;
+  wrong.data.assign(65 * 65, 0);
+  r = setGoal(pose(1.6, 3.2), wrong);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("8UC2"), std::string::npos) << r.message;
+  wrong.encoding = "8UC2";
+  wrong.width = wrong.height = 32;
+  wrong.step = 64;
+  wrong.data.assign(32 * 64, 0);
+  r = setGoal(pose(1.6, 3.2), wrong);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("32x32"), std::string::npos) << r.message;
+  wrong.width = wrong.height = 65;
+  wrong.step = 130;
+  wrong.data.assign(65 * 130, 0);  // right size, but no robot in the agent channel
+  r = setGoal(pose(1.6, 3.2), wrong);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("empty"), std::string::npos) << r.message;
+  const size_t n = statusCount();
+  EXPECT_TRUE(waitFor([&] { return statusCount() > n + 2; }, 5.0)) << "the controller stopped after bad goals";
+  EXPECT_EQ(lastStatus().mode, pldm::ControllerStatus::MODE_IDLE);
+}
+
+TEST_F(ControllerTest, BadCheckpointsAreRejectedAndControlGoesOn)
+{
+  teleport(toMap({16.0, 32.0}));
+  ASSERT_TRUE(setGoal(pose(toMap({48.0, 32.0}).x(), toMap({48.0, 32.0}).y())).success);  // the other room
+  ASSERT_TRUE(waitFor([&] { return cmdCount() > 3; }, 10.0));
+
+  auto r = load("/nonexistent/checkpoint.pt");
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("no such checkpoint"), std::string::npos) << r.message;
+  const std::string dir = (std::filesystem::temp_directory_path() / "pldm_ros_test_bad").string();
+  std::filesystem::create_directories(dir);
+  const std::string garbage = dir + "/garbage.pt", truncated = dir + "/truncated.pt";
+  std::ofstream(garbage) << "this is not a checkpoint";
+  {
+    std::ifstream in(checkpoint_, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 1000u);
+    std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  for (const auto& bad : {garbage, truncated})
+  {
+    const size_t cmds_before = cmdCount();
+    r = load(bad);
+    EXPECT_FALSE(r.success) << bad;
+    EXPECT_NE(r.message.find("not loaded"), std::string::npos) << r.message;
+    EXPECT_TRUE(waitFor([&] { return cmdCount() > cmds_before + 3; }, 5.0)) << "control stopped after " << bad;
+  }
+  const auto st = lastStatus();
+  EXPECT_EQ(st.checkpoint, checkpoint_) << "the previous model must stay";
+  EXPECT_EQ(st.mode, pldm::ControllerStatus::MODE_GOAL);
+  EXPECT_TRUE(st.last_error.empty()) << st.last_error;
+
+  // A good checkpoint swaps in while the goal stays active, and the response carries the config summary.
+  const size_t cmds_before = cmdCount();
+  r = load(checkpoint_);
+  EXPECT_TRUE(r.success) << r.message;
+  EXPECT_NE(r.config_summary.find("\"model\""), std::string::npos) << r.config_summary;
+  EXPECT_NE(r.config_summary.find("fast_cnn"), std::string::npos) << r.config_summary;
+  EXPECT_TRUE(waitFor([&] { return cmdCount() > cmds_before + 3; }, 5.0));
+  EXPECT_EQ(lastStatus().mode, pldm::ControllerStatus::MODE_GOAL);
+}
+
+TEST_F(ControllerTest, ClearGoalStopsCommandsAndReconfigureApplies)
+{
+  teleport(toMap({16.0, 32.0}));
+  ASSERT_TRUE(setGoal(pose(toMap({20.0, 20.0}).x(), toMap({20.0, 20.0}).y())).success);
+  ASSERT_TRUE(waitFor([&] { return cmdCount() > 2; }, 10.0));
+
+  dynamic_reconfigure::Reconfigure rc;
+  dynamic_reconfigure::IntParameter samples;
+  samples.name = "samples";
+  samples.value = 120;
+  rc.request.config.ints.push_back(samples);
+  ASSERT_TRUE(ros::service::call("/pldm_controller/set_parameters", rc));
+  EXPECT_TRUE(waitFor([&] { return lastStatus().samples == 120; }, 5.0)) << "samples did not change";
+  const size_t c0 = cmdCount();
+  EXPECT_TRUE(waitFor([&] { return cmdCount() > c0 + 2; }, 5.0)) << "control stopped after reconfigure";
+  samples.value = 300;
+  rc.request.config.ints = {samples};
+  ASSERT_TRUE(ros::service::call("/pldm_controller/set_parameters", rc));
+
+  std_srvs::Trigger clear;
+  ASSERT_TRUE(ros::service::call("/pldm_controller/clear_goal", clear));
+  ASSERT_TRUE(waitFor([&] { return lastStatus().mode == pldm::ControllerStatus::MODE_IDLE; }, 3.0));
+  ros::WallDuration(0.3).sleep();
+  const size_t after = cmdCount();
+  ros::WallDuration(1.0).sleep();
+  EXPECT_EQ(cmdCount(), after) << "cmd_vel kept coming after clear_goal";
+  std::lock_guard<std::mutex> lock(m_);
+  EXPECT_EQ(cmds_.back().linear.x, 0.0) << "the last command after clear_goal must be a stop";
+  EXPECT_EQ(cmds_.back().linear.y, 0.0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_controller");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
