@@ -17,6 +17,8 @@ PKGS=(
   python3-rostest librostest-dev tf2-tools rosbash
   libcv-bridge-dev libimage-transport-dev libdynamic-reconfigure-config-init-mutex-dev
   python3-dynamic-reconfigure python3-actionlib python3-tf2-ros
+  # Python message modules: rostopic/rosservice on the pldm interfaces and topics (genpy imports their deps)
+  python3-nav-msgs python3-sensor-msgs python3-visualization-msgs python3-std-srvs python3-actionlib-msgs
   colcon python3-colcon-ros python3-colcon-bash
   # core libraries
   libtorch-dev libeigen3-dev libopencv-dev libyaml-cpp-dev libzip-dev libcli11-dev

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace pldm_ros

@@ -112,7 +112,7 @@ public:
       std::lock_guard<boost::recursive_mutex> lock(reconfigure_mutex_);
       reconfigure_->updateConfig(init);
     }
-    reconfigure_->setCallback(boost::bind(&ControllerNode::onReconfigure, this, _1, _2));
+    reconfigure_->setCallback([this](pldm::ControllerConfig& c, uint32_t level) { onReconfigure(c, level); });
 
     ros::NodeHandle control_nh(nh);
     control_nh.setCallbackQueue(&control_queue_);
@@ -337,8 +337,10 @@ private:
       if (r.success)
         reported_reached_ = false;
     }
-    (res.success ? ROS_INFO("pldm_controller: set_goal: %s", res.message.c_str())
-                 : ROS_WARN("pldm_controller: set_goal rejected: %s", res.message.c_str()));
+    if (res.success)
+      ROS_INFO("pldm_controller: set_goal: %s", res.message.c_str());
+    else
+      ROS_WARN("pldm_controller: set_goal rejected: %s", res.message.c_str());
     return true;
   }
 
@@ -359,8 +361,10 @@ private:
         res.message += "; following " + avoid_sub_.getTopic();
       }
     }
-    (res.success ? ROS_INFO("pldm_controller: set_avoid_target: %s", res.message.c_str())
-                 : ROS_WARN("pldm_controller: set_avoid_target rejected: %s", res.message.c_str()));
+    if (res.success)
+      ROS_INFO("pldm_controller: set_avoid_target: %s", res.message.c_str());
+    else
+      ROS_WARN("pldm_controller: set_avoid_target rejected: %s", res.message.c_str());
     return true;
   }
 
@@ -393,8 +397,10 @@ private:
     const auto r = ctrl_->loadCheckpoint(req.path, &res.config_summary);
     res.success = r.success;
     res.message = r.message;
-    (r.success ? ROS_INFO("pldm_controller: %s", r.message.c_str())
-               : ROS_WARN("pldm_controller: load_checkpoint failed: %s", r.message.c_str()));
+    if (r.success)
+      ROS_INFO("pldm_controller: %s", r.message.c_str());
+    else
+      ROS_WARN("pldm_controller: load_checkpoint failed: %s", r.message.c_str());
     return true;
   }
 

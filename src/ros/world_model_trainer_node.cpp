@@ -24,7 +24,7 @@ namespace pldm_ros
 class TrainerNode
 {
 public:
-  TrainerNode(ros::NodeHandle& pnh) : server_(pnh, "train", boost::bind(&TrainerNode::execute, this, _1), false)
+  explicit TrainerNode(ros::NodeHandle& pnh) : server_(pnh, "train", [this](const pldm::TrainWorldModelGoalConstPtr& g) { execute(g); }, false)
   {
     pnh.param("metres_per_pixel", frame_.metres_per_pixel, frame_.metres_per_pixel);
     pnh.param("sim_rate", sim_rate_, sim_rate_);
@@ -33,7 +33,7 @@ public:
     int split = 90;
     pnh.param("split_length", split, split);
     options_.split_length = std::max(0, split);
-    options_.max_gap_s = 1.5 / sim_rate_;
+    options_.max_gap_s = 1.9 / sim_rate_;
     frame_.validate();
     server_.registerPreemptCallback([this]() { stop_ = true; });
     server_.start();

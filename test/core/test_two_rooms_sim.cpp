@@ -2,6 +2,7 @@
 // watchdog, teleport and rendering; and the state/action stream -> dataset join.
 
 #include "pldm/data/stream_dataset.h"
+#include "pldm/data/two_rooms_generator.h"
 #include "pldm/env/two_rooms_sim.h"
 
 #include <gtest/gtest.h>
@@ -182,7 +183,6 @@ TEST(StreamDataset, SplitsLongTrajectoriesGapsAndDropsShortOnes)
   EXPECT_EQ(ds.length(1), 3);
   EXPECT_EQ(ds.length(2), 3);
   EXPECT_EQ(ds.actions[2 * 6], 0.f) << "the action before the gap has no known result";
-  opt.min_length = 5;
   EXPECT_THROW(datasetFromStream(states, actions, env::TwoRoomsGeometry(), {5, 4, 150e-9}), DataError);
 }
 

@@ -15,7 +15,10 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include <unistd.h>
+
 #include <atomic>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <future>
@@ -120,7 +123,7 @@ TEST(BagTest, RecordedRandomWalkConvertsToADataset)
   // The in-process conversion gives the same dataset, and the window loader takes it.
   pldm::env::TwoRoomsFrame frame;
   pldm::data::StreamDatasetOptions opt;
-  opt.max_gap_s = 1.5 / kRate;
+  opt.max_gap_s = 1.9 / kRate;
   const auto same = pldm_ros::bagsToDataset({bag_path}, pldm_ros::BagTopics(), frame, kRate, opt, nullptr);
   EXPECT_EQ(same.rows(), ds.rows());
   EXPECT_EQ(same.starts, ds.starts);
@@ -147,5 +150,8 @@ int main(int argc, char** argv)
   ros::init(argc, argv, "test_bag");
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  return RUN_ALL_TESTS();
+  const int rc = RUN_ALL_TESTS();
+  spinner.stop();
+  ros::shutdown();
+  return rc;
 }

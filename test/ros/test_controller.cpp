@@ -58,6 +58,9 @@ protected:
   {
     std_srvs::Trigger t;
     ros::service::call("/pldm_controller/clear_goal", t);
+    // Unsubscribe before the members the callbacks write to are destroyed (the spinner threads keep running).
+    for (auto* s : {&odom_sub_, &cmd_sub_, &status_sub_, &path_sub_, &marker_sub_})
+      s->shutdown();
   }
 
   void onOdom(const nav_msgs::Odometry& o)
@@ -313,5 +316,8 @@ int main(int argc, char** argv)
   ros::init(argc, argv, "test_controller");
   ros::AsyncSpinner spinner(2);
   spinner.start();
-  return RUN_ALL_TESTS();
+  const int rc = RUN_ALL_TESTS();
+  spinner.stop();
+  ros::shutdown();
+  return rc;
 }

@@ -14,7 +14,10 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <ros/topic.h>
+
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <vector>
 
@@ -35,6 +38,13 @@ protected:
     cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
     ASSERT_TRUE(ros::service::waitForService("/two_rooms_sim/teleport", ros::Duration(20)));
     ASSERT_TRUE(waitFor([&] { return cmd_pub_.getNumSubscribers() > 0 && count() > 0; }, 10.0));
+  }
+
+  void TearDown() override
+  {
+    // Unsubscribe before the members the callbacks write to are destroyed (the spinner thread keeps running).
+    odom_sub_.shutdown();
+    applied_sub_.shutdown();
   }
 
   void onOdom(const nav_msgs::Odometry& o)
@@ -198,5 +208,8 @@ int main(int argc, char** argv)
   ros::init(argc, argv, "test_sim");
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  return RUN_ALL_TESTS();
+  const int rc = RUN_ALL_TESTS();
+  spinner.stop();
+  ros::shutdown();
+  return rc;
 }

@@ -9,6 +9,9 @@
 #include <pldm/TrainWorldModelAction.h>
 #include <ros/ros.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -131,5 +134,8 @@ int main(int argc, char** argv)
   ros::init(argc, argv, "test_trainer");
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  return RUN_ALL_TESTS();
+  const int rc = RUN_ALL_TESTS();
+  spinner.stop();
+  ros::shutdown();
+  return rc;
 }
