@@ -23,6 +23,9 @@ pldm_ros_node(pldm_bag_to_dataset src/ros/pldm_bag_to_dataset.cpp CLI11::CLI11)
 pldm_ros_node(pldm_experiment_runner src/ros/pldm_experiment_runner.cpp pldm_learning)
 
 install(DIRECTORY msg srv action cfg rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# rosbag record that creates the bag's folder first (used by two_rooms_experiment.launch).
+install(PROGRAMS scripts/pldm_record.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION} RENAME pldm_record)
+configure_file(scripts/pldm_record.sh ${PLDM_ROS_BIN}/pldm_record COPYONLY)
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -29,8 +29,8 @@
   </include>
   <node pkg="pldm" type="world_model_trainer" name="world_model_trainer" output="screen"/>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="experiment_record" output="log"
-        args="-O $(arg bag) /odom /applied_cmd /cmd_vel /observation /tf /tf_static
+  <node if="$(arg record)" pkg="pldm" type="pldm_record" name="experiment_record" output="log"
+        args="$(arg bag) /odom /applied_cmd /cmd_vel /observation /tf /tf_static
               /pldm_controller/status /pldm_controller/planned_path /pldm_controller/rollouts"/>
 
   <node pkg="pldm" type="pldm_experiment_runner" name="pldm_experiment_runner" output="screen" required="true">
