@@ -13,6 +13,7 @@
 #include <nav_msgs/Path.h>
 #include <pldm/ControllerStatus.h>
 #include <pldm/LoadCheckpoint.h>
+#include <pldm/SetAvoidTarget.h>
 #include <pldm/SetGoal.h>
 #include <pldm/Teleport.h>
 #include <ros/ros.h>
@@ -306,6 +307,37 @@ TEST_F(ControllerTest, ClearGoalStopsCommandsAndReconfigureApplies)
   std::lock_guard<std::mutex> lock(m_);
   EXPECT_EQ(cmds_.back().linear.x, 0.0) << "the last command after clear_goal must be a stop";
   EXPECT_EQ(cmds_.back().linear.y, 0.0);
+}
+
+TEST_F(ControllerTest, AvoidTargetDrivesTheRobotAwayAndFollowsATopic)
+{
+  const Eigen::Vector2d start = toMap({20.0, 30.0}), target = toMap({23.0, 30.0});
+  teleport(start);
+  pldm::SetAvoidTarget srv;
+  srv.request.target = pose(target.x(), target.y());
+  srv.request.target_topic = "/test_avoid_target";
+  ros::Publisher target_pub = nh_.advertise<geometry_msgs::PoseStamped>("/test_avoid_target", 1);
+  ASSERT_TRUE(ros::service::call("/pldm_controller/set_avoid_target", srv));
+  ASSERT_TRUE(srv.response.success) << srv.response.message;
+  ASSERT_TRUE(waitFor([&] { return lastStatus().mode == pldm::ControllerStatus::MODE_AVOID; }, 3.0));
+  ASSERT_TRUE(waitFor([&] { return target_pub.getNumSubscribers() > 0; }, 5.0)) << "the target topic is not followed";
+  const size_t first = odomCount();
+  ASSERT_TRUE(waitFor([&] { return odomCount() > first + 25; }, 10.0));
+  const double d = (position(odomCount() - 1) - target).norm();
+  EXPECT_GT(d, 0.3 + 0.2) << "the robot did not move away from the target (start 0.3 m from it)";
+  // A moving target: the controller keeps its task and keeps commanding.
+  for (int i = 0; i < 5; ++i)
+  {
+    target_pub.publish(pose(target.x() + 0.05 * i, target.y()));
+    ros::WallDuration(0.1).sleep();
+  }
+  const auto st = lastStatus();
+  EXPECT_EQ(st.mode, pldm::ControllerStatus::MODE_AVOID);
+  EXPECT_TRUE(st.last_error.empty()) << st.last_error;
+  EXPECT_GT(st.steps, 20) << "a moving target must not restart the task";
+  srv.request.target = pose(std::nan(""), 1.0);
+  ASSERT_TRUE(ros::service::call("/pldm_controller/set_avoid_target", srv));
+  EXPECT_FALSE(srv.response.success);
 }
 
 }  // namespace
