@@ -30,6 +30,21 @@ TrajectoryDataset datasetFromStream(std::vector<StampedPoint> states, const std:
   }
   std::stable_sort(states.begin(), states.end(),
                    [](const StampedPoint& a, const StampedPoint& b) { return a.stamp_ns < b.stamp_ns; });
+  // Stamps of actions whose state is missing: each marks a lost state message.
+  std::vector<int64_t> orphans;
+  {
+    std::unordered_map<int64_t, bool> state_stamps;
+    for (const auto& s : states)
+      state_stamps[s.stamp_ns] = true;
+    for (const auto& kv : by_stamp)
+      if (!state_stamps.count(kv.first))
+        orphans.push_back(kv.first);
+    std::sort(orphans.begin(), orphans.end());
+  }
+  auto orphanBetween = [&](int64_t a, int64_t b) {
+    const auto it = std::upper_bound(orphans.begin(), orphans.end(), a);
+    return it != orphans.end() && *it < b;
+  };
 
   TrajectoryDataset ds;
   std::vector<float> loc, act;
@@ -58,13 +73,19 @@ TrajectoryDataset datasetFromStream(std::vector<StampedPoint> states, const std:
   for (size_t i = 0; i < states.size(); ++i)
   {
     const StampedPoint& s = states[i];
-    if (!loc.empty() && opt.max_gap_s > 0.0 &&
-        static_cast<double>(s.stamp_ns - states[i - 1].stamp_ns) * 1e-9 > opt.max_gap_s)
+    if (!loc.empty())
     {
-      // A lost message: the previous action's result is not this state, so end the trajectory there.
-      ++st.gaps;
-      act[act.size() - 2] = act[act.size() - 1] = 0.f;
-      flush();
+      const bool lost = orphanBetween(states[i - 1].stamp_ns, s.stamp_ns);
+      const bool gap = opt.max_gap_s > 0.0 &&
+                       static_cast<double>(s.stamp_ns - states[i - 1].stamp_ns) * 1e-9 > opt.max_gap_s;
+      if (lost || gap)
+      {
+        // The previous action's result is not this state, so end the trajectory there.
+        st.lost_states += lost ? 1 : 0;
+        st.gaps += gap ? 1 : 0;
+        act[act.size() - 2] = act[act.size() - 1] = 0.f;
+        flush();
+      }
     }
     loc.push_back(s.x);
     loc.push_back(s.y);
@@ -95,7 +116,9 @@ TrajectoryDataset datasetFromStream(std::vector<StampedPoint> states, const std:
                  {"source", "stream"},
                  // where datasetGeometry() looks for the layout
                  {"generator", {{"name", "stream"}, {"geometry", geometry.toJson()}}},
-                 {"stream", {{"states", st.states}, {"actions", st.actions}, {"matched", matched}, {"gaps", st.gaps}}}};
+                 {"stream",
+                  {{"states", st.states}, {"actions", st.actions}, {"matched", matched}, {"gaps", st.gaps},
+                   {"lost_states", st.lost_states}}}};
   ds.validate("stream dataset");
   return ds;
 }

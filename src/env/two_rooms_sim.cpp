@@ -179,6 +179,48 @@ std::vector<uint8_t> TwoRoomsSim::renderAt(const Eigen::Vector2d& map_xy) const
   return out;
 }
 
+void RandomWalkConfig::validate() const
+{
+  if (!std::isfinite(kappa) || kappa < 0.0)
+    throw std::invalid_argument(fmt::format("kappa must be a non-negative number, got {}", kappa));
+  if (!(step_min >= 0.0 && step_min < step_max && step_mean >= step_min && step_mean <= step_max && step_std > 0.0))
+    throw std::invalid_argument(fmt::format("step sizes need 0 <= step_min ({}) <= step_mean ({}) <= step_max ({}) and "
+                                            "step_std ({}) > 0", step_min, step_mean, step_max, step_std));
+  if (reset_every < 0)
+    throw std::invalid_argument(fmt::format("reset_every must be >= 0, got {}", reset_every));
+}
+
+RandomWalkTeleop::RandomWalkTeleop(const TwoRoomsFrame& frame, double step_rate, const RandomWalkConfig& config)
+  : frame_(frame), step_rate_(step_rate), cfg_(config), rng_(config.seed)
+{
+  frame_.validate();
+  cfg_.validate();
+  if (!std::isfinite(step_rate) || step_rate <= 0.0)
+    throw std::invalid_argument(fmt::format("step_rate must be a positive number, got {}", step_rate));
+  heading_ = rng_.uniform(-M_PI, M_PI);
+}
+
+Eigen::Vector2d RandomWalkTeleop::nextVelocity()
+{
+  heading_ = std::fmod(heading_ + rng_.vonMises(0.0, cfg_.kappa), 2.0 * M_PI);
+  const double step = rng_.truncatedNormal(cfg_.step_mean, cfg_.step_std, cfg_.step_min, cfg_.step_max);
+  ++since_reset_;
+  return frame_.actionToVelocity({step * std::cos(heading_), step * std::sin(heading_)}, 1.0 / step_rate_);
+}
+
+Eigen::Vector2d RandomWalkTeleop::randomStart()
+{
+  const TwoRoomsGeometry& g = frame_.geometry;
+  const double lo = g.borderLow() + 0.5, hi = g.borderHigh() - 0.5;
+  Eigen::Vector2d m;
+  do
+    m = frame_.toMap({rng_.uniform(lo, hi), rng_.uniform(lo, hi)});
+  while (!frame_.checkPosition(m).empty());
+  heading_ = rng_.uniform(-M_PI, M_PI);
+  since_reset_ = 0;
+  return m;
+}
+
 std::vector<uint8_t> toChannelsLast(const uint8_t* chw, int c, int h, int w)
 {
   std::vector<uint8_t> out(static_cast<size_t>(c) * h * w);

@@ -71,9 +71,9 @@ pldm::data::TrajectoryDataset bagsToDataset(const std::vector<std::string>& path
     const BagStream s = readBagStream(p, topics, frame, sim_rate);
     pldm::data::StreamDatasetStats st;
     auto ds = pldm::data::datasetFromStream(s.states, s.actions, frame.geometry, options, &st);
-    text += fmt::format("{}: {} states, {} actions ({} unmatched), {} gaps -> {} trajectories, {} rows ({} too short)\n",
-                        p, st.states, st.actions, st.unmatched_actions, st.gaps, st.trajectories, st.rows,
-                        st.dropped_short);
+    text += fmt::format("{}: {} states, {} actions ({} unmatched), {} lost states, {} gaps -> {} trajectories, {} rows "
+                        "({} too short)\n", p, st.states, st.actions, st.unmatched_actions, st.lost_states, st.gaps,
+                        st.trajectories, st.rows, st.dropped_short);
     if (all.numTrajectories() == 0)
     {
       all = std::move(ds);

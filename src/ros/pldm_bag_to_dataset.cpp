@@ -29,7 +29,7 @@ int main(int argc, char** argv)
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_option("--min-length", min_length, "drop trajectories shorter than N rows")->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--max-gap", max_gap, "seconds between states that start a new trajectory (0 = 1.9 steps)")
+  app.add_option("--max-gap", max_gap, "also start a new trajectory where states are this many seconds apart (0 = off)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   return pldm::tools::runTool("pldm_bag_to_dataset", app, argc, argv, [&]() {
     pldm::env::TwoRoomsFrame frame;
@@ -37,7 +37,7 @@ int main(int argc, char** argv)
     pldm::data::StreamDatasetOptions opt;
     opt.split_length = split;
     opt.min_length = min_length;
-    opt.max_gap_s = max_gap > 0.0 ? max_gap : 1.9 / sim_rate;
+    opt.max_gap_s = max_gap;
     std::string report;
     const auto ds = pldm_ros::bagsToDataset(bags, topics, frame, sim_rate, opt, &report);
     std::fputs(report.c_str(), stderr);

@@ -33,7 +33,6 @@ public:
     int split = 90;
     pnh.param("split_length", split, split);
     options_.split_length = std::max(0, split);
-    options_.max_gap_s = 1.9 / sim_rate_;
     frame_.validate();
     server_.registerPreemptCallback([this]() { stop_ = true; });
     server_.start();

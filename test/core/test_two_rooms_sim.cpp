@@ -122,6 +122,36 @@ TEST(TwoRoomsSim, TeleportResetAndRenderValidatePositions)
   EXPECT_THROW(TwoRoomsSim{bad}, std::invalid_argument);
 }
 
+TEST(RandomWalkTeleop, HasTheGeneratorsStepStatisticsAndRestartsInFreeSpace)
+{
+  TwoRoomsFrame f;
+  RandomWalkConfig c;
+  c.reset_every = 5;
+  c.seed = 3;
+  RandomWalkTeleop t(f, 10.0, c);
+  double sum = 0.0, sum_turn = 0.0;
+  Eigen::Vector2d prev = t.nextVelocity();
+  const int n = 2000;
+  for (int i = 0; i < n; ++i)
+  {
+    const Eigen::Vector2d v = t.nextVelocity();
+    const Eigen::Vector2d a = f.velocityToAction(v, 0.1);
+    EXPECT_GE(a.norm(), 0.2 - 1e-9);
+    EXPECT_LE(a.norm(), 1.8 + 1e-9);
+    sum += a.norm();
+    sum_turn += std::abs(std::remainder(std::atan2(v.y(), v.x()) - std::atan2(prev.y(), prev.x()), 2 * M_PI));
+    prev = v;
+  }
+  EXPECT_NEAR(sum / n, 1.0, 0.05);
+  EXPECT_LT(sum_turn / n, 0.6) << "kappa 5 keeps the heading persistent";
+  EXPECT_TRUE(t.resetDue());
+  for (int i = 0; i < 50; ++i)
+    EXPECT_EQ(f.checkPosition(t.randomStart()), "");
+  EXPECT_FALSE(t.resetDue());
+  c.step_min = 3.0;
+  EXPECT_THROW(RandomWalkTeleop(f, 10.0, c), std::invalid_argument);
+}
+
 TEST(TwoRoomsSim, ChannelLayoutConversionsRoundTrip)
 {
   TwoRoomsSim sim(config());
@@ -184,6 +214,25 @@ TEST(StreamDataset, SplitsLongTrajectoriesGapsAndDropsShortOnes)
   EXPECT_EQ(ds.length(2), 3);
   EXPECT_EQ(ds.actions[2 * 6], 0.f) << "the action before the gap has no known result";
   EXPECT_THROW(datasetFromStream(states, actions, env::TwoRoomsGeometry(), {5, 4, 150e-9}), DataError);
+}
+
+TEST(StreamDataset, ALostStateMessageCutsTheTrajectory)
+{
+  // State 3's message was lost, but its action (stamp 300) arrived: 2 -> 4 must not be joined by action 2.
+  std::vector<StampedPoint> states, actions;
+  for (int i = 0; i < 7; ++i)
+  {
+    if (i != 3)
+      states.push_back({i * 100, 10.f + i, 20.f});
+    actions.push_back({i * 100, 1.f, 0.f});
+  }
+  StreamDatasetStats st;
+  const auto ds = datasetFromStream(states, actions, env::TwoRoomsGeometry(), StreamDatasetOptions(), &st);
+  EXPECT_EQ(st.lost_states, 1);
+  ASSERT_EQ(ds.numTrajectories(), 2);
+  EXPECT_EQ(ds.length(0), 3);  // states 0, 1, 2 (its action's result is lost: zero)
+  EXPECT_EQ(ds.actions[2 * 2], 0.f);
+  EXPECT_EQ(ds.length(1), 3);  // states 4, 5, 6
 }
 
 TEST(StreamDataset, RejectsNonFiniteAndEmptyStreams)

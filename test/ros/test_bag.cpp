@@ -123,7 +123,6 @@ TEST(BagTest, RecordedRandomWalkConvertsToADataset)
   // The in-process conversion gives the same dataset, and the window loader takes it.
   pldm::env::TwoRoomsFrame frame;
   pldm::data::StreamDatasetOptions opt;
-  opt.max_gap_s = 1.9 / kRate;
   const auto same = pldm_ros::bagsToDataset({bag_path}, pldm_ros::BagTopics(), frame, kRate, opt, nullptr);
   EXPECT_EQ(same.rows(), ds.rows());
   EXPECT_EQ(same.starts, ds.starts);

@@ -6,7 +6,8 @@
 /// Convention (what two_rooms_sim publishes): every state has a stamp; an action carries the stamp of the state it
 /// was applied from, and the next state in time is its result. A state without an action ends a trajectory (a
 /// teleport, a reset or the end of the recording follows it); it is stored as the trajectory's last row with a
-/// zero action, which no training window uses.
+/// zero action, which no training window uses. A lost state message shows as an action whose stamp matches no
+/// state, between two states: the trajectory is cut there too, so no action is ever joined to the wrong result.
 
 #include "pldm/data/trajectory_dataset.h"
 #include "pldm/env/two_rooms.h"
@@ -31,13 +32,14 @@ struct StreamDatasetOptions
 {
   int64_t min_length = 2;        ///< trajectories with fewer rows are dropped
   int64_t split_length = 0;      ///< > 0: cut trajectories into pieces of at most this many rows
-  double max_gap_s = 0.0;        ///< > 0: consecutive states further apart in time start a new trajectory (lost messages)
+  double max_gap_s = 0.0;        ///< > 0: also cut where consecutive states are further apart in time (seconds)
 };
 
 /// What the conversion kept and dropped.
 struct StreamDatasetStats
 {
-  int64_t states = 0, actions = 0, unmatched_actions = 0, gaps = 0, dropped_short = 0, trajectories = 0, rows = 0;
+  int64_t states = 0, actions = 0, unmatched_actions = 0, gaps = 0, lost_states = 0, dropped_short = 0,
+          trajectories = 0, rows = 0;
 };
 
 /// Joins `states` and `actions` by stamp (see the file comment). Throws DataError if nothing usable is left or any

@@ -119,6 +119,42 @@ private:
   int64_t steps_ = 0;
 };
 
+/// Settings of RandomWalkTeleop; the defaults are the good-quality generator's action statistics.
+struct RandomWalkConfig
+{
+  double kappa = 5.0;  ///< Von Mises concentration of the heading increments
+  double step_mean = 1.0, step_std = 0.4, step_min = 0.2, step_max = 1.8;  ///< TruncNormal step size, px per step
+  int reset_every = 90;  ///< commands between random restarts (0 = never), like the generator's trajectories
+  uint64_t seed = 0;
+
+  /// Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+/// A random-walk teleop for recording datasets from the simulator: a persistent heading that turns by
+/// VonMises(0, kappa) per command, truncated-normal step sizes, and (optionally) a restart at a uniform random
+/// free position every `reset_every` commands (the caller teleports the robot there).
+class RandomWalkTeleop
+{
+public:
+  /// `step_rate` is the simulator's step rate: a step of s px becomes s * metres_per_pixel * step_rate m/s.
+  RandomWalkTeleop(const TwoRoomsFrame& frame, double step_rate, const RandomWalkConfig& config);
+  /// The next command, a map-frame velocity in m/s.
+  Eigen::Vector2d nextVelocity();
+  /// True when `reset_every` commands were issued since the last restart.
+  bool resetDue() const { return cfg_.reset_every > 0 && since_reset_ >= cfg_.reset_every; }
+  /// A uniform random free-space position (map frame, metres); also draws a new heading and restarts the count.
+  Eigen::Vector2d randomStart();
+
+private:
+  TwoRoomsFrame frame_;
+  double step_rate_;
+  RandomWalkConfig cfg_;
+  Rng rng_;
+  double heading_ = 0.0;
+  int since_reset_ = 0;
+};
+
 /// Converts a channels-first observation (C x H x W) to channels-last (H x W x C), e.g. for an 8UC2 image.
 std::vector<uint8_t> toChannelsLast(const uint8_t* chw, int channels, int height, int width);
 /// Inverse of toChannelsLast.

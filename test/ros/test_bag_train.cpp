@@ -1,0 +1,77 @@
+// rostest, small scale: record a bag of two_rooms_sim driven by pldm_random_teleop, convert it with the bag
+// converter, train the 600-step fast model on it, and plan easy Two-Rooms episodes to success.
+
+#include "../../src/ros/bag_stream.h"
+#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/train/trainer.h"
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+constexpr double kRate = 200.0, kSeconds = 55.0;
+
+TEST(BagTrainTest, ModelTrainedOnARandomWalkBagReachesEasyGoals)
+{
+  ASSERT_TRUE(ros::service::waitForService("/two_rooms_sim/teleport", ros::Duration(20)));
+  const fs::path dir = fs::temp_directory_path() / ("pldm_ros_test_bag_train_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string bag = (dir / "walk.bag").string();
+  const std::string cmd = "rosbag record -q --duration=" + std::to_string(kSeconds) + " -O " + bag +
+                          " /odom /applied_cmd __name:=test_bag_train_record";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+
+  pldm::env::TwoRoomsFrame frame;
+  pldm::data::StreamDatasetOptions opt;
+  opt.split_length = 90;  // like the generated datasets' trajectories
+  std::string report;
+  const auto ds = pldm_ros::bagsToDataset({bag}, pldm_ros::BagTopics(), frame, kRate, opt, &report);
+  ROS_INFO("%s", report.c_str());
+  EXPECT_GT(ds.rows(), 0.6 * kRate * kSeconds) << report;
+  const std::string npz = (dir / "walk.npz").string();
+  pldm::data::saveDataset(npz, ds);
+
+  auto cfg = pldm::train::TrainConfig::fromFile(std::string(PLDM_SOURCE_DIR) + "/test/data/e2e_train.yaml");
+  cfg.dataset = npz;
+  const auto result = pldm::train::Trainer(cfg, (dir / "model").string(), false).run();
+  ASSERT_FALSE(result.interrupted);
+  const auto lm = pldm::train::loadModel(result.checkpoint);
+
+  pldm::plan::MppiConfig planner;
+  planner.num_samples = 300;
+  planner.max_horizon = 40;
+  pldm::eval::EvalConfig ec;
+  ec.episodes = 10;
+  ec.max_steps = 50;
+  ec.level = "easy";
+  ec.batch_envs = 10;
+  const auto r = pldm::eval::evaluateTwoRooms(lm.model, lm.meta.normalizer, pldm::train::checkpointGeometry(lm.meta),
+                                              planner, ec, nullptr);
+  ROS_INFO("bag-trained model: %d/%d easy episodes reached", r.successes, r.episodes);
+  // The same model trained on 10k generated transitions without door-crossing construction reaches 80 %.
+  EXPECT_GE(r.success_rate, 0.6);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_bag_train");
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  const int rc = RUN_ALL_TESTS();
+  spinner.stop();
+  ros::shutdown();
+  return rc;
+}
