@@ -60,9 +60,11 @@ private:
       srv.request.pose.pose.position.x = start.x();
       srv.request.pose.pose.position.y = start.y();
       srv.request.pose.pose.orientation.w = 1.0;
-      if (!teleport_.call(srv) || !srv.response.success)
-        ROS_WARN_THROTTLE(5.0, "pldm_random_teleop: teleport failed (%s); the walk goes on from where it is",
-                          srv.response.message.c_str());
+      if (!teleport_.call(srv))
+        ROS_WARN_THROTTLE(5.0, "pldm_random_teleop: the teleport service %s is not available; the walk goes on "
+                          "from where it is", teleport_.getService().c_str());
+      else if (!srv.response.success)
+        ROS_WARN_THROTTLE(5.0, "pldm_random_teleop: teleport refused (%s)", srv.response.message.c_str());
       first_ = false;
     }
     const Eigen::Vector2d v = teleop_->nextVelocity();
