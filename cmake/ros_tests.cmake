@@ -32,3 +32,8 @@ pldm_rostest(bag_train LIBS pldm_learning DEPENDS two_rooms_sim pldm_random_tele
 # Every launch file parses and names existing packages, nodes and files (roslaunch-check).
 find_package(roslaunch REQUIRED)
 roslaunch_add_file_check(launch)
+
+# The main command (two_rooms_experiment.launch) end to end on a small scale: train, episodes, report, bag.
+add_test(NAME pldm_ros_experiment_launch
+  COMMAND ${CATKIN_ENV} bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/run_experiment.sh ${CMAKE_BINARY_DIR}/ros_test_experiment)
+set_tests_properties(pldm_ros_experiment_launch PROPERTIES TIMEOUT 300)
