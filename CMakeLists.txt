@@ -35,7 +35,7 @@ find_package(Torch REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES pldm_core pldm_runtime pldm_learning
+  LIBRARIES pldm_core pldm_runtime pldm_learning pldm_mujoco
 )
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -131,6 +131,46 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
   target_link_libraries(test_runtime pldm_runtime gtest_main)
 endif()
+
+# ---------------------------------------------------------------------------------------------------------------
+# Diverse PointMaze (issue #6). Layouts, trials and the fast renderer are plain C++ and join pldm_core; MuJoCo
+# physics and its OSMesa renderer live in pldm_mujoco so that pldm_core (and everything built on it) stays free of
+# MuJoCo and OpenGL. libOSMesa is dlopen'ed at run time (a clear error if missing), so it is not linked here.
+target_sources(pldm_core PRIVATE src/env/maze_layout.cpp src/env/maze_render.cpp src/data/maze_dataset.cpp)
+find_package(mujoco REQUIRED)
+add_library(pldm_mujoco
+  src/env/point_maze.cpp
+  src/data/maze_generator.cpp
+)
+target_include_directories(pldm_mujoco PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(pldm_mujoco PUBLIC pldm_core PRIVATE mujoco::mujoco ${CMAKE_DL_LIBS})
+foreach(tool pldm_generate_maze pldm_maze_trials)
+  add_executable(${tool} src/tools/${tool}.cpp)
+  target_link_libraries(${tool} PRIVATE pldm_mujoco CLI11::CLI11)
+  set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
+if(benchmark_FOUND)
+  add_executable(pldm_bench_maze bench/bench_maze.cpp)
+  target_link_libraries(pldm_bench_maze PRIVATE pldm_mujoco benchmark::benchmark)
+  target_compile_definitions(pldm_bench_maze PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  set_target_properties(pldm_bench_maze PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+if(CATKIN_ENABLE_TESTING)
+  file(GLOB MAZE_TESTS CONFIGURE_DEPENDS test/maze/*.cpp)
+  catkin_add_gtest(test_maze ${MAZE_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_maze pldm_mujoco mujoco::mujoco gtest_main)
+  target_include_directories(test_maze PRIVATE test/core)
+  target_compile_definitions(test_maze PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+  add_dependencies(test_maze pldm_generate_maze pldm_maze_trials)
+endif()
+install(TARGETS pldm_mujoco pldm_generate_maze pldm_maze_trials
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# --- end of Diverse PointMaze ---
 
 # ---------------------------------------------------------------------------------------------------------------
 install(TARGETS pldm_core pldm_runtime pldm_learning

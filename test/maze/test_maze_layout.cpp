@@ -1,0 +1,246 @@
+// Layouts: parsing and every malformed input, the generator's constraints, D_min on known pairs, the shipped
+// layout files and the OOD trial generator.
+
+#include "pldm/env/maze_layout.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <set>
+
+namespace pldm
+{
+namespace env
+{
+namespace
+{
+std::string layoutError(const std::string& s)
+{
+  try
+  {
+    MazeLayout::parse(s);
+  }
+  catch (const LayoutError& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(MazeLayout, ParsesCompactAndKeyFormsIdentically)
+{
+  const auto a = MazeLayout::parse("####/#OOO/OO#O/#O#O");
+  const auto b = MazeLayout::parse("######\\######\\##OOO#\\#OO#O#\\##O#O#\\######");
+  EXPECT_EQ(a.key(), b.key());
+  EXPECT_EQ(a.key(), "######\\######\\##OOO#\\#OO#O#\\##O#O#\\######");
+  EXPECT_EQ(a.compact(), "####/#OOO/OO#O/#O#O");
+  EXPECT_EQ(a.rows(), 6);
+  EXPECT_EQ(a.cols(), 6);
+  EXPECT_EQ(a.numOpen(), 8);
+  EXPECT_TRUE(a.isOpen(2, 2));
+  EXPECT_TRUE(a.isWall(1, 1));
+}
+
+TEST(MazeLayout, RejectsMalformedLayoutsWithAClearMessage)
+{
+  EXPECT_NE(layoutError("").find("empty"), std::string::npos);
+  EXPECT_NE(layoutError("####/#OXO/OO#O/#O#O").find("bad character 'X'"), std::string::npos);
+  EXPECT_NE(layoutError("####/#OOO/OO#/#O#O").find("row 3 has"), std::string::npos);
+  EXPECT_NE(layoutError("######\\OOOOO#\\######").find("open border cell at row 1, column 0"), std::string::npos);
+  EXPECT_NE(layoutError("####/####/####/####").find("no open cell"), std::string::npos);
+  EXPECT_NE(layoutError("OO##/####/##OO/####").find("not 4-connected"), std::string::npos);
+  EXPECT_NE(layoutError("####/#OOO\\OO#O/#O#O").find("mixes"), std::string::npos);
+  EXPECT_NE(layoutError("O").find("at least 3"), std::string::npos);
+  // Diagonal neighbours do not connect.
+  EXPECT_NE(layoutError("O###/#O##/####/####").find("not 4-connected"), std::string::npos);
+}
+
+TEST(MazeLayout, BfsDistancesAndLongestPath)
+{
+  // Map 0: ##OOO# / #OO#O# / ##O#O#; the path (3,1) -> (3,2) -> (2,2) -> (2,3) -> (2,4) -> (3,4) -> (4,4) is the longest.
+  const auto m = MazeLayout::parse("####/#OOO/OO#O/#O#O");
+  EXPECT_EQ(m.blockDistance({3, 1}, {4, 4}), 6);
+  EXPECT_EQ(m.blockDistance({4, 2}, {4, 4}), 6);
+  EXPECT_EQ(m.blockDistance({2, 2}, {2, 2}), 0);
+  EXPECT_EQ(m.blockDistance({2, 2}, {1, 1}), -1);  // a wall
+  EXPECT_EQ(m.longestShortestPath(), 6);
+  EXPECT_TRUE(m.connected());
+}
+
+TEST(MazeLayout, EditDistanceOnKnownPairs)
+{
+  const auto a = MazeLayout::parse("####/#OOO/OO#O/#O#O");
+  EXPECT_EQ(editDistance(a, a), 0);
+  EXPECT_EQ(editDistance(a, MazeLayout::parse("####/#OOO/OOOO/#O#O")), 1);  // one cell opened
+  EXPECT_EQ(editDistance(a, MazeLayout::parse("#O##/#OOO/OOOO/#O#O")), 2);
+  // Levenshtein is not the Hamming distance: shifting "#O#O" to "O#O#" flips 4 cells but costs one deletion and
+  // one insertion on the key string (the reference's editdistance.eval).
+  const auto s1 = MazeLayout::parse("#O#O/OOOO/OOOO/OOOO"), s2 = MazeLayout::parse("O#O#/OOOO/OOOO/OOOO");
+  EXPECT_EQ(editDistance(s1, s2), 2);
+  EXPECT_EQ(editDistance(s1, s2), editDistance(s2, s1));
+  EXPECT_EQ(minEditDistance(s2, {a, s1}), 2);
+  EXPECT_EQ(minEditDistance(a, {s1, a}), 0);
+  EXPECT_THROW(minEditDistance(a, {}), std::invalid_argument);
+}
+
+TEST(MazeLayout, GeneratorMeetsTheReferenceConstraints)
+{
+  LayoutGeneratorConfig cfg;
+  Rng rng(7);
+  const auto train = loadLayoutFile(test::source("config/point_maze/layouts/train_5.yaml"));
+  const auto ls = generateLayouts(cfg, 300, rng, train);
+  std::set<std::string> keys;
+  std::set<int> open_counts;
+  for (const auto& m : ls)
+  {
+    ASSERT_GE(m.numOpen(), 8) << m.compact();
+    ASSERT_LE(m.numOpen(), 12) << m.compact();
+    ASSERT_TRUE(m.connected()) << m.compact();
+    ASSERT_LE(m.longestShortestPath(), 7) << m.compact();
+    ASSERT_GE(minEditDistance(m, train), 1) << m.compact();
+    keys.insert(m.key());
+    open_counts.insert(m.numOpen());
+  }
+  EXPECT_EQ(keys.size(), ls.size());   // all distinct
+  EXPECT_GE(open_counts.size(), 4u);   // not degenerate
+  Rng again(7);
+  EXPECT_EQ(generateLayouts(cfg, 300, again, train).back().key(), ls.back().key());  // seeded
+  // An unsatisfiable request fails with a message instead of looping.
+  LayoutGeneratorConfig impossible = cfg;
+  impossible.max_path_len = 1;
+  impossible.max_attempts = 1000;
+  EXPECT_THROW(generateLayout(impossible, rng), std::runtime_error);
+}
+
+TEST(MazeLayout, ShippedLayoutFilesMatchTheReference)
+{
+  const auto t5 = loadLayoutFile(test::source("config/point_maze/layouts/train_5.yaml"));
+  const auto t10 = loadLayoutFile(test::source("config/point_maze/layouts/train_10.yaml"));
+  const auto t20 = loadLayoutFile(test::source("config/point_maze/layouts/train_20.yaml"));
+  const auto t40 = loadLayoutFile(test::source("config/point_maze/layouts/train_40.yaml"));
+  const auto e40 = loadLayoutFile(test::source("config/point_maze/layouts/eval_40.yaml"));
+  ASSERT_EQ(t5.size(), 5u);
+  ASSERT_EQ(t10.size(), 10u);
+  ASSERT_EQ(t20.size(), 20u);
+  ASSERT_EQ(t40.size(), 40u);
+  ASSERT_EQ(e40.size(), 40u);
+  EXPECT_EQ(t5[0].compact(), "####/#OOO/OO#O/#O#O");  // section 5.3, map 0
+  EXPECT_EQ(t5[4].compact(), "##OO/##O#/#OOO/#OO#");
+  EXPECT_EQ(e40[0].compact(), "#O##/OOOO/OO#O/OO#O");
+  EXPECT_EQ(e40[39].compact(), "###O/O#OO/OOO#/O#O#");
+  for (size_t k = 0; k < 20; ++k)
+  {
+    EXPECT_EQ(t40[k].key(), t20[k].key());  // the smaller sets are prefixes of the 40-map list
+    if (k < 10)
+    {
+      EXPECT_EQ(t40[k].key(), t10[k].key());
+    }
+    if (k < 5)
+    {
+      EXPECT_EQ(t40[k].key(), t5[k].key());
+    }
+  }
+  // Every shipped layout satisfies the generator's constraints, and no held-out layout is a training layout.
+  for (const auto* set : {&t40, &e40})
+    for (const auto& m : *set)
+    {
+      EXPECT_GE(m.numOpen(), 8) << m.compact();
+      EXPECT_LE(m.numOpen(), 12) << m.compact();
+      EXPECT_LE(m.longestShortestPath(), 7) << m.compact();
+    }
+  for (const auto& m : e40)
+    EXPECT_GE(minEditDistance(m, t40), 1) << m.compact();
+}
+
+TEST(MazeLayout, LayoutFileErrorsNameTheEntry)
+{
+  test::TempDir dir;
+  auto write = [&](const std::string& text) {
+    const std::string p = dir.file("l.yaml");
+    std::ofstream(p) << text;
+    return p;
+  };
+  auto err = [&](const std::string& text) {
+    try
+    {
+      loadLayoutFile(write(text));
+    }
+    catch (const std::exception& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("layouts: [\"####/#OOO/OO#O/#O#O\", \"####/#OOO/OO#O/#O#O\"]\n").find("layouts[1]"), std::string::npos);
+  EXPECT_NE(err("layouts: [\"####/#OOO/OO#O/#O#O\", \"##/##\"]\n").find("layouts[1]"), std::string::npos);
+  EXPECT_NE(err("layouts: []\n").find("non-empty"), std::string::npos);
+  EXPECT_NE(err("name: x\n").find("layouts"), std::string::npos);
+  EXPECT_NE(err("layouts: [\"####/#OOO/OO#O/#O#O\"]\nlayout_count: 3\n").find("layout_count"), std::string::npos);
+}
+
+TEST(MazeLayout, CoordinatesKeepTheD4rlOffset)
+{
+  // Cell (i, j) spans qpos [i - 0.7, i + 0.3): its true centre is (i - 0.2, j - 0.2).
+  EXPECT_NEAR(cellCentre({2, 3}).x(), 1.8, 1e-12);
+  EXPECT_NEAR(cellCentre({2, 3}).y(), 2.8, 1e-12);
+  EXPECT_EQ(cellOf({2.0, 3.0}).i, 2);
+  EXPECT_EQ(cellOf({2.29, 2.31}).j, 3);
+  EXPECT_EQ(cellOf({1.29, 0.0}).i, 1);
+  EXPECT_EQ(cellOf({1.31, 0.0}).i, 2);
+}
+
+TEST(MazeLayout, OodTrialsFormGroupsByDmin)
+{
+  const auto train = loadLayoutFile(test::source("config/point_maze/layouts/train_5.yaml"));
+  TrialGeneratorConfig cfg;
+  Rng rng(0);
+  const auto trials = generateOodTrials(train, cfg, LayoutGeneratorConfig{}, rng);
+  ASSERT_EQ(trials.size(), static_cast<size_t>((5 + 8 * 5) * 4));  // train group + D_min 1..8, 5 layouts x 4 trials
+  std::map<std::string, std::set<std::string>> layouts_of;
+  for (const auto& t : trials)
+  {
+    const auto m = MazeLayout::parse(t.layout);
+    layouts_of[t.group].insert(t.layout);
+    EXPECT_EQ(minEditDistance(m, train), t.ood_distance);
+    EXPECT_EQ(t.group, t.ood_distance == 0 ? std::string("train") : "dmin_" + std::to_string(t.ood_distance));
+    const Cell s = cellOf(t.start), g = cellOf(t.goal);
+    ASSERT_TRUE(m.isOpen(s.i, s.j));
+    ASSERT_TRUE(m.isOpen(g.i, g.j));
+    EXPECT_NEAR(t.start.x(), cellCentre(s).x(), 1e-12);
+    EXPECT_LE(std::abs(t.goal.x() - cellCentre(g).x()), 0.25 + 1e-12);
+    EXPECT_EQ(m.blockDistance(s, g), t.block_distance);
+  }
+  EXPECT_EQ(layouts_of.size(), 9u);
+  for (int d = 1; d <= 8; ++d)
+    EXPECT_EQ(layouts_of["dmin_" + std::to_string(d)].size(), 5u);
+  // Most goals are >= 5 cells away (the reference keeps the 10th draw when none is).
+  int far = 0;
+  for (const auto& t : trials)
+    far += t.block_distance >= 5;
+  EXPECT_GT(far, static_cast<int>(trials.size()) / 3);
+  // JSON round trip.
+  const auto back = trialsFromJson(trialsToJson(trials));
+  ASSERT_EQ(back.size(), trials.size());
+  EXPECT_EQ(back[17].layout, trials[17].layout);
+  EXPECT_EQ(back[17].goal, trials[17].goal);
+  EXPECT_THROW(trialsFromJson(nlohmann::json::parse(R"([{"layout": "bad"}])")), std::invalid_argument);
+  // Too few candidates for a group is an error naming D_min.
+  TrialGeneratorConfig few = cfg;
+  few.candidates = 10;
+  Rng r2(0);
+  try
+  {
+    generateOodTrials(train, few, LayoutGeneratorConfig{}, r2);
+    FAIL() << "expected an error";
+  }
+  catch (const std::runtime_error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("D_min"), std::string::npos);
+  }
+}
+
+}  // namespace env
+}  // namespace pldm
