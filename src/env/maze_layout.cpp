@@ -314,16 +314,29 @@ std::vector<MazeLayout> generateLayouts(const LayoutGeneratorConfig& cfg, int n,
 
 std::vector<MazeLayout> loadLayoutFile(const std::string& path)
 {
-  ConfigNode root = ConfigNode::loadFile(path);
-  root.getString("name", "");
-  root.getString("source", "");
-  root.getString("description", "");
-  if (!root.has("layouts"))
-    root.fail("layouts", "is missing (a list of layout strings)");
-  root.checkNoUnknownKeys();
-  const YAML::Node list = YAML::LoadFile(path)["layouts"];
+  YAML::Node root;
+  try
+  {
+    root = YAML::LoadFile(path);
+  }
+  catch (const std::exception& e)
+  {
+    throw ConfigError(fmt::format("{}: cannot read the layout file: {}", path, e.what()));
+  }
+  if (!root.IsMap())
+    throw ConfigError(fmt::format("{}: a layout file is a mapping with a `layouts` list", path));
+  // ConfigNode's getters do not read lists, so the key check is done here: a typo is an error, never ignored.
+  for (const auto& kv : root)
+  {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "layouts" && k != "name" && k != "source" && k != "description")
+      throw ConfigError(fmt::format("{}: unknown key `{}` (allowed: layouts, name, source, description)", path, k));
+  }
+  const YAML::Node list = root["layouts"];
+  if (!list)
+    throw ConfigError(fmt::format("{}: layouts is missing (a list of layout strings)", path));
   if (!list.IsSequence() || list.size() == 0)
-    root.fail("layouts", "must be a non-empty list of layout strings");
+    throw ConfigError(fmt::format("{}: layouts must be a non-empty list of layout strings", path));
   std::vector<MazeLayout> out;
   std::set<std::string> seen;
   for (size_t k = 0; k < list.size(); ++k)
