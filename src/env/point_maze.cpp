@@ -55,12 +55,16 @@ PointMazePhysics PointMazePhysics::fromJson(const nlohmann::json& j)
 std::string pointMazeMjcf(const MazeLayout& layout, const PointMazePhysics& ph, const MazeCameraConfig& cam,
                           bool d4rl_visuals)
 {
-  // The d4rl model (maze_model.py : point_maze), restated; the <visual><global> line sizes the offscreen buffer for
-  // the crop and narrows the free camera's fovy to the crop's (same frustum as the centre of the 500 px frame).
+  // The d4rl model (maze_model.py : point_maze), restated. <size> is ours: MuJoCo 2.2's automatic njmax / nconmax /
+  // nstack made every mjData ~3.5 MB (13 ms of page faults each, seconds per 256-env batch); 2 dofs and at most a
+  // few frictionless contacts need far less, and pointMazeStep throws if a limit is ever hit. The <visual><global>
+  // line sizes the offscreen buffer for the crop and narrows the free camera's fovy to the crop's (same frustum as
+  // the centre of the reference's 500 px frame).
   std::string x = fmt::format(
       R"(<mujoco model="point_maze">
   <compiler inertiafromgeom="true" angle="radian" coordinate="local"/>
   <option timestep="{ts}" gravity="0 0 0" iterations="20" integrator="Euler"/>
+  <size nstack="50000" njmax="100" nconmax="20"/>
   <default>
     <joint damping="{damp}" limited="false"/>
     <geom friction=".5 .1 .1" density="1000" margin="0.002" condim="1" contype="2" conaffinity="1"/>
@@ -169,6 +173,13 @@ void pointMazeStep(const PointMazeModel& model, mjData* d, const double action[2
     d->ctrl[1] = action[1];
     mj_step(m, d);
   }
+  // Dropped contacts or constraints would be silently wrong physics: fail loudly instead.
+  if (d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0 ||
+      d->warning[mjWARN_BADQACC].number > 0)
+    throw std::runtime_error(fmt::format("point maze physics: MuJoCo warning (contact full {}, constraint full {}, bad "
+                                         "qacc {}) on layout '{}'",
+                                         d->warning[mjWARN_CONTACTFULL].number, d->warning[mjWARN_CNSTRFULL].number,
+                                         d->warning[mjWARN_BADQACC].number, model.layout().compact()));
 }
 
 // ------------------------------------------------------------------------------------------------------------
