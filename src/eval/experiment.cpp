@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -252,6 +253,9 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
                             {"experiment", cfg.source_file}, {"seeds", cfg.seeds}, {"points", nlohmann::json::array()},
                             {"complete", false}};
   bool complete = true;
+  // Points that differ only in evaluation settings (e.g. the re-plan interval) share datasets and models.
+  std::map<std::string, std::string> datasets;  // generator config + size -> file
+  std::map<std::string, fs::path> models;       // resolved training config -> run folder
   for (size_t i = 0; i < cfg.points.size() && complete; ++i)
   {
     const SweepPoint& p = cfg.points[i];
@@ -264,7 +268,10 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
     // One dataset per point, shared by its seeds (the seeds vary the model, as in the paper).
     ResolvedRun first = resolveRun(cfg, i, cfg.seeds.front());
     std::string dataset = first.train.dataset;
-    if (dataset.empty())
+    const std::string data_key = first.train.generate + "#" + std::to_string(first.train.generate_transitions);
+    if (dataset.empty() && datasets.count(data_key))
+      dataset = datasets[data_key];
+    else if (dataset.empty())
     {
       dataset = (pdir / "dataset.npz").string();
       if (!fs::exists(dataset))
@@ -277,6 +284,7 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
         log(fmt::format("point {}: generating {} ({} transitions)", p.label, dc.name, dc.transitions));
         data::saveDataset(dataset, data::generateTwoRoomsDataset(dc));
       }
+      datasets[data_key] = dataset;
     }
     std::vector<double> rates, replan, train_s;
     for (uint64_t seed : cfg.seeds)
@@ -292,21 +300,32 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
                                        {"planner", r.planner.toJson()},
                                        {"eval", r.eval.toJson()}};
       const std::string hash = hashJson(withoutThreads(resolved));
+      const std::string train_key = hashJson(withoutThreads({{"train", r.train.toJson()}}));
       const fs::path rdir = pdir / fmt::format("seed{}", seed);
       const fs::path eval_path = rdir / "eval.json";
       nlohmann::json ej;
       if (fs::exists(eval_path) && readJson(eval_path).value("config_hash", "") == hash)
       {
         ej = readJson(eval_path);
+        if (ej.contains("model_dir"))
+          models.emplace(train_key, fs::path(ej["model_dir"].get<std::string>()));
         log(fmt::format("point {} seed {}: done before ({}), success {:.1f} %", p.label, seed, eval_path.string(),
                         100.0 * ej.at("success_rate").get<double>()));
       }
       else
       {
         fs::create_directories(rdir);
-        const fs::path train_path = rdir / "train.json";
+        fs::path model_dir = rdir;
         nlohmann::json tj;
-        if (fs::exists(train_path) && readJson(train_path).value("config_hash", "") == hash)
+        if (models.count(train_key) && models[train_key] != rdir)
+        {
+          model_dir = models[train_key];
+          tj = readJson(model_dir / "train.json");
+          log(fmt::format("point {} seed {}: same training config as {}, reusing its model", p.label, seed,
+                          model_dir.string()));
+        }
+        else if (const fs::path train_path = rdir / "train.json";
+                 fs::exists(train_path) && readJson(train_path).value("config_hash", "") == train_key)
           tj = readJson(train_path);
         else
         {
@@ -329,19 +348,21 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
             complete = false;
             break;
           }
-          tj = {{"config_hash", hash}, {"seconds", tr.seconds}, {"steps", tr.steps}, {"final_losses", tr.final_losses}};
+          tj = {{"config_hash", train_key}, {"seconds", tr.seconds}, {"steps", tr.steps}, {"final_losses", tr.final_losses}};
           writeJsonAtomic(train_path, tj);
         }
-        auto lm = train::loadModel((rdir / "checkpoint.pt").string());
+        models[train_key] = model_dir;
+        auto lm = train::loadModel((model_dir / "checkpoint.pt").string());
         const auto geometry = train::checkpointGeometry(lm.meta);
         std::unique_ptr<LocationProbe> probe;
-        if (fs::exists(rdir / "probe.pt"))
-          probe = std::make_unique<LocationProbe>((rdir / "probe.pt").string());
+        if (fs::exists(model_dir / "probe.pt"))
+          probe = std::make_unique<LocationProbe>((model_dir / "probe.pt").string());
         log(fmt::format("point {} seed {}: evaluating {} episodes", p.label, seed, r.eval.episodes));
         const auto rep = evaluateTwoRooms(lm.model, lm.meta.normalizer, geometry, r.planner, r.eval, probe.get());
         ej = rep.toJson();
         ej["config_hash"] = hash;
         ej["train_seconds"] = tj.at("seconds");
+        ej["model_dir"] = model_dir.string();
         ej["config"] = resolved;
         writeJsonAtomic(eval_path, ej);
         log(fmt::format("point {} seed {}: success {:.1f} % ({}/{}), re-plan median {:.1f} ms", p.label, seed,

@@ -6,20 +6,10 @@
 #include "pldm/runtime/torch_runtime.h"
 #include "tool_common.h"
 
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-
-namespace
-{
-std::atomic<bool> g_stop{false};
-void onSignal(int)
-{
-  g_stop = true;
-}
-}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -63,14 +53,13 @@ int main(int argc, char** argv)
       return 0;
     const auto info = pldm::runtime::initTorchRuntime({threads, true});
     std::fprintf(stderr, "[pldm_experiment] %s\n", pldm::runtime::describe(info).c_str());
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
+    const auto* stop = pldm::tools::stopOnSignals();
     pldm::eval::SweepOptions o;
     o.output_dir = output;
     o.threads = threads;
     o.episodes_override = episodes;
     o.max_steps_override = max_steps;
-    o.stop = &g_stop;
+    o.stop = stop;
     o.log = [](const std::string& s) { std::fprintf(stderr, "[pldm_experiment] %s\n", s.c_str()); };
     const auto results = pldm::eval::runSweep(cfg, o);
     std::ofstream(fs::path(output) / "results.md") << pldm::eval::resultsMarkdown(results);

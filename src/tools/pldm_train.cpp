@@ -5,17 +5,7 @@
 #include "pldm/train/trainer.h"
 #include "tool_common.h"
 
-#include <csignal>
 #include <cstdio>
-
-namespace
-{
-std::atomic<bool> g_stop{false};
-void onSignal(int)
-{
-  g_stop = true;
-}
-}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -39,10 +29,9 @@ int main(int argc, char** argv)
       cfg.optim.max_steps = max_steps;
     const auto info = pldm::runtime::initTorchRuntime({cfg.run.threads, true});
     std::fprintf(stderr, "[pldm_train] %s\n", pldm::runtime::describe(info).c_str());
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
+    const auto* stop = pldm::tools::stopOnSignals();
     pldm::train::Trainer trainer(cfg, output, resume);
-    const auto r = trainer.run(&g_stop);
+    const auto r = trainer.run(stop);
     nlohmann::json j = {{"checkpoint", r.checkpoint}, {"steps", r.steps},  {"interrupted", r.interrupted},
                         {"seconds", r.seconds},       {"final_losses", r.final_losses}, {"threads", info.threads}};
     std::printf("%s\n", j.dump().c_str());

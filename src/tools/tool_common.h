@@ -4,7 +4,9 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -34,6 +36,16 @@ inline int runTool(const std::string& name, CLI::App& app, int argc, char** argv
     std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
     return 1;
   }
+}
+
+/// A flag that SIGINT and SIGTERM raise, for tools that save their work and exit cleanly when asked to stop.
+inline const std::atomic<bool>* stopOnSignals()
+{
+  static std::atomic<bool> stop{false};
+  auto raise = [](int) { stop = true; };
+  std::signal(SIGINT, raise);
+  std::signal(SIGTERM, raise);
+  return &stop;
 }
 
 /// Prints "<name> done/total (pct), rate unit/s, ETA" at most once per `period` seconds, and always at the end.

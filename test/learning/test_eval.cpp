@@ -68,8 +68,12 @@ TEST(Eval, TrainedModelPlansEasyEpisodesToSuccess)
   EXPECT_EQ(r.records[0].path.size(), 51u);  // recorded: start + 50 steps
   EXPECT_TRUE(r.records[5].path.empty());    // not recorded
   for (const auto& rec : r.records)
+  {
     if (rec.success)
+    {
       EXPECT_LT(rec.min_distance, std::sqrt(2.0));
+    }
+  }
   const auto j = r.toJson();
   for (const char* k : {"success_rate", "episodes", "replan_ms_median", "replan_ms_p95", "threads"})
     EXPECT_TRUE(j.contains(k)) << k;

@@ -119,6 +119,28 @@ TEST(Experiment, TinySweepRunsAndResumesWithoutRedoingWork)
   EXPECT_THROW(runSweep(changed, o), std::runtime_error);
 }
 
+TEST(Experiment, PointsThatDifferOnlyInEvaluationShareTheirModel)
+{
+  test::TempDir dir;
+  const auto cfg = ExperimentConfig::fromFile(writeExperiment(
+      dir, "  - {label: \"1\", eval: {eval: {replan_every: 1}}}\n  - {label: \"4\", eval: {eval: {replan_every: 4}}}\n"));
+  SweepOptions o;
+  o.output_dir = dir.file("out");
+  std::vector<std::string> lines;
+  o.log = [&](const std::string& s) { lines.push_back(s); };
+  const auto r = runSweep(cfg, o);
+  int trained = 0, reused = 0;
+  for (const auto& l : lines)
+  {
+    trained += l.find("starting training") != std::string::npos;
+    reused += l.find("reusing its model") != std::string::npos;
+  }
+  EXPECT_EQ(trained, 1);
+  EXPECT_EQ(reused, 1);
+  EXPECT_FALSE(fs::exists(fs::path(o.output_dir) / "4" / "seed5" / "checkpoint.pt"));
+  EXPECT_TRUE(fs::exists(fs::path(o.output_dir) / "4" / "seed5" / "eval.json"));
+}
+
 TEST(Experiment, ToolWritesTableAndPlot)
 {
   test::TempDir dir;

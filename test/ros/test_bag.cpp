@@ -145,12 +145,5 @@ TEST(BagTest, RecordedRandomWalkConvertsToADataset)
 
 int main(int argc, char** argv)
 {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_bag");
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return rc;
+  return pldm_ros_test::runRosTests(argc, argv, "test_bag", 1);
 }

@@ -5,6 +5,8 @@
 #include "pldm/eval/two_rooms_eval.h"
 #include "pldm/train/trainer.h"
 
+#include "test_util.h"
+
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -67,12 +69,5 @@ TEST(BagTrainTest, ModelTrainedOnARandomWalkBagReachesEasyGoals)
 
 int main(int argc, char** argv)
 {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_bag_train");
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return rc;
+  return pldm_ros_test::runRosTests(argc, argv, "test_bag_train", 1);
 }

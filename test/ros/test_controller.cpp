@@ -344,12 +344,5 @@ TEST_F(ControllerTest, AvoidTargetDrivesTheRobotAwayAndFollowsATopic)
 
 int main(int argc, char** argv)
 {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_controller");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return rc;
+  return pldm_ros_test::runRosTests(argc, argv, "test_controller", 2);
 }

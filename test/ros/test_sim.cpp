@@ -204,12 +204,5 @@ TEST_F(SimTest, ServicesValidatePoses)
 
 int main(int argc, char** argv)
 {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_sim");
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return rc;
+  return pldm_ros_test::runRosTests(argc, argv, "test_sim", 1);
 }

@@ -5,6 +5,8 @@
 #include "pldm/train/checkpoint.h"
 
 #include <actionlib/client/simple_action_client.h>
+#include "test_util.h"
+
 #include <gtest/gtest.h>
 #include <pldm/TrainWorldModelAction.h>
 #include <ros/ros.h>
@@ -130,12 +132,5 @@ TEST_F(TrainerTest, GoalsWithMissingFilesAbort)
 
 int main(int argc, char** argv)
 {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_trainer");
-  ros::AsyncSpinner spinner(1);
-  spinner.start();
-  const int rc = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return rc;
+  return pldm_ros_test::runRosTests(argc, argv, "test_trainer", 1);
 }

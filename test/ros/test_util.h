@@ -2,6 +2,7 @@
 // Helpers shared by the pldm rostest nodes.
 
 #include <geometry_msgs/PoseStamped.h>
+#include <gtest/gtest.h>
 #include <ros/ros.h>
 
 #include <chrono>
@@ -10,6 +11,20 @@
 
 namespace pldm_ros_test
 {
+/// The main() of every rostest node: gtest and ROS initialised, callbacks on `spinner_threads` threads while the
+/// tests run.
+inline int runRosTests(int argc, char** argv, const char* node_name, int spinner_threads = 1)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, node_name);
+  ros::AsyncSpinner spinner(spinner_threads);
+  spinner.start();
+  const int rc = RUN_ALL_TESTS();
+  spinner.stop();
+  ros::shutdown();
+  return rc;
+}
+
 /// A map-frame pose at (x, y) metres.
 inline geometry_msgs::PoseStamped pose(double x, double y, const std::string& frame = "map")
 {

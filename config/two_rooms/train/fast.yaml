@@ -1,11 +1,13 @@
 # The CPU-fast Two-Rooms world model (ours): a 3-layer strided CNN to a 32-d latent and a residual MLP predictor.
 # It trains and plans an order of magnitude faster than the paper's IMPALA + GRU on 2 CPU cores (docs/models.md).
-# Losses, normalisation and schedule shape are the reference's seqlen90_3M recipe.
+# Losses and normalisation are the reference's seqlen90_3M recipe except the time-similarity coefficient, which is
+# 10 instead of 0.74: at our short CPU schedule it is what gives the latent a goal cost that reaches across rooms
+# (medium-level success 65 % at 0.74, 85 % at 3, 95 % at 10; docs/evaluation.md has the sweep and its commands).
 name: fast
 env: two_rooms
 data:
   generate: ../datasets/good_quality.yaml   # generated into <output>/dataset.npz on first use
-  transitions: 3000000
+  transitions: 300000   # the good-quality generator at a tenth of the paper's 3M (1500 x 64 windows see it ~1x)
 loader:
   window: 16          # frames per training sample (reference offline_wall_config.n_steps)
   batch_size: 64
@@ -15,7 +17,7 @@ model:
   encoder: fast_cnn
   predictor: mlp
   latent_dim: 32
-  hidden: 256
+  hidden: 128         # predictor width: the re-plan cost is ~linear in it
   fast_channels: 32
   ensemble: 1
   tie_ln: true        # the predictor's output LayerNorm is the encoder's (as the reference's tie_backbone_ln)
@@ -25,23 +27,23 @@ loss:
   cov: 6.9238
   std_t: 0.24535
   cov_t: 0.0
-  sim_t: 0.74242
+  sim_t: 10.0                # ours (reference 0.74242): see the header
   idm: 1.072
   var_cov_all_steps: false   # reference: t = 0 only (paper: every t)
   idm_trained: false         # reference: frozen random IDM head (paper: trained)
   reduction: mean            # reference: means (paper: sums)
 optim:
-  base_lr: 0.0028            # peak = base_lr * 64 / 256
+  base_lr: 0.004             # peak = base_lr * 64 / 256
   weight_decay: 1.0e-6
   warmup_fraction: 0.1
   epochs: 1
   extra_epoch: false
-  max_steps: 6000            # reduced schedule that fits the 15-minute CPU budget
+  max_steps: 1500            # reduced schedule that fits the 15-minute CPU budget with room to spare
 run:
   seed: 101
   threads: 1
   log_every: 100
-  checkpoint_every: 500
+  checkpoint_every: 250
   collapse_std: 0.05
 probe:
   enabled: true
