@@ -35,7 +35,7 @@ find_package(Torch REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES pldm_core pldm_runtime pldm_learning pldm_mujoco
+  LIBRARIES pldm_core pldm_runtime pldm_learning pldm_mujoco pldm_maze_learning
 )
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -69,6 +69,7 @@ add_library(pldm_learning
   src/model/losses.cpp
   src/train/checkpoint.cpp
   src/train/trainer.cpp
+  src/train/two_rooms_data_source.cpp
   src/train/probe.cpp
   src/plan/mppi_planner.cpp
   src/eval/two_rooms_eval.cpp
@@ -136,11 +137,13 @@ endif()
 # Diverse PointMaze (issue #6). Layouts, trials and the fast renderer are plain C++ and join pldm_core; MuJoCo
 # physics and its OSMesa renderer live in pldm_mujoco so that pldm_core (and everything built on it) stays free of
 # MuJoCo and OpenGL. libOSMesa is dlopen'ed at run time (a clear error if missing), so it is not linked here.
-target_sources(pldm_core PRIVATE src/env/maze_layout.cpp src/env/maze_render.cpp src/data/maze_dataset.cpp)
+target_sources(pldm_core PRIVATE src/env/maze_layout.cpp src/env/maze_trials.cpp src/env/maze_render.cpp
+  src/data/maze_dataset.cpp)
 find_package(mujoco REQUIRED)
 add_library(pldm_mujoco
   src/env/point_maze.cpp
   src/data/maze_generator.cpp
+  src/data/maze_window_loader.cpp
 )
 target_include_directories(pldm_mujoco PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -167,6 +170,32 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_maze pldm_generate_maze pldm_maze_trials)
 endif()
 install(TARGETS pldm_mujoco pldm_generate_maze pldm_maze_trials
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# Maze world-model training data and MPC evaluation (libtorch + MuJoCo). pldm_train links it for env point_maze.
+add_library(pldm_maze_learning
+  src/train/maze_data_source.cpp
+  src/eval/maze_eval.cpp
+)
+target_include_directories(pldm_maze_learning PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(pldm_maze_learning PUBLIC pldm_learning pldm_mujoco PRIVATE spdlog::spdlog)
+target_link_libraries(pldm_train PRIVATE pldm_maze_learning)
+add_executable(pldm_eval_maze src/tools/pldm_eval_maze.cpp)
+target_link_libraries(pldm_eval_maze PRIVATE pldm_maze_learning CLI11::CLI11)
+set_target_properties(pldm_eval_maze PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  file(GLOB MAZE_LEARNING_TESTS CONFIGURE_DEPENDS test/maze_learning/*.cpp)
+  catkin_add_gtest(test_maze_learning ${MAZE_LEARNING_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_maze_learning pldm_maze_learning gtest_main)
+  target_include_directories(test_maze_learning PRIVATE test/core)
+  target_compile_definitions(test_maze_learning PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+  add_dependencies(test_maze_learning pldm_train pldm_eval_maze pldm_generate_maze)
+endif()
+install(TARGETS pldm_maze_learning pldm_eval_maze
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Plots for pldm: `dataset` draws sample trajectories of a Two-Rooms dataset over its layout with its statistics;
 `eval` draws an evaluation report's episodes (start, goal, actual path, planned path through the probe);
-`latent` draws latent goal-cost maps written by pldm_latent_map.
+`latent` draws latent goal-cost maps written by pldm_latent_map; `maze` draws a pldm_eval_maze report's trials over
+their layouts; `maze_dmin` plots success against D_min (the paper's OOD figure) from one or more OOD reports.
 
 Datasets are read with numpy alone (the documented format), so this doubles as the Python read example:
 
@@ -120,6 +121,73 @@ def cmd_latent(args):
     print(f"wrote {args.out}")
 
 
+def draw_maze(ax, key):
+    """A PointMaze layout key (rows joined by a backslash) in qpos coordinates: wall cell (i, j) spans
+    qpos x in [i - 0.7, i + 0.3] (row i) and y in [j - 0.7, j + 0.3] (column j), because of d4rl's 1.2 body offset."""
+    rows = key.split("\\")
+    for i, row in enumerate(rows):
+        for j, ch in enumerate(row):
+            if ch == "#":
+                ax.add_patch(Rectangle((i - 0.7, j - 0.7), 1.0, 1.0, color="0.3", lw=0))
+    ax.set_xlim(-0.7, len(rows) - 0.7)
+    ax.set_ylim(-0.7, len(rows[0]) - 0.7)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def cmd_maze(args):
+    rep = json.load(open(args.report))
+    trials = [t for t in rep["trial_results"] if "path" in t]
+    if not trials:
+        sys.exit("the report holds no recorded paths (eval.record_paths = 0)")
+    rng = np.random.default_rng(args.seed)
+    if len(trials) > args.n:
+        trials = [trials[i] for i in sorted(rng.choice(len(trials), size=args.n, replace=False))]
+    cols = min(4, len(trials))
+    rows = (len(trials) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.8 * rows), dpi=110, squeeze=False)
+    for ax, t in zip(axes.flat, trials):
+        draw_maze(ax, t["layout"])
+        p = np.asarray(t["path"])
+        ax.plot(p[:, 0], p[:, 1], "-", color="tab:blue" if t["success"] else "tab:purple", lw=1.2)
+        ax.plot(*t["start"], "o", color="tab:green", ms=5)
+        ax.add_patch(plt.Circle(tuple(t["goal"]), 0.5, fill=False, color="tab:red", lw=0.8))
+        ax.plot(*t["goal"], "*", color="tab:red", ms=8)
+        ax.set_title(f"{t['group']} (D_min {t['ood_distance']}): " + ("success" if t["success"] else "fail"), fontsize=7)
+    for ax in list(axes.flat)[len(trials):]:
+        ax.axis("off")
+    fig.suptitle(f"success {100 * rep['success_rate']:.1f} % ({rep['successes']}/{rep['trials']}), re-plan "
+                 f"{rep['single_env_replan_ms_median']:.0f} ms (1 env, {rep['threads']} thread)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(args.out)
+    print(f"wrote {args.out}")
+
+
+def cmd_maze_dmin(args):
+    fig, ax = plt.subplots(figsize=(5.2, 3.6), dpi=120)
+    for path, label in zip(args.reports, args.labels or args.reports):
+        rep = json.load(open(path))
+        pts = []
+        for name, g in rep["groups"].items():
+            if name == "train" or name.startswith("dmin_"):
+                pts.append((0 if name == "train" else int(name.split("_")[1]), g["success_rate"], g["trials"]))
+        pts.sort()
+        x = [p[0] for p in pts]
+        y = [100 * p[1] for p in pts]
+        # Binomial standard error per group, as error bars.
+        e = [100 * np.sqrt(max(p[1] * (1 - p[1]), 1e-12) / p[2]) for p in pts]
+        ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=label)
+    ax.set_xlabel("D_min: edit distance to the closest training layout (0 = training layouts)")
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(-3, 103)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(args.out)
+    print(f"wrote {args.out}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -139,6 +207,17 @@ def main():
     m.add_argument("--labels", nargs="*")
     m.add_argument("--out", required=True, help="output PNG")
     m.set_defaults(fn=cmd_latent)
+    z = sub.add_parser("maze", help="trials of a pldm_eval_maze report over their layouts")
+    z.add_argument("report")
+    z.add_argument("--out", required=True, help="output PNG")
+    z.add_argument("-n", type=int, default=12, help="trials to draw (a seeded sample)")
+    z.add_argument("--seed", type=int, default=0)
+    z.set_defaults(fn=cmd_maze)
+    q = sub.add_parser("maze_dmin", help="success against D_min from pldm_eval_maze OOD reports")
+    q.add_argument("reports", nargs="+")
+    q.add_argument("--labels", nargs="*")
+    q.add_argument("--out", required=True, help="output PNG")
+    q.set_defaults(fn=cmd_maze_dmin)
     args = ap.parse_args()
     args.fn(args)
 

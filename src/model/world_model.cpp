@@ -134,15 +134,17 @@ private:
   int64_t dim_ = 0;
 };
 
-/// Residual MLP predictor: z' = LN(z + MLP([z, a])).
+/// Residual MLP predictor: z' = LN(z + MLP([z, a])). With proprio dims (maze_cnn latents [obs, velocity]) the
+/// LayerNorm covers only the observation part; the velocity part is a plain residual (it is a raw physical value).
 class MlpPredictor : public PredictorImpl
 {
 public:
-  MlpPredictor(const ModelConfig& c, nn::LayerNorm shared_ln)
+  MlpPredictor(const ModelConfig& c, nn::LayerNorm shared_ln) : obs_dim_(c.latent_dim), proprio_(c.proprio_dim)
   {
-    fc0_ = register_module("fc0", nn::Linear(c.latent_dim + c.action_dim, c.hidden));
+    const int d = c.latent_dim + static_cast<int>(proprio_);
+    fc0_ = register_module("fc0", nn::Linear(d + c.action_dim, c.hidden));
     fc1_ = register_module("fc1", nn::Linear(c.hidden, c.hidden));
-    fc2_ = register_module("fc2", nn::Linear(c.hidden, c.latent_dim));
+    fc2_ = register_module("fc2", nn::Linear(c.hidden, d));
     if (c.tie_ln)
       ln_ = shared_ln;
     else
@@ -152,11 +154,54 @@ public:
   {
     auto h = torch::relu(fc0_(torch::cat({z, a}, 1)));
     h = torch::relu(fc1_(h));
-    return ln_(z + fc2_(h));
+    const auto next = z + fc2_(h);
+    if (proprio_ == 0)
+      return ln_(next);
+    return torch::cat({ln_(next.narrow(1, 0, obs_dim_)), next.narrow(1, obs_dim_, proprio_)}, 1);
   }
 
 private:
+  int64_t obs_dim_, proprio_;
   nn::Linear fc0_{nullptr}, fc1_{nullptr}, fc2_{nullptr};
+  nn::LayerNorm ln_{nullptr};
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+// Diverse PointMaze, ours: a small strided CNN on the raw RGB frame to a low-dimensional LayerNorm-ed latent, with
+// the raw velocity appended (the reference gives velocity to the model separately, as planes; a flat latent takes
+// it as 2 values). Planning cost is then a [500 x 100]-step MLP rollout instead of conv maps (docs/point_maze.md).
+class MazeCnnEncoder : public EncoderImpl
+{
+public:
+  MazeCnnEncoder(const ModelConfig& c, nn::LayerNorm ln) : dim_(c.latent_dim), proprio_(c.proprio_dim)
+  {
+    // 64 -> 20 -> 9 (as fast_cnn): ~0.9 MMAC per frame against MeNet6's ~13 MMAC.
+    const int w = c.fast_channels;
+    conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 5).stride(3)));
+    conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 3).stride(2)));
+    const int n = convOut(convOut(c.image_size, 5, 3, 0), 3, 2, 0);
+    fc_ = register_module("fc", nn::Linear(w * n * n, c.latent_dim));
+    ln_ = register_module("ln", ln);
+  }
+  /// `obs` holds raw 0..255 pixel values (the maze's identity normaliser); scaled here so that the first layer
+  /// starts in a sane range. `proprio` is the raw velocity [N, proprio_dim].
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& proprio) override
+  {
+    auto x = torch::relu(conv0_(obs * (1.0 / 255.0)));
+    x = torch::relu(conv1_(x));
+    auto z = ln_(fc_(x.flatten(1)));
+    if (proprio_ == 0)
+      return z;
+    if (!proprio.defined() || proprio.dim() != 2 || proprio.size(1) != proprio_ || proprio.size(0) != obs.size(0))
+      throw std::invalid_argument(fmt::format("maze_cnn encoder: expected proprio [{}, {}]", obs.size(0), proprio_));
+    return torch::cat({z, proprio.to(z.dtype())}, 1);
+  }
+  std::vector<int64_t> latentShape() const override { return {dim_ + proprio_}; }
+
+private:
+  int64_t dim_, proprio_;
+  nn::Conv2d conv0_{nullptr}, conv1_{nullptr};
+  nn::Linear fc_{nullptr};
   nn::LayerNorm ln_{nullptr};
 };
 
@@ -306,7 +351,7 @@ private:
   PartialLayerNorm out_ln_{nullptr};
 };
 
-const std::vector<std::string> kEncoders = {"impala", "fast_cnn", "menet6", "ant_mlp"};
+const std::vector<std::string> kEncoders = {"impala", "fast_cnn", "menet6", "maze_cnn", "ant_mlp"};
 const std::vector<std::string> kPredictors = {"gru", "mlp", "conv", "ant_mlp"};
 }  // namespace
 
@@ -327,10 +372,11 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
   const bool ok = (c.encoder == "impala" && (c.predictor == "gru" || c.predictor == "mlp")) ||
                   (c.encoder == "fast_cnn" && (c.predictor == "gru" || c.predictor == "mlp")) ||
                   (c.encoder == "menet6" && c.predictor == "conv") ||
+                  (c.encoder == "maze_cnn" && c.predictor == "mlp") ||
                   (c.encoder == "ant_mlp" && c.predictor == "ant_mlp");
   if (!ok)
     n.fail("predictor", fmt::format("= {} cannot follow encoder {} (flat encoders take gru or mlp, menet6 takes conv, "
-                                    "ant_mlp takes ant_mlp)", c.predictor, c.encoder));
+                                    "maze_cnn takes mlp, ant_mlp takes ant_mlp)", c.predictor, c.encoder));
   return c;
 }
 
@@ -361,13 +407,18 @@ ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
 
 WorldModelImpl::WorldModelImpl(const ModelConfig& c) : config_(c)
 {
-  if (c.encoder == "impala" || c.encoder == "fast_cnn")
+  if (c.encoder == "impala" || c.encoder == "fast_cnn" || c.encoder == "maze_cnn")
   {
+    if (c.encoder != "maze_cnn" && c.proprio_dim != 0)
+      throw ConfigError(fmt::format("model.proprio_dim = {}: encoder {} takes no proprioception (maze_cnn does)",
+                                    c.proprio_dim, c.encoder));
     nn::LayerNorm ln(nn::LayerNormOptions({c.latent_dim}));
     if (c.encoder == "impala")
       encoder_ = std::make_shared<ImpalaEncoder>(c, ln);
-    else
+    else if (c.encoder == "fast_cnn")
       encoder_ = std::make_shared<FastCnnEncoder>(c, ln);
+    else
+      encoder_ = std::make_shared<MazeCnnEncoder>(c, ln);
     for (int k = 0; k < c.ensemble; ++k)
     {
       if (c.predictor == "gru")

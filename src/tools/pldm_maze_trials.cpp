@@ -1,7 +1,7 @@
 // pldm_maze_trials: writes PointMaze planning trials (JSON): the OOD protocol (groups at D_min = 1..8 from the
 // training layouts) or trials on a fixed held-out layout file, from a config in config/point_maze/eval/.
 
-#include "pldm/env/maze_layout.h"
+#include "pldm/env/maze_trials.h"
 #include "tool_common.h"
 
 #include <filesystem>
@@ -19,36 +19,9 @@ int main(int argc, char** argv)
   app.add_option("--output", output, "output .json path")->required();
   app.add_option("--seed", seed, "override the config's seed")->check(CLI::NonNegativeNumber);
   return pldm::tools::runTool("pldm_maze_trials", app, argc, argv, [&]() {
-    namespace fs = std::filesystem;
-    pldm::ConfigNode root = pldm::ConfigNode::loadFile(config_path);
-    const fs::path dir = fs::path(config_path).parent_path();
-    const std::string mode = root.getEnum("mode", "ood", {"ood", "heldout"});
-    auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (dir / p).lexically_normal().string(); };
-    const std::string train_file = root.getString("train_layouts", "");
-    if (train_file.empty())
-      root.fail("train_layouts", "is missing (layout file of the training set)");
-    const std::string eval_file = root.getString("eval_layouts", "");
-    uint64_t s = static_cast<uint64_t>(root.getInt("seed", 0, 0, std::numeric_limits<int64_t>::max()));
-    const auto tcfg = pldm::env::TrialGeneratorConfig::fromConfig(root.child("trials"));
-    const auto gcfg = pldm::env::LayoutGeneratorConfig::fromConfig(root.child("generator"));
-    root.checkNoUnknownKeys();
-    if (mode == "heldout" && eval_file.empty())
-      root.fail("eval_layouts", "is required when mode = heldout");
-    if (seed >= 0)
-      s = static_cast<uint64_t>(seed);
-    const auto train = pldm::env::loadLayoutFile(resolve(train_file));
-    pldm::Rng rng(s);
-    std::vector<pldm::env::MazeTrial> trials =
-        mode == "ood" ? pldm::env::generateOodTrials(train, tcfg, gcfg, rng)
-                      : pldm::env::generateTrials(pldm::env::loadLayoutFile(resolve(eval_file)), train, tcfg,
-                                                  "heldout", rng);
-    nlohmann::json j;
-    j["mode"] = mode;
-    j["seed"] = s;
-    j["config_file"] = config_path;
-    j["trial_config"] = tcfg.toJson();
-    j["trials"] = pldm::env::trialsToJson(trials);
-    std::ofstream(output) << j.dump(1) << "\n";
+    const auto set = pldm::env::trialsFromConfigFile(config_path, seed);
+    const auto& trials = set.trials;
+    std::ofstream(output) << pldm::env::trialSetToJson(set).dump(1) << "\n";
     std::map<std::string, int> groups;
     for (const auto& t : trials)
       ++groups[t.group];

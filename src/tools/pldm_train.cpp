@@ -2,6 +2,7 @@
 // SIGINT / SIGTERM save a checkpoint and exit; --resume continues from it (also after SIGKILL).
 
 #include "pldm/runtime/torch_runtime.h"
+#include "pldm/train/maze_data_source.h"
 #include "pldm/train/trainer.h"
 #include "tool_common.h"
 
@@ -24,7 +25,7 @@ int main(int argc, char** argv)
   bool resume = false;
   int threads = 0;
   int64_t max_steps = -1;
-  app.add_option("--config", config_path, "training config YAML, e.g. config/two_rooms/train/fast.yaml")
+  app.add_option("--config", config_path, "training config YAML, e.g. config/two_rooms/train/fast.yaml or config/point_maze/train/fast_5maps.yaml")
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--output", output, "output folder (checkpoint.pt, losses.csv, config.json, probe.pt)")->required();
@@ -41,7 +42,7 @@ int main(int argc, char** argv)
     std::fprintf(stderr, "[pldm_train] %s\n", pldm::runtime::describe(info).c_str());
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
-    pldm::train::Trainer trainer(cfg, output, resume);
+    pldm::train::Trainer trainer(cfg, output, resume, pldm::train::makeAnyDataSource);
     const auto r = trainer.run(&g_stop);
     nlohmann::json j = {{"checkpoint", r.checkpoint}, {"steps", r.steps},  {"interrupted", r.interrupted},
                         {"seconds", r.seconds},       {"final_losses", r.final_losses}, {"threads", info.threads}};

@@ -11,27 +11,27 @@ namespace nn = torch::nn;
 
 namespace
 {
-/// Encodes a loader batch and rolls it out with the true actions: [T, B, latent...] (member 0), no gradients.
-torch::Tensor predictedLatents(model::WorldModel& m, data::WindowBatch& b, bool channels_last)
+/// Encodes a batch's first frames and rolls them out with the true actions: [T, B, latent...] (member 0), no
+/// gradients.
+torch::Tensor predictedLatents(model::WorldModel& m, const TrainBatch& b)
 {
-  const int64_t B = b.batch, T = b.window, H = b.height;
-  const auto dev = m->parameters().front().device();
-  auto x = torch::from_blob(b.states.data(), {B, T, 2, H, H}).select(1, 0).to(dev);
-  if (channels_last)
-    x = x.contiguous(torch::MemoryFormat::ChannelsLast);
-  auto acts = torch::from_blob(b.actions.data(), {B, T - 1, 2}).transpose(0, 1).contiguous().to(dev);
-  return m->rollout(0, m->encode(x), acts).to(torch::kCPU);
+  const int64_t B = b.batch;
+  auto x = b.obs.narrow(0, 0, B);
+  auto p = b.proprio.defined() ? b.proprio.narrow(0, 0, B) : torch::Tensor();
+  return m->rollout(0, m->encode(x, p), b.actions).to(torch::kCPU);
 }
 
-torch::Tensor locations(const data::WindowBatch& b)
+torch::Tensor locations(const TrainBatch& b)
 {
-  return torch::from_blob(const_cast<float*>(b.locations.data()), {b.batch, b.window, 2}).transpose(0, 1).clone();
+  return b.locations;
 }
 }  // namespace
 
-ProbeReport trainProbe(model::WorldModel& m, data::WindowLoader& loader, const data::Normalizer& norm,
-                       const ProbeConfig& cfg, bool channels_last, const std::string& path)
+ProbeReport trainProbe(model::WorldModel& m, TrainingDataSource& loader, const ProbeConfig& cfg, bool channels_last,
+                       const std::string& path)
 {
+  const data::Normalizer& norm = loader.normalizer();
+  const auto dev = m->parameters().front().device();
   torch::NoGradGuard outer;
   m->eval();
   const int64_t D = m->latentNumel();
@@ -39,14 +39,14 @@ ProbeReport trainProbe(model::WorldModel& m, data::WindowLoader& loader, const d
   torch::optim::Adam opt(probe->parameters(), torch::optim::AdamOptions(cfg.lr));
   const auto loc_mean = torch::tensor({norm.location_mean[0], norm.location_mean[1]});
   const auto loc_std = torch::tensor({norm.location_std[0], norm.location_std[1]}) + 1e-6f;
-  data::WindowBatch b;
+  TrainBatch b;
   int64_t epoch = 1000003;  // windows drawn in an order unrelated to training's
   loader.startEpoch(epoch);
   auto next = [&]() {
-    if (!loader.next(b))
+    if (!loader.next(b, dev, channels_last))
     {
       loader.startEpoch(++epoch);
-      loader.next(b);
+      loader.next(b, dev, channels_last);
     }
   };
   for (int e = 0; e < cfg.epochs; ++e)
@@ -55,7 +55,7 @@ ProbeReport trainProbe(model::WorldModel& m, data::WindowLoader& loader, const d
     for (int i = 0; i < cfg.batches_per_epoch; ++i)
     {
       next();
-      const auto z = predictedLatents(m, b, channels_last).flatten(2);  // [T, B, D]
+      const auto z = predictedLatents(m, b).flatten(2);  // [T, B, D]
       const auto target = (locations(b) - loc_mean) / loc_std;
       torch::AutoGradMode grad(true);
       const auto loss = (probe->forward(z) - target).pow(2).mean();
@@ -72,7 +72,7 @@ ProbeReport trainProbe(model::WorldModel& m, data::WindowLoader& loader, const d
   for (int i = 0; i < cfg.eval_batches; ++i)
   {
     next();
-    const auto z = predictedLatents(m, b, channels_last).flatten(2);
+    const auto z = predictedLatents(m, b).flatten(2);
     const auto pred = probe->forward(z) * loc_std + loc_mean;
     const auto err = (pred - locations(b)).pow(2).sum(2).sum(1);  // [T]
     if (se.empty())

@@ -62,7 +62,7 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
 {
   TrainConfig c;
   c.name = root.getString("name", c.name);
-  c.env = root.getEnum("env", c.env, {"two_rooms"});
+  c.env = root.getEnum("env", c.env, {"two_rooms", "point_maze"});
   const ConfigNode d = root.child("data");
   c.dataset = resolvePath(d.getString("dataset", ""), base_dir);
   c.generate = resolvePath(d.getString("generate", ""), base_dir);
@@ -107,8 +107,16 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
   c.probe.eval_batches = static_cast<int>(p.getInt("eval_batches", c.probe.eval_batches, 1, 100000));
   c.probe.lr = p.getDouble("lr", c.probe.lr, 1e-7, 1.0);
   c.probe.hidden = static_cast<int>(p.getInt("hidden", c.probe.hidden, 8, 8192));
-  if (c.model.encoder != "impala" && c.model.encoder != "fast_cnn")
+  if (c.env == "two_rooms" && c.model.encoder != "impala" && c.model.encoder != "fast_cnn")
     root.child("model").fail("encoder", fmt::format("= {} is not a Two-Rooms encoder (impala or fast_cnn)", c.model.encoder));
+  if (c.env == "point_maze")
+  {
+    if (c.model.encoder != "menet6" && c.model.encoder != "maze_cnn")
+      root.child("model").fail("encoder", fmt::format("= {} is not a PointMaze encoder (menet6 or maze_cnn)", c.model.encoder));
+    if (c.loader.normalize)
+      root.child("loader").fail("normalize", "= true: the maze uses the identity normaliser (pldm_reference.md 9.13); "
+                                             "set it to false");
+  }
   return c;
 }
 
@@ -151,10 +159,7 @@ struct Trainer::State
 {
   TrainConfig cfg;
   std::string out_dir;
-  std::shared_ptr<data::TrajectoryDataset> dataset;
-  env::TwoRoomsGeometry geometry;
-  data::Normalizer normalizer;
-  std::unique_ptr<data::WindowLoader> loader;
+  std::unique_ptr<TrainingDataSource> data;
   model::WorldModel model{nullptr};
   model::JepaLoss loss{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer;
@@ -162,7 +167,8 @@ struct Trainer::State
   std::vector<std::string> csv_columns;
 };
 
-Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume) : s_(std::make_unique<State>())
+Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const DataSourceFactory& data)
+  : s_(std::make_unique<State>())
 {
   State& s = *s_;
   s.cfg = std::move(config);
@@ -176,36 +182,14 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume) : s_(s
   if (resume && !fs::exists(ckpt))
     throw std::runtime_error(fmt::format("--resume: there is no checkpoint to resume at {}", ckpt));
 
-  // Data: a given file, else the one this run generated before, else generate now.
-  const std::string cached = (fs::path(s.out_dir) / "dataset.npz").string();
-  if (!s.cfg.dataset.empty())
-    s.dataset = std::make_shared<data::TrajectoryDataset>(data::loadDataset(s.cfg.dataset));
-  else if (fs::exists(cached))
-    s.dataset = std::make_shared<data::TrajectoryDataset>(data::loadDataset(cached));
-  else
-  {
-    ConfigNode root = ConfigNode::loadFile(s.cfg.generate);
-    auto dc = data::TwoRoomsDatasetConfig::fromConfig(root);
-    root.checkNoUnknownKeys();
-    if (s.cfg.generate_transitions > 0)
-      dc.transitions = s.cfg.generate_transitions;
-    spdlog::info("generating {} ({} trajectories) into {}", dc.name, dc.numTrajectories(), cached);
-    auto ds = data::generateTwoRoomsDataset(dc);
-    data::saveDataset(cached, ds);
-    s.dataset = std::make_shared<data::TrajectoryDataset>(std::move(ds));
-  }
-  s.geometry = data::datasetGeometry(*s.dataset);
-  if (s.cfg.model.image_size != s.geometry.img_size || s.cfg.model.input_channels != 2)
-    throw ConfigError(fmt::format("model.image_size = {} / input_channels = {} do not match the dataset's {}x{} "
-                                  "2-channel observations", s.cfg.model.image_size, s.cfg.model.input_channels,
-                                  s.geometry.img_size, s.geometry.img_size));
-
   CheckpointMeta prior;
   if (resume)
     prior = readCheckpointMeta(ckpt);
-  s.normalizer = resume ? prior.normalizer
-                        : data::fitNormalizer(*s.dataset, s.geometry, s.cfg.run.normalizer_frames, s.cfg.run.seed);
-  s.loader = std::make_unique<data::WindowLoader>(s.dataset, s.geometry, s.cfg.loader, s.normalizer);
+  if (resume && prior.env != s.cfg.env)
+    throw CheckpointError(fmt::format("{}: a checkpoint for env `{}`, but the config trains env `{}`", ckpt, prior.env,
+                                      s.cfg.env));
+  s.data = (data ? data : DataSourceFactory(makeDefaultDataSource))(s.cfg, s.out_dir, resume ? &prior : nullptr);
+  s.data->checkModel(s.cfg.model);
 
   torch::manual_seed(s.cfg.run.seed);
   s.model = model::makeWorldModel(s.cfg.model);
@@ -220,7 +204,7 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume) : s_(s
   s.optimizer = std::make_unique<torch::optim::Adam>(
       params, torch::optim::AdamOptions(s.cfg.optim.base_lr).weight_decay(s.cfg.optim.weight_decay));
 
-  s.steps_per_epoch = s.loader->batchesPerEpoch();
+  s.steps_per_epoch = s.data->batchesPerEpoch();
   if (s.cfg.optim.max_steps > 0)
     s.schedule_steps = s.run_steps = s.cfg.optim.max_steps;
   else
@@ -254,8 +238,7 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
   const auto t_start = Clock::now();
   TrainResult result;
   result.checkpoint = checkpointPath();
-  const int B = s.cfg.loader.batch_size, T = s.cfg.loader.window, A = s.cfg.model.action_dim;
-  const int64_t H = s.geometry.img_size;
+  const int B = s.cfg.loader.batch_size, T = s.cfg.loader.window;
   const torch::Device device(s.cfg.run.device);
   std::vector<int64_t> zshape = {T, B};
   for (auto d : s.model->latentShape())
@@ -285,10 +268,10 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
   bool header_written = !kept.empty();
 
   int64_t epoch = s.step / s.steps_per_epoch;
-  s.loader->startEpoch(epoch);
-  s.loader->skipBatches(s.step % s.steps_per_epoch);
+  s.data->startEpoch(epoch);
+  s.data->skipBatches(s.step % s.steps_per_epoch);
   s.model->train();
-  data::WindowBatch batch;
+  TrainBatch batch;
   std::map<std::string, double> window_sum;
   int window_n = 0;
   auto t_window = Clock::now();
@@ -297,9 +280,11 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
   CheckpointMeta meta;
   meta.total_steps = s.run_steps;
   meta.config = s.cfg.toJson();
-  meta.config["geometry"] = s.geometry.toJson();  // the layout the model saw, for evaluators
-  meta.normalizer = s.normalizer;
-  meta.env = s.cfg.env;
+  const nlohmann::json info = s.data->checkpointInfo();
+  for (const auto& kv : info.items())
+    meta.config[kv.key()] = kv.value();  // e.g. the layout(s) the model saw, for evaluators
+  meta.normalizer = s.data->normalizer();
+  meta.env = s.data->env();
 
   auto save = [&]() {
     meta.step = s.step;
@@ -314,18 +299,14 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
       result.interrupted = true;
       break;
     }
-    if (!s.loader->next(batch))
+    if (!s.data->next(batch, device, s.cfg.run.channels_last))
     {
-      s.loader->startEpoch(++epoch);
-      s.loader->next(batch);
+      s.data->startEpoch(++epoch);
+      if (!s.data->next(batch, device, s.cfg.run.channels_last))
+        throw std::runtime_error("Trainer: the data source yields no batch in a fresh epoch");
     }
-    auto states = torch::from_blob(batch.states.data(), {B, T, 2, H, H});
-    auto x = states.transpose(0, 1).reshape({T * B, 2, H, H}).to(device);
-    if (s.cfg.run.channels_last)
-      x = x.contiguous(torch::MemoryFormat::ChannelsLast);
-    auto acts = torch::from_blob(batch.actions.data(), {B, T - 1, A}).transpose(0, 1).contiguous().to(device);
-
-    auto z = s.model->encode(x).view(zshape);
+    const auto& acts = batch.actions;
+    auto z = s.model->encode(batch.obs, batch.proprio).view(zshape);
     auto zhat = s.model->rolloutAll(z[0], acts);
     auto out = s.loss->forward(z, zhat, acts);
 
@@ -403,11 +384,11 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
   result.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   if (!result.interrupted && s.cfg.probe.enabled)
   {
-    const auto report = trainProbe(s.model, *s.loader, s.normalizer, s.cfg.probe, s.cfg.run.channels_last,
+    const auto report = trainProbe(s.model, *s.data, s.cfg.probe, s.cfg.run.channels_last,
                                    (fs::path(s.out_dir) / "probe.pt").string());
     nlohmann::json j = {{"rmse_px_per_step", report.rmse_px}};
     std::ofstream(fs::path(s.out_dir) / "probe.json") << j.dump(2) << "\n";
-    spdlog::info("probe RMSE (px) at prediction step 0 / last: {:.2f} / {:.2f}", report.rmse_px.front(),
+    spdlog::info("probe RMSE (env units) at prediction step 0 / last: {:.3f} / {:.3f}", report.rmse_px.front(),
                  report.rmse_px.back());
   }
   return result;

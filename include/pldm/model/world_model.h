@@ -38,7 +38,8 @@ public:
 /// Architecture of a world model. Every field is a named, bounded YAML key under `model:`.
 struct ModelConfig
 {
-  /// impala (paper, Two-Rooms) | fast_cnn (ours, Two-Rooms) | menet6 (paper, maze) | ant_mlp (paper, Ant)
+  /// impala (paper, Two-Rooms) | fast_cnn (ours, Two-Rooms) | menet6 (paper, maze) | maze_cnn (ours, maze) |
+  /// ant_mlp (paper, Ant)
   std::string encoder = "impala";
   /// gru (paper, Two-Rooms) | mlp (ours) | conv (paper, maze) | ant_mlp (paper, Ant)
   std::string predictor = "gru";

@@ -9,6 +9,7 @@
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
 #include "pldm/train/checkpoint.h"
+#include "pldm/train/data_source.h"
 
 #include <atomic>
 #include <functional>
@@ -59,7 +60,7 @@ struct ProbeConfig
 struct TrainConfig
 {
   std::string name = "pldm";
-  std::string env = "two_rooms";
+  std::string env = "two_rooms";  ///< two_rooms | point_maze (the latter needs makeAnyDataSource)
   std::string dataset;            ///< an .npz to train on; if empty, one is generated from `generate`
   std::string generate;           ///< dataset config to generate from (relative to this config's folder or cwd)
   int64_t generate_transitions = 0;  ///< > 0 overrides the dataset config's size
@@ -101,7 +102,8 @@ class Trainer
 {
 public:
   /// With `resume`, continues from output_dir/checkpoint.pt; without it, refuses to overwrite an existing one.
-  Trainer(TrainConfig config, std::string output_dir, bool resume);
+  /// `data` builds the environment's data source (default: Two-Rooms only; the maze's is makeAnyDataSource).
+  Trainer(TrainConfig config, std::string output_dir, bool resume, const DataSourceFactory& data = nullptr);
   ~Trainer();
 
   /// Runs to the end, or until `*stop` becomes true (then saves a checkpoint). `on_progress` gets every log line.
@@ -115,14 +117,15 @@ private:
   std::unique_ptr<State> s_;
 };
 
-/// Per-step probe RMSE in pixels (index 0 = the encoded z_0, then predictions).
+/// Per-step probe RMSE in the env's position units (Two-Rooms: pixels; maze: qpos) (index 0 = the encoded z_0,
+/// then predictions).
 struct ProbeReport
 {
   std::vector<double> rmse_px;
 };
-/// Trains a probe (latent -> x, y) on the frozen `model` with `loader` batches and saves it to `path`.
-ProbeReport trainProbe(model::WorldModel& model, data::WindowLoader& loader, const data::Normalizer& normalizer,
-                       const ProbeConfig& cfg, bool channels_last, const std::string& path);
+/// Trains a probe (latent -> x, y) on the frozen `model` with batches of `data` and saves it to `path`.
+ProbeReport trainProbe(model::WorldModel& model, TrainingDataSource& data, const ProbeConfig& cfg, bool channels_last,
+                       const std::string& path);
 
 }  // namespace train
 }  // namespace pldm

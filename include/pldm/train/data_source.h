@@ -1,0 +1,72 @@
+#pragma once
+/// @file data_source.h
+/// What the trainer needs from an environment's data: batches of T-frame windows as tensors, the normaliser, a
+/// model-compatibility check and the facts an evaluator needs (stored in the checkpoint). One implementation per
+/// environment (Two-Rooms here; the maze's in maze_data_source.h, which needs MuJoCo), so that trainer.cpp has no
+/// environment-specific branches.
+
+#include "pldm/data/window_loader.h"
+#include "pldm/model/world_model.h"
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace pldm
+{
+namespace train
+{
+struct TrainConfig;
+struct CheckpointMeta;
+
+/// One training batch, time-major (row t * B + b of `obs` is frame t of sample b), already on the device.
+struct TrainBatch
+{
+  int window = 0, batch = 0;
+  torch::Tensor obs;        ///< [T * B, C, H, W] float, normalised as the model expects
+  torch::Tensor proprio;    ///< [T * B, P] or undefined (maze: the raw velocity)
+  torch::Tensor actions;    ///< [T - 1, B, A] in model units
+  torch::Tensor locations;  ///< [T, B, 2] true positions on the CPU (probe targets only; never a model input)
+};
+
+/// An environment's training data.
+class TrainingDataSource
+{
+public:
+  virtual ~TrainingDataSource() = default;
+  /// The env name recorded in checkpoints ("two_rooms", "point_maze").
+  virtual std::string env() const = 0;
+  virtual int64_t batchesPerEpoch() const = 0;
+  /// Starts epoch `epoch` (its order is a function of the loader seed and epoch alone).
+  virtual void startEpoch(int64_t epoch) = 0;
+  /// Skips `n` batches of the current epoch (exact resume).
+  virtual void skipBatches(int64_t n) = 0;
+  /// Fills `out` with the next batch of the epoch; returns false at its end.
+  virtual bool next(TrainBatch& out, const torch::Device& device, bool channels_last) = 0;
+  /// The statistics the model is trained with (stored in the checkpoint).
+  virtual const data::Normalizer& normalizer() const = 0;
+  /// Keys merged into the checkpoint's config for evaluators (Two-Rooms: "geometry"; maze: "maze").
+  virtual nlohmann::json checkpointInfo() const = 0;
+  /// Throws ConfigError naming the model knob if the architecture cannot take this data.
+  virtual void checkModel(const model::ModelConfig& m) const = 0;
+};
+
+/// Builds the data source of a training config; it may generate the dataset into `out_dir` (dataset.npz, reused on
+/// the next run). `prior` is the checkpoint being resumed (its normaliser is kept), or null.
+using DataSourceFactory = std::function<std::unique_ptr<TrainingDataSource>(
+    const TrainConfig& cfg, const std::string& out_dir, const CheckpointMeta* prior)>;
+
+/// Two-Rooms: the .npz dataset (or one generated from its config), the reference normaliser, rendered windows.
+std::unique_ptr<TrainingDataSource> makeTwoRoomsDataSource(const TrainConfig& cfg, const std::string& out_dir,
+                                                           const CheckpointMeta* prior);
+
+/// The factory Trainer uses by default: Two-Rooms only (this library has no MuJoCo); other envs get a ConfigError
+/// naming the factory to use (pldm::train::makeAnyDataSource in maze_data_source.h).
+std::unique_ptr<TrainingDataSource> makeDefaultDataSource(const TrainConfig& cfg, const std::string& out_dir,
+                                                          const CheckpointMeta* prior);
+
+}  // namespace train
+}  // namespace pldm
