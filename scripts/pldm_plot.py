@@ -172,6 +172,8 @@ def cmd_maze_dmin(args):
         for name, g in rep["groups"].items():
             if name == "train" or name.startswith("dmin_"):
                 pts.append((0 if name == "train" else int(name.split("_")[1]), g["success_rate"], g["trials"]))
+        if not pts:
+            sys.exit(f"{path}: no train / dmin_N groups (evaluate with config/point_maze/eval/mpc_ood.yaml)")
         pts.sort()
         x = [p[0] for p in pts]
         y = [100 * p[1] for p in pts]

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 
 namespace pldm
@@ -17,6 +18,15 @@ namespace eval
 namespace
 {
 using Clock = SteadyClock;
+
+/// CPU time of the calling thread in ms: with 1 torch thread all planning work runs here, so this is the re-plan
+/// cost independent of other processes competing for the cores (wall time is reported beside it).
+double threadCpuMs()
+{
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 }  // namespace
 
 MazeEvalConfig MazeEvalConfig::fromConfig(const ConfigNode& n, const std::string& base_dir)
@@ -80,6 +90,8 @@ nlohmann::json MazeEvalReport::toJson() const
           {"single_env_replan_ms_median", percentile(single_env_replan_ms, 0.5)},
           {"single_env_replan_ms_p95", percentile(single_env_replan_ms, 0.95)},
           {"single_env_replan_ms", single_env_replan_ms},
+          {"single_env_replan_cpu_ms_median", percentile(single_env_replan_cpu_ms, 0.5)},
+          {"single_env_replan_cpu_ms_p95", percentile(single_env_replan_cpu_ms, 0.95)},
           {"encode_ms_median", percentile(encode_ms, 0.5)},
           {"replan_calls", replan_ms.size()},
           {"seconds", seconds},
@@ -226,11 +238,15 @@ MazeEvalReport evaluateMaze(model::WorldModel model, plan::Planner& planner, con
     for (int i = 0; i < cfg.single_env_timing + 1; ++i)
     {
       const auto t0 = Clock::now();
+      const double c0 = threadCpuMs();
       env.render(obs.data());
       const auto z = encodeMazeObservations(model, obs.data(), vel.data(), 1, S);
       planner.plan(z, h, i == 0 ? 0 : cfg.replan_every);
       if (i > 0)  // the first call warms caches and the allocator
+      {
         report.single_env_replan_ms.push_back(msSince(t0));
+        report.single_env_replan_cpu_ms.push_back(threadCpuMs() - c0);
+      }
     }
   }
 

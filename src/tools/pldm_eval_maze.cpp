@@ -111,9 +111,10 @@ int main(int argc, char** argv)
     summary.erase("training_layouts");
     std::printf("%s\n", summary.dump().c_str());
     std::fprintf(stderr, "[pldm_eval_maze] success %.1f %% (%d/%d); re-plan per env median %.1f ms; single-env "
-                 "re-plan median %.1f ms p95 %.1f ms\n", 100.0 * r.success_rate, r.successes, r.trials,
-                 report["replan_ms_per_env_median"].get<double>(), report["single_env_replan_ms_median"].get<double>(),
-                 report["single_env_replan_ms_p95"].get<double>());
+                 "re-plan median %.1f ms p95 %.1f ms (thread CPU median %.1f ms)\n", 100.0 * r.success_rate,
+                 r.successes, r.trials, report["replan_ms_per_env_median"].get<double>(),
+                 report["single_env_replan_ms_median"].get<double>(), report["single_env_replan_ms_p95"].get<double>(),
+                 report["single_env_replan_cpu_ms_median"].get<double>());
     return 0;
   });
 }

@@ -91,7 +91,9 @@ TEST(MazeWindowLoader, ShapesAndContentMatchTheDatasetAndTheRenderer)
       EXPECT_EQ(b.velocities[(i * 5 + t) * 2], s[2]);
       EXPECT_EQ(b.velocities[(i * 5 + t) * 2 + 1], s[3]);
       if (t < 4)
+      {
         EXPECT_EQ(b.actions[(i * 4 + t) * 2 + 1], ds->action(eps[i], offs[i] + t)[1]);
+      }
       renderer.render(eps[i], offs[i] + t, frame.data());
       EXPECT_EQ(0, std::memcmp(frame.data(), b.images.data() + (i * 5 + t) * frame.size(), frame.size()))
           << "window " << i << " frame " << t;
@@ -237,6 +239,13 @@ TEST(MazeTrainer, FaithfulConfigParsesAndItsModelTrainsOneStep)
   EXPECT_EQ(c.loader.window, 15);
   auto fast = train::TrainConfig::fromFile(test::source("config/point_maze/train/fast_5maps.yaml"));
   EXPECT_EQ(fast.model.encoder, "maze_cnn");
+  {
+    // The parameter counts docs/point_maze.md states for the fast model.
+    auto m = model::makeWorldModel(fast.model);
+    EXPECT_EQ(m->encoderParameters(), 88896);
+    EXPECT_EQ(m->totalParameters(), 114530);
+    EXPECT_EQ(m->latentShape(), std::vector<int64_t>({34}));
+  }
   // One step of MeNet6 + conv on the tiny data, at a small batch (the real batch is 128 x 15 frames).
   c.generate = test::source("config/point_maze/datasets/maze_5maps_tiny.yaml");
   c.generate_transitions = 1000;
@@ -353,11 +362,11 @@ model::WorldModel tinyMazeModel()
 
 std::vector<env::MazeTrial> corridorTrials()
 {
-  // Row i = 1 of `####/#OOO/...` is open at j = 2..4 (compact columns 1..3): a straight corridor along +y.
+  // Key row i = 2 of `####/#OOO/...` (`##OOO#`) is open at j = 2..4: a straight corridor along +y.
   env::MazeTrial a;
   a.layout = env::MazeLayout::parse("####/#OOO/OO#O/#O#O").key();
-  a.start = env::cellCentre({1, 2});
-  a.goal = env::cellCentre({1, 4});
+  a.start = env::cellCentre({2, 2});
+  a.goal = env::cellCentre({2, 4});
   a.group = "easy";
   env::MazeTrial b = a;
   b.group = "still";
@@ -410,6 +419,8 @@ TEST(MazeEval, TinyModelWithMppiPlansEveryTrialInOneBatch)
   const auto r = eval::evaluateMaze(model, planner, corridorTrials(), cfg, pc.max_horizon, {}, {});
   EXPECT_EQ(r.replan_ms.size(), 2u);  // one call per re-plan for both environments
   EXPECT_EQ(r.single_env_replan_ms.size(), 2u);
+  ASSERT_EQ(r.single_env_replan_cpu_ms.size(), 2u);
+  EXPECT_GT(r.single_env_replan_cpu_ms[0], 0.0);
   for (const auto& rec : r.records)
   {
     ASSERT_EQ(rec.path.size(), 9u);
@@ -444,6 +455,16 @@ TEST(MazeTools, TrainThenEvaluateEndToEnd)
   EXPECT_EQ(j["replan_calls"].get<int>(), 2);
   EXPECT_TRUE(j["checkpoint_hash"].get<std::string>().rfind("fnv1a64:", 0) == 0);
   EXPECT_EQ(j["config"]["planner"]["num_samples"].get<int>(), 8);
+  // The report plots (trajectories over the layouts, and success against D_min by group).
+  r = test::run("/usr/bin/python3 " + test::source("scripts/pldm_plot.py") + " maze " + dir.file("report.json") +
+                " --out " + dir.file("maze.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GT(std::filesystem::file_size(dir.file("maze.png")), 1000u);
+  // A held-out report has no D_min groups: the D_min plot says so instead of drawing an empty figure.
+  r = test::run("/usr/bin/python3 " + test::source("scripts/pldm_plot.py") + " maze_dmin " + dir.file("report.json") +
+                " --out " + dir.file("dmin.png"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("no train / dmin_N groups"), std::string::npos) << r.output;
   // A bad knob in the eval config is named.
   std::ofstream(ecfg) << "planner: {num_samples: 8}\neval: {replan_evry: 4, trials: x.json}\n";
   r = test::run(test::bin("pldm_eval_maze") + " --checkpoint " + dir.file("run/checkpoint.pt") + " --config " + ecfg +

@@ -69,6 +69,7 @@ struct MazeEvalReport
   std::vector<double> replan_ms;         ///< each batched planner call (encode + plan), all environments of a batch
   std::vector<double> replan_ms_per_env; ///< the same divided by the batch's environments
   std::vector<double> single_env_replan_ms;  ///< one environment, full horizon (MazeEvalConfig::single_env_timing)
+  std::vector<double> single_env_replan_cpu_ms;  ///< the same as CPU time of the calling thread (load-independent)
   std::vector<double> encode_ms;
   double seconds = 0.0;
   int threads = 0;
