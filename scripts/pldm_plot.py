@@ -180,7 +180,7 @@ def cmd_maze_dmin(args):
         # Binomial standard error per group, as error bars.
         e = [100 * np.sqrt(max(p[1] * (1 - p[1]), 1e-12) / p[2]) for p in pts]
         ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=label)
-    ax.set_xlabel("D_min: edit distance to the closest training layout (0 = training layouts)")
+    ax.set_xlabel("D_min: edit distance to the nearest training layout (0 = training)", fontsize=9)
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(-3, 103)
     ax.grid(alpha=0.3)
