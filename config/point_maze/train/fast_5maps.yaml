@@ -42,7 +42,7 @@ optim:
   warmup_fraction: 0.1
   epochs: 1
   extra_epoch: false
-  max_steps: 6000     # reduced schedule for the 30-minute CPU budget (~4 epochs of 1344 batches)
+  max_steps: 6000     # reduced schedule for the 30-minute CPU budget (~4.5 epochs of 1343 batches); 18 min here
 run:
   seed: 246
   threads: 1
