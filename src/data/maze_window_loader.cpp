@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -14,7 +13,7 @@ namespace data
 {
 MazeWindowLoader::MazeWindowLoader(std::shared_ptr<const MazeDataset> ds, const env::MazeCameraConfig& cam,
                                    const env::PointMazePhysics& physics, const LoaderConfig& cfg)
-  : ds_(std::move(ds)), cfg_(cfg), renderer_(*ds_, cam, physics)
+  : ds_(std::move(ds)), cfg_(cfg), renderer_(*ds_, cam, physics), side_(cam.out)
 {
   if (cfg_.normalize)
     throw std::invalid_argument("MazeWindowLoader: loader.normalize must be false for the maze (the reference uses "
@@ -79,7 +78,7 @@ void MazeWindowLoader::fill(const std::vector<int64_t>& window_ids, MazeWindowBa
   out.batch = b;
   out.window = T;
   out.channels = 3;
-  out.size = static_cast<int>(std::lround(std::sqrt(static_cast<double>(frame / 3))));
+  out.size = side_;
   // resize() keeps capacity, so steady-state batches never reallocate.
   out.images.resize(static_cast<size_t>(b) * T * frame);
   out.velocities.resize(static_cast<size_t>(b) * T * 2);

@@ -55,6 +55,7 @@ private:
   std::shared_ptr<const MazeDataset> ds_;
   LoaderConfig cfg_;
   MazeFrameRenderer renderer_;
+  int side_ = 64;  // frame side (camera out)
   int64_t per_episode_ = 0, total_windows_ = 0;
   std::vector<uint32_t> order_;
   int64_t cursor_ = 0;
