@@ -1,7 +1,6 @@
 // pldm_eval: the paper's Two-Rooms MPC evaluation of one or more checkpoints (one per training seed).
 // Writes a JSON report (success rate, standard error over seeds, re-plan latency, resolved config, hashes).
 
-#include "pldm/common/hash.h"
 #include "pldm/eval/two_rooms_eval.h"
 #include "pldm/runtime/torch_runtime.h"
 #include "pldm/train/checkpoint.h"
@@ -11,22 +10,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
-namespace
-{
-std::string fileHash(const std::string& path)
-{
-  std::ifstream in(path, std::ios::binary);
-  uint64_t h = pldm::kFnv1aOffset;
-  char buf[1 << 16];
-  while (in)
-  {
-    in.read(buf, sizeof buf);
-    h = pldm::fnv1a(h, buf, static_cast<size_t>(in.gcount()));
-  }
-  return fmt::format("fnv1a64:{:016x}", h);
-}
-}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -73,7 +56,7 @@ int main(int argc, char** argv)
                                                   std::ref(progress));
       nlohmann::json j = r.toJson();
       j["checkpoint"] = ck;
-      j["checkpoint_hash"] = fileHash(ck);
+      j["checkpoint_hash"] = pldm::tools::fileHash(ck);
       j["training_step"] = lm.meta.step;
       runs.push_back(j);
       rates.push_back(r.success_rate);

@@ -3,7 +3,6 @@
 // records with paths, re-plan latency (batched, per environment, single environment), threads, resolved config,
 // seeds and hashes of the checkpoint and the trials.
 
-#include "pldm/common/hash.h"
 #include "pldm/env/maze_trials.h"
 #include "pldm/eval/maze_eval.h"
 #include "pldm/runtime/torch_runtime.h"
@@ -13,22 +12,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
-namespace
-{
-std::string fileHash(const std::string& path)
-{
-  std::ifstream in(path, std::ios::binary);
-  uint64_t h = pldm::kFnv1aOffset;
-  char buf[1 << 16];
-  while (in)
-  {
-    in.read(buf, sizeof buf);
-    h = pldm::fnv1a(h, buf, static_cast<size_t>(in.gcount()));
-  }
-  return fmt::format("fnv1a64:{:016x}", h);
-}
-}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -85,7 +68,7 @@ int main(int argc, char** argv)
                                             camera, std::ref(progress));
     nlohmann::json report = r.toJson();
     report["checkpoint"] = checkpoint;
-    report["checkpoint_hash"] = fileHash(checkpoint);
+    report["checkpoint_hash"] = pldm::tools::fileHash(checkpoint);
     report["training_step"] = lm.meta.step;
     report["model"] = lm.meta.config.at("model");
     report["training_layouts"] = mz.value("layouts", nlohmann::json::array());
@@ -93,7 +76,7 @@ int main(int argc, char** argv)
     report["trials_source"] = set.source;
     report["trials_mode"] = set.mode;
     report["trials_seed"] = set.seed;
-    report["trials_hash"] = fileHash(set.source);
+    report["trials_hash"] = pldm::tools::fileHash(set.source);
     report["planner_seed"] = planner_cfg.seed;
     report["config"] = {{"planner", planner_cfg.toJson()}, {"eval", eval_cfg.toJson()}};
     report["config_file"] = config_path;

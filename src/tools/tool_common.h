@@ -1,6 +1,8 @@
 #pragma once
 // Shared scaffolding of the pldm command-line tools: uniform error reporting and progress lines.
 
+#include "pldm/common/hash.h"
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -9,6 +11,7 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <functional>
 #include <string>
 
@@ -36,6 +39,22 @@ inline int runTool(const std::string& name, CLI::App& app, int argc, char** argv
     std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
     return 1;
   }
+}
+
+/// "fnv1a64:<hex>" of a file's bytes, recorded in reports so that a number can be traced to its checkpoint.
+inline std::string fileHash(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw std::runtime_error(fmt::format("cannot read {} to hash it", path));
+  uint64_t h = kFnv1aOffset;
+  char buf[1 << 16];
+  while (in)
+  {
+    in.read(buf, sizeof buf);
+    h = fnv1a(h, buf, static_cast<size_t>(in.gcount()));
+  }
+  return fmt::format("fnv1a64:{:016x}", h);
 }
 
 /// A flag that SIGINT and SIGTERM raise, for tools that save their work and exit cleanly when asked to stop.
