@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package pldm needs. Idempotent: re-running only installs what is missing.
-# Usage: sudo scripts/install_deps.sh   (or as root)
+# Usage: sudo scripts/install_deps.sh [--rviz]   (or as root)
+#   --rviz, or PLDM_INSTALL_RVIZ=1: also install rviz (optional, off by default and in CI: nothing builds or tests
+#   against it; it is only for watching the sim and the controller, see the README's ROS section).
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 # ROS 1's Python tools exist only for Debian's interpreter; pyenv shims must not shadow it.
@@ -30,6 +32,17 @@ PKGS=(
   # tests, benchmarks, plots
   googletest libgtest-dev libbenchmark-dev python3-matplotlib python3-numpy
 )
+
+WITH_RVIZ="${PLDM_INSTALL_RVIZ:-0}"
+for arg in "$@"; do
+  case "$arg" in
+    --rviz) WITH_RVIZ=1 ;;
+    *) echo "[install_deps] unknown argument: $arg (usage: install_deps.sh [--rviz])" >&2; exit 2 ;;
+  esac
+done
+if [ "$WITH_RVIZ" = "1" ]; then
+  PKGS+=(rviz)
+fi
 
 missing=()
 for p in "${PKGS[@]}"; do
