@@ -4,7 +4,8 @@
 // Publishes (each step, at ~rate Hz): observation (sensor_msgs/Image 8UC2, the exact 2x65x65 model input),
 // image (rgb8, for people), odom (nav_msgs/Odometry), applied_cmd (geometry_msgs/TwistStamped: the velocity
 // applied from the state stamped header.stamp, after clamp and watchdog; what pldm_bag_to_dataset reads),
-// tf map->odom (static identity) and odom->base_link. Subscribes cmd_vel (geometry_msgs/Twist, base_link =
+// tf map->odom (static identity) and odom->base_link, and once, latched: walls (visualization_msgs/Marker, the
+// layout for rviz). Subscribes cmd_vel (geometry_msgs/Twist, base_link =
 // map axes). Services: ~reset (std_srvs/Trigger), ~teleport (pldm/Teleport), ~render_observation
 // (pldm/RenderObservation).
 
@@ -23,6 +24,7 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
+#include <visualization_msgs/Marker.h>
 
 #include <cmath>
 #include <memory>
@@ -60,6 +62,7 @@ public:
     if (publish_rgb_)
       rgb_pub_ = nh.advertise<sensor_msgs::Image>("image", 2);
     odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
+    walls_pub_ = nh.advertise<visualization_msgs::Marker>("walls", 1, true);
     applied_pub_ = nh.advertise<geometry_msgs::TwistStamped>("applied_cmd", 10);
     cmd_sub_ = nh.subscribe("cmd_vel", 10, &TwoRoomsSimNode::onCommand, this);
     reset_srv_ = pnh.advertiseService("reset", &TwoRoomsSimNode::onReset, this);
@@ -73,6 +76,7 @@ public:
     identity.child_frame_id = odom_frame_;
     identity.transform.rotation.w = 1.0;
     static_tf_.sendTransform(identity);
+    walls_pub_.publish(wallsMarker(identity.header.stamp));
 
     state_stamp_ = ros::Time::now();
     publishState(state_stamp_);
@@ -142,6 +146,39 @@ private:
       rgb_pub_.publish(observationToRgbImage(obs, n, stamp, base_frame_));
   }
 
+  /// The walls as one CUBE_LIST marker in the map frame: a cube of metres_per_pixel per wall pixel of the
+  /// observation, centred where that pixel is (col * m, (n - 1 - row) * m). A marker rather than an OccupancyGrid:
+  /// rviz's Map display fails to link its shader on Mesa's software GL.
+  visualization_msgs::Marker wallsMarker(const ros::Time& stamp) const
+  {
+    const int n = sim_->config().frame.geometry.img_size;
+    const double m = sim_->config().frame.metres_per_pixel;
+    const auto obs = sim_->observation();  // channels first: agent dot, then walls
+    const uint8_t* walls = obs.data() + static_cast<size_t>(n) * n;
+    visualization_msgs::Marker mk;
+    mk.header.stamp = stamp;
+    mk.header.frame_id = map_frame_;
+    mk.ns = "walls";
+    mk.type = visualization_msgs::Marker::CUBE_LIST;
+    mk.action = visualization_msgs::Marker::ADD;
+    mk.pose.orientation.w = 1.0;
+    mk.scale.x = mk.scale.y = m;
+    mk.scale.z = 0.01;
+    mk.pose.position.z = -0.01;  // a thin slab just under z = 0, where the paths and markers are
+    mk.color.r = mk.color.g = mk.color.b = 0.55f;
+    mk.color.a = 1.0f;
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col)
+        if (walls[static_cast<size_t>(row) * n + col] > 0)
+        {
+          geometry_msgs::Point p;
+          p.x = col * m;
+          p.y = (n - 1 - row) * m;
+          mk.points.push_back(p);
+        }
+    return mk;
+  }
+
   bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
   {
     sim_->reset();
@@ -207,7 +244,7 @@ private:
   bool publish_rgb_ = true;
   bool stopped_ = true;
   ros::Time state_stamp_;
-  ros::Publisher obs_pub_, rgb_pub_, odom_pub_, applied_pub_;
+  ros::Publisher obs_pub_, rgb_pub_, odom_pub_, applied_pub_, walls_pub_;
   ros::Subscriber cmd_sub_;
   ros::ServiceServer reset_srv_, teleport_srv_, render_srv_;
   ros::Timer timer_;

@@ -13,6 +13,7 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/Marker.h>
 
 #include <ros/topic.h>
 
@@ -112,6 +113,29 @@ TEST_F(SimTest, PublishesObservationOdometryAndTf)
   tf2_ros::TransformListener listener(buffer);
   const auto t = buffer.lookupTransform("map", "base_link", ros::Time(0), ros::Duration(5));
   EXPECT_NEAR(t.transform.translation.x, last().pose.pose.position.x, 0.5);
+}
+
+TEST_F(SimTest, PublishesTheWallsAsALatchedMarker)
+{
+  // Subscribed after the sim published it: only a latched topic delivers it.
+  const auto mk = ros::topic::waitForMessage<visualization_msgs::Marker>("walls", nh_, ros::Duration(5));
+  ASSERT_TRUE(mk);
+  EXPECT_EQ(mk->header.frame_id, "map");
+  EXPECT_EQ(mk->type, visualization_msgs::Marker::CUBE_LIST);
+  EXPECT_NEAR(mk->scale.x, kMpp, 1e-9);
+  EXPECT_GT(mk->points.size(), 4u * 60u);  // four borders and the middle wall
+  const auto has = [&](double x, double y) {
+    for (const auto& p : mk->points)
+      if (std::abs(p.x - x) < 1e-6 && std::abs(p.y - y) < 1e-6)
+        return true;
+    return false;
+  };
+  EXPECT_TRUE(has(3.2, 3.2));   // the middle wall below the door
+  EXPECT_FALSE(has(3.2, 5.4));  // the door
+  EXPECT_TRUE(has(0.4, 3.2));   // the left border
+  EXPECT_TRUE(has(3.2, 0.4));   // the bottom border
+  EXPECT_FALSE(has(1.6, 3.2));  // the left room's centre
+  EXPECT_FALSE(has(4.8, 3.2));  // the right room's centre
 }
 
 TEST_F(SimTest, MovesUnderCommandAndWatchdogStopsIt)
