@@ -7,6 +7,10 @@ add_library(pldm_ros_adapters src/ros/conversions.cpp src/ros/bag_stream.cpp)
 target_include_directories(pldm_ros_adapters SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(pldm_ros_adapters PUBLIC pldm_core ${catkin_LIBRARIES} ${OpenCV_LIBS})
 add_dependencies(pldm_ros_adapters ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+# The nodes link it: an install space (colcon, catkin_make install) needs it beside pldm_core.
+install(TARGETS pldm_ros_adapters
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 
 function(pldm_ros_node name source)
   add_executable(${name} ${source})
