@@ -105,7 +105,8 @@ void BM_Replan(benchmark::State& state)
   const int envs = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   runtime::initTorchRuntime({threads, true});
-  const auto tc = train::TrainConfig::fromFile(PLDM_SOURCE_DIR "/config/two_rooms/train/fast.yaml");
+  auto tc = train::TrainConfig::fromFile(PLDM_SOURCE_DIR "/config/two_rooms/train/fast.yaml");
+  tc.model.action_chunk = static_cast<int>(state.range(2));  // actions per predictor call
   auto root = ConfigNode::loadFile(PLDM_SOURCE_DIR "/config/two_rooms/eval/fast.yaml");
   const auto pc = plan::MppiConfig::fromConfig(root.child("planner"));
   torch::manual_seed(0);
@@ -140,9 +141,11 @@ void BM_Replan(benchmark::State& state)
   state.counters["threads"] = threads;
   state.counters["samples"] = pc.num_samples;
   state.counters["horizon"] = pc.max_horizon;
+  state.counters["action_chunk"] = tc.model.action_chunk;
   state.SetLabel(tc.model.encoder + "+" + tc.model.predictor);
 }
-BENCHMARK(BM_Replan)->ArgsProduct({{1, 20}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+// Args: robots planned together, torch threads, actions per predictor call.
+BENCHMARK(BM_Replan)->ArgsProduct({{1, 20}, {1, 2}, {1, 3, 5}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 }  // namespace
 
 BENCHMARK_MAIN();

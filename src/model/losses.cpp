@@ -136,11 +136,19 @@ LossOutput JepaLossImpl::forward(const torch::Tensor& z, const torch::Tensor& zh
       out.total = out.total.defined() ? out.total + coeff * v : coeff * v;
   };
   const auto zv = vicregPart(z);  // [T, B, D]
+  // An action-chunked predictor (model.action_chunk = c) predicts every c-th frame: zhat has (T - 1) / c + 1 rows,
+  // and its targets are the encodings of frames 0, c, 2c, ...
+  const int64_t P = zhat.size(1);
+  if (P < 2 || (T - 1) % (P - 1) != 0)
+    throw std::invalid_argument(fmt::format("JepaLoss: {} predicted steps do not divide {} encoded frames' {} steps",
+                                            P - 1, T, T - 1));
+  const int64_t chunk = (T - 1) / (P - 1);
+  const auto zv_pred = chunk == 1 ? zv : zv.slice(0, 0, T, chunk);  // [P, B, D]
 
   // Prediction similarity over t >= 1 (mean over members, time, batch and dims; "sum" sums time and members).
   {
-    const auto pv = vicregPart(zhat);  // [K, T, B, D]
-    auto err = (pv.narrow(1, 1, T - 1) - zv.narrow(0, 1, T - 1).unsqueeze(0)).pow(2);
+    const auto pv = vicregPart(zhat);  // [K, P, B, D]
+    auto err = (pv.narrow(1, 1, P - 1) - zv_pred.narrow(0, 1, P - 1).unsqueeze(0)).pow(2);
     add("sim", config_.sim, sum ? err.mean({2, 3}).sum() : err.mean());
   }
   // Variance and covariance across the batch: at t = 0 (reference) or at every t (paper).
@@ -193,8 +201,8 @@ LossOutput JepaLossImpl::forward(const torch::Tensor& z, const torch::Tensor& zh
   {
     const int64_t lead = 2;
     const int64_t rest = latent_shape_[0] - vicreg_channels_;
-    const auto enc = z.narrow(lead, vicreg_channels_, rest).narrow(0, 1, T - 1);
-    const auto pred = zhat.narrow(lead + 1, vicreg_channels_, rest).narrow(1, 1, T - 1);
+    const auto enc = z.narrow(lead, vicreg_channels_, rest).slice(0, chunk, T, chunk);
+    const auto pred = zhat.narrow(lead + 1, vicreg_channels_, rest).narrow(1, 1, P - 1);
     add("propio", config_.propio, (pred - enc.unsqueeze(0)).pow(2).mean());
   }
   (void)K;

@@ -142,7 +142,7 @@ public:
   MlpPredictor(const ModelConfig& c, nn::LayerNorm shared_ln) : obs_dim_(c.latent_dim), proprio_(c.proprio_dim)
   {
     const int d = c.latent_dim + static_cast<int>(proprio_);
-    fc0_ = register_module("fc0", nn::Linear(d + c.action_dim, c.hidden));
+    fc0_ = register_module("fc0", nn::Linear(d + c.action_dim * c.action_chunk, c.hidden));
     fc1_ = register_module("fc1", nn::Linear(c.hidden, c.hidden));
     fc2_ = register_module("fc2", nn::Linear(c.hidden, d));
     if (c.tie_ln)
@@ -369,6 +369,10 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
   c.tie_ln = n.getBool("tie_ln", c.tie_ln);
   c.hidden = static_cast<int>(n.getInt("hidden", c.hidden, 8, 4096));
   c.fast_channels = static_cast<int>(n.getInt("fast_channels", c.fast_channels, 4, 256));
+  c.action_chunk = static_cast<int>(n.getInt("action_chunk", c.action_chunk, 1, 16));
+  if (c.action_chunk > 1 && c.predictor != "mlp")
+    n.fail("action_chunk", fmt::format("= {} needs the mlp predictor (predictor = {} takes one action per call)",
+                                       c.action_chunk, c.predictor));
   const bool ok = (c.encoder == "impala" && (c.predictor == "gru" || c.predictor == "mlp")) ||
                   (c.encoder == "fast_cnn" && (c.predictor == "gru" || c.predictor == "mlp")) ||
                   (c.encoder == "menet6" && c.predictor == "conv") ||
@@ -385,7 +389,7 @@ nlohmann::json ModelConfig::toJson() const
   return {{"encoder", encoder},       {"predictor", predictor}, {"input_channels", input_channels},
           {"image_size", image_size}, {"action_dim", action_dim}, {"proprio_dim", proprio_dim},
           {"latent_dim", latent_dim}, {"ensemble", ensemble},     {"tie_ln", tie_ln},
-          {"hidden", hidden},         {"fast_channels", fast_channels}};
+          {"hidden", hidden},         {"fast_channels", fast_channels}, {"action_chunk", action_chunk}};
 }
 
 ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
@@ -402,6 +406,7 @@ ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
   c.tie_ln = j.at("tie_ln").get<bool>();
   c.hidden = j.at("hidden").get<int>();
   c.fast_channels = j.at("fast_channels").get<int>();
+  c.action_chunk = j.value("action_chunk", 1);  // checkpoints before action chunks were one-step models
   return c;
 }
 
@@ -481,11 +486,19 @@ torch::Tensor WorldModelImpl::predict(int k, const torch::Tensor& z, const torch
 
 torch::Tensor WorldModelImpl::rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions)
 {
+  const int64_t c = config_.action_chunk, T = actions.size(0);
+  if (T % c != 0)
+    throw std::invalid_argument(fmt::format("WorldModel::rollout: {} actions is not a multiple of model.action_chunk = "
+                                            "{} (with chunks, loader.window - 1 and plan horizons must be)", T, c));
   std::vector<torch::Tensor> out;
-  out.reserve(static_cast<size_t>(actions.size(0)) + 1);
+  out.reserve(static_cast<size_t>(T / c) + 1);
   out.push_back(z0);
-  for (int64_t t = 0; t < actions.size(0); ++t)
-    out.push_back(predict(k, out.back(), actions[t]));
+  for (int64_t t = 0; t < T; t += c)
+  {
+    // [c, N, A] -> [N, c * A], oldest action first (as MppiPlanner lays out a chunk).
+    const auto a = c == 1 ? actions[t] : actions.narrow(0, t, c).transpose(0, 1).reshape({actions.size(1), -1});
+    out.push_back(predict(k, out.back(), a));
+  }
   return torch::stack(out, 0);
 }
 

@@ -255,7 +255,10 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
   if (!any_active)
     throw std::logic_error("MppiPlanner::plan: no goal or avoid target is set");
 
-  const int H = std::min(horizon, cfg_.max_horizon);
+  // An action-chunked predictor consumes c actions per call: plan a whole number of chunks (the steps past the
+  // requested horizon are never executed before the next re-plan).
+  const int C = model_->actionChunk();
+  const int H = (std::min(horizon, cfg_.max_horizon) + C - 1) / C * C;
   const int N = num_envs_, S = cfg_.num_samples, A = model_->config().action_dim;
   const int K = model_->ensembleSize();
   const int64_t D = model_->latentNumel();
@@ -280,19 +283,21 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
     std::vector<torch::Tensor> step(static_cast<size_t>(K));
     const auto v_flat = v.reshape({N * S, H, A});
     double cost_ms = 0.0;
-    for (int t = 0; t < H; ++t)
+    for (int t = 0; t < H; t += C)
     {
-      const auto a_t = v_flat.select(1, t);
+      // One predictor call per chunk: [N*S, C, A] -> [N*S, C*A], oldest action first (as WorldModel::rollout).
+      const auto a_t = C == 1 ? v_flat.select(1, t) : v_flat.narrow(1, t, C).reshape({N * S, C * A});
       for (int k = 0; k < K; ++k)
       {
         z[static_cast<size_t>(k)] = model_->predict(k, z[static_cast<size_t>(k)], a_t);
         step[static_cast<size_t>(k)] = z[static_cast<size_t>(k)].reshape({N, S, D});
       }
       const auto tc = Clock::now();
-      const auto zs = torch::stack(step, 0);  // [K, N, S, D]
+      const auto zs = K == 1 ? step[0].unsqueeze(0) : torch::stack(step, 0);  // [K, N, S, D]
+      // A chunk's latent stands for its C steps, so per-step sums (the goal cost) keep their scale.
       for (const auto& c : costs_)
         if (c->weight != 0.0 && c->active(ctx_))
-          cost += c->weight * c->stepCost(t + 1, zs, ctx_);
+          cost += (c->weight * C) * c->stepCost(t + C, zs, ctx_);
       cost_ms += msSince(tc);
     }
     timing_.rollout_ms += msSince(t0) - cost_ms;
@@ -318,9 +323,9 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
     for (auto d : latent_shape)
       env_shape.push_back(d);
     const auto r = model_->rollout(0, z0_in.reshape(env_shape), out.actions_normalized.transpose(0, 1).contiguous());
-    out.latents = r.reshape({H + 1, N, D}).transpose(0, 1);
+    out.latents = r.reshape({H / C + 1, N, D}).transpose(0, 1);
     if (ctx_.goal.defined())
-      out.cost = (out.latents.narrow(1, 1, H) - ctx_.goal.unsqueeze(1)).pow(2).mean(-1).sum(1);
+      out.cost = C * (out.latents.narrow(1, 1, H / C) - ctx_.goal.unsqueeze(1)).pow(2).mean(-1).sum(1);
     timing_.rollout_ms += msSince(t0);
   }
   timing_.total_ms = msSince(t_total);

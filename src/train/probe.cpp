@@ -21,9 +21,11 @@ torch::Tensor predictedLatents(model::WorldModel& m, const TrainBatch& b)
   return m->rollout(0, m->encode(x, p), b.actions).to(torch::kCPU);
 }
 
-torch::Tensor locations(const TrainBatch& b)
+/// The true positions of the predicted frames: every one, or every c-th for an action-chunked predictor.
+torch::Tensor locations(model::WorldModel& m, const TrainBatch& b)
 {
-  return b.locations;
+  const int64_t c = m->actionChunk();
+  return c == 1 ? b.locations : b.locations.slice(0, 0, b.locations.size(0), c);
 }
 }  // namespace
 
@@ -56,7 +58,7 @@ ProbeReport trainProbe(model::WorldModel& m, TrainingDataSource& loader, const P
     {
       next();
       const auto z = predictedLatents(m, b).flatten(2);  // [T, B, D]
-      const auto target = (locations(b) - loc_mean) / loc_std;
+      const auto target = (locations(m, b) - loc_mean) / loc_std;
       torch::AutoGradMode grad(true);
       const auto loss = (probe->forward(z) - target).pow(2).mean();
       opt.zero_grad();
@@ -74,7 +76,7 @@ ProbeReport trainProbe(model::WorldModel& m, TrainingDataSource& loader, const P
     next();
     const auto z = predictedLatents(m, b).flatten(2);
     const auto pred = probe->forward(z) * loc_std + loc_mean;
-    const auto err = (pred - locations(b)).pow(2).sum(2).sum(1);  // [T]
+    const auto err = (pred - locations(m, b)).pow(2).sum(2).sum(1);  // [T]
     if (se.empty())
       se.assign(static_cast<size_t>(err.size(0)), 0.0);
     for (int64_t t = 0; t < err.size(0); ++t)

@@ -107,6 +107,10 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
   c.probe.eval_batches = static_cast<int>(p.getInt("eval_batches", c.probe.eval_batches, 1, 100000));
   c.probe.lr = p.getDouble("lr", c.probe.lr, 1e-7, 1.0);
   c.probe.hidden = static_cast<int>(p.getInt("hidden", c.probe.hidden, 8, 8192));
+  if ((c.loader.window - 1) % c.model.action_chunk != 0)
+    root.child("model").fail("action_chunk", fmt::format("= {} does not divide the {} actions of a training window "
+                                                         "(loader.window - 1 = {})", c.model.action_chunk,
+                                                         c.loader.window - 1, c.loader.window - 1));
   if (c.env == "two_rooms" && c.model.encoder != "impala" && c.model.encoder != "fast_cnn")
     root.child("model").fail("encoder", fmt::format("= {} is not a Two-Rooms encoder (impala or fast_cnn)", c.model.encoder));
   if (c.env == "point_maze")

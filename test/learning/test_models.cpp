@@ -103,6 +103,56 @@ TEST(Models, BadArchitectureIsRejected)
   EXPECT_THROW(ModelConfig::fromConfig(cfg2.child("model")), ConfigError);
 }
 
+TEST(Models, ActionChunkedPredictorPredictsEveryCthStep)
+{
+  ModelConfig c;
+  c.encoder = "fast_cnn";
+  c.predictor = "mlp";
+  c.latent_dim = 8;
+  c.hidden = 16;
+  c.fast_channels = 8;
+  c.action_chunk = 3;
+  torch::manual_seed(0);
+  auto m = makeWorldModel(c);
+  torch::NoGradGuard ng;
+  const auto z0 = m->encode(torch::randn({4, 2, 65, 65}));
+  const auto acts = torch::randn({6, 4, 2});  // [T, N, A]
+  const auto r = m->rollout(0, z0, acts);
+  ASSERT_EQ(r.sizes(), (std::vector<int64_t>{3, 4, 8}));  // z0, z3, z6
+  // By hand: one call per chunk on the chunk's actions laid out [a_t, a_t+1, a_t+2] per row.
+  const auto chunk0 = torch::cat({acts[0], acts[1], acts[2]}, 1);
+  const auto z3 = m->predict(0, z0, chunk0);
+  EXPECT_TRUE(torch::allclose(r[1], z3, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(r[2], m->predict(0, z3, torch::cat({acts[3], acts[4], acts[5]}, 1)), 1e-5, 1e-6));
+  EXPECT_THROW(m->rollout(0, z0, torch::randn({5, 4, 2})), std::invalid_argument);  // not whole chunks
+  // Config: only the mlp predictor takes chunks; old checkpoints' configs (no key) are one-step models.
+  auto bad = ConfigNode::loadString("model: {encoder: fast_cnn, predictor: gru, action_chunk: 2}\n", "m.yaml");
+  EXPECT_THROW(ModelConfig::fromConfig(bad.child("model")), ConfigError);
+  auto j = c.toJson();
+  EXPECT_EQ(ModelConfig::fromJson(j).action_chunk, 3);
+  j.erase("action_chunk");
+  EXPECT_EQ(ModelConfig::fromJson(j).action_chunk, 1);
+}
+
+TEST(Losses, ChunkedPredictionsAreComparedWithEveryCthEncoding)
+{
+  // T = 5 frames, predictions at frames 0, 2, 4 (chunk 2): sim uses frames 2 and 4 only.
+  auto z = torch::zeros({5, 2, 2});
+  z[1].fill_(100.0);  // frames 1 and 3 have no prediction: they must not enter the sim term
+  z[3].fill_(100.0);
+  z[2].fill_(1.0);
+  auto zhat = torch::zeros({1, 3, 2, 2});
+  zhat[0][2].fill_(3.0);  // frame 4's prediction, target 0: squared error 9
+  LossConfig cfg;
+  cfg.idm = 0.0;
+  JepaLoss loss(cfg, std::vector<int64_t>{2}, 2);
+  const auto out = loss->forward(z, zhat, torch::zeros({4, 2, 2}));
+  for (const auto& kv : out.terms)
+    if (kv.first == "sim")
+      EXPECT_NEAR(kv.second.item<double>(), (1.0 + 9.0) / 2.0, 1e-6);  // mean of errors 1 (frame 2) and 9 (frame 4)
+  EXPECT_THROW(loss->forward(z, torch::zeros({1, 4, 2, 2}), torch::zeros({4, 2, 2})), std::invalid_argument);
+}
+
 TEST(Losses, VarianceAndCovarianceByHand)
 {
   // x = [0, 0.5]: unbiased var 0.125, std sqrt(0.1251) = 0.353695, hinge 1 - std.

@@ -75,6 +75,43 @@ TEST(Planner, LinearLatentSystemReachesItsGoalOverSeededRuns)
   EXPECT_GE(reached, runs - 1) << reached << " of " << runs << " runs reached the goal";
 }
 
+TEST(Planner, ActionChunkedModelPlansWholeChunksAndReachesItsGoal)
+{
+  // z' = z + a_t + a_t+1: one predictor call per chunk of 2 actions.
+  struct ChunkIntegrator : model::PredictorImpl
+  {
+    torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+    {
+      return z + a.narrow(1, 0, 2) + a.narrow(1, 2, 2);
+    }
+  };
+  model::ModelConfig c;
+  c.latent_dim = 2;
+  c.action_chunk = 2;
+  int reached = 0;
+  const int runs = 20;
+  for (int seed = 0; seed < runs; ++seed)
+  {
+    model::WorldModel m(c, std::make_shared<IdentityEncoder>(),
+                        std::vector<std::shared_ptr<model::PredictorImpl>>{std::make_shared<ChunkIntegrator>()});
+    MppiPlanner p(m, data::Normalizer::identity(), linearConfig(seed));
+    p.reset(1);
+    p.setGoal(torch::tensor({{5.0f, -3.0f}}));
+    auto z = torch::zeros({1, 2});
+    double best = 1e9;
+    for (int t = 0; t < 15; ++t)
+    {
+      const Plan plan = p.plan(z, 7);  // 7 steps asked: planned as 4 chunks of 2
+      ASSERT_EQ(plan.actions.size(1), 8);
+      ASSERT_EQ(plan.latents.size(1), 5);  // z0 and one latent per chunk
+      z = z + plan.actions.select(1, 0);
+      best = std::min(best, (z - torch::tensor({{5.0f, -3.0f}})).norm().item<double>());
+    }
+    reached += best < 0.3;
+  }
+  EXPECT_GE(reached, runs - 1) << reached << " of " << runs << " runs reached the goal";
+}
+
 TEST(Planner, BatchedEnvironmentsPlanIndependently)
 {
   MppiPlanner p(linearModel(), data::Normalizer::identity(), linearConfig(1));

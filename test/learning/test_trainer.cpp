@@ -259,6 +259,11 @@ TEST(Trainer, BadTrainingConfigsNameTheKey)
     EXPECT_NE(err("data: {generate: x.yaml}\nrun: {device: cuda}\n").find("no usable CUDA device"), std::string::npos);
   EXPECT_NE(err("data: {generate: x.yaml}\nmodel: {encoder: menet6, predictor: conv}\n").find("not a Two-Rooms encoder"),
             std::string::npos);
+  // An action chunk must divide a training window's actions (16 frames: 15 actions).
+  EXPECT_NE(err("data: {generate: x.yaml}\nloader: {window: 16}\nmodel: {encoder: fast_cnn, predictor: mlp, "
+                "action_chunk: 4}\n").find("model.action_chunk"), std::string::npos);
+  EXPECT_EQ(err("data: {generate: x.yaml}\nloader: {window: 16}\nmodel: {encoder: fast_cnn, predictor: mlp, "
+                "action_chunk: 5}\n"), "");
 }
 
 }  // namespace train

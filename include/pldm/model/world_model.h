@@ -52,6 +52,9 @@ struct ModelConfig
   bool tie_ln = true;         ///< the predictor's output LayerNorm is the encoder's final one (reference tie_backbone_ln)
   int hidden = 256;           ///< hidden width of MLP predictors / fast_cnn
   int fast_channels = 32;     ///< fast_cnn conv width
+  /// Actions one predictor call consumes (ours, mlp only): the predictor maps z_t and a_t..a_{t+c-1} to z_{t+c},
+  /// so a plan of H steps needs H / c calls. 1 is the paper's one-step predictor.
+  int action_chunk = 1;
 
   static ModelConfig fromConfig(const ConfigNode& node);
   nlohmann::json toJson() const;
@@ -71,14 +74,17 @@ public:
   std::vector<int64_t> latentShape() const { return encoder_->latentShape(); }
   int64_t latentNumel() const;
   int ensembleSize() const { return static_cast<int>(predictors_.size()); }
+  /// Actions per predictor call (ModelConfig::action_chunk).
+  int actionChunk() const { return config_.action_chunk; }
 
   /// Encodes [N, C, H, W] observations to [N, latent...].
   torch::Tensor encode(const torch::Tensor& obs, const torch::Tensor& proprio = {});
-  /// One predictor step of member `k`.
+  /// One predictor call of member `k`: `a` is [N, A * action_chunk] (the chunk's actions, oldest first).
   torch::Tensor predict(int k, const torch::Tensor& z, const torch::Tensor& a);
-  /// Open-loop rollout of member `k`: `z0` [N, latent...], `actions` [T, N, A] -> [T + 1, N, latent...] (row 0 = z0).
+  /// Open-loop rollout of member `k`: `z0` [N, latent...], `actions` [T, N, A] -> [T / c + 1, N, latent...] with
+  /// c = action_chunk (row i = the latent after i * c actions; row 0 = z0). T must be a multiple of c.
   torch::Tensor rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions);
-  /// Every member's rollout: [K, T + 1, N, latent...].
+  /// Every member's rollout: [K, T / c + 1, N, latent...].
   torch::Tensor rolloutAll(const torch::Tensor& z0, const torch::Tensor& actions);
 
   std::shared_ptr<EncoderImpl> encoder() { return encoder_; }

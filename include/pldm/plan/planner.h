@@ -90,9 +90,13 @@ struct PlannerTiming
 /// A plan for every environment.
 struct Plan
 {
-  torch::Tensor actions;             ///< [N, H, A] in environment units (un-normalised, bounded)
+  /// [N, H, A] in environment units (un-normalised, bounded). H is the horizon rounded up to a whole number of
+  /// the model's action chunks.
+  torch::Tensor actions;
   torch::Tensor actions_normalized;  ///< [N, H, A] in model units
-  torch::Tensor latents;             ///< [N, H + 1, D] the nominal plan's predicted latents (member 0)
+  /// [N, H / c + 1, D] the nominal plan's predicted latents (member 0), one per action chunk of c steps (c = 1: every
+  /// step)
+  torch::Tensor latents;
   torch::Tensor cost;                ///< [N] cost of the nominal plan's best sample
   /// [N, M, H, A] the first M sampled (bounded, normalised) action sequences of the last update; only defined
   /// after MppiPlanner::setRecordSamples(M > 0), for visualisation

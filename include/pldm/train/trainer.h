@@ -118,7 +118,7 @@ private:
 };
 
 /// Per-step probe RMSE in the env's position units (Two-Rooms: pixels; maze: qpos) (index 0 = the encoded z_0,
-/// then predictions).
+/// then predictions; with model.action_chunk = c, index i is the prediction after i * c actions).
 struct ProbeReport
 {
   std::vector<double> rmse_px;
