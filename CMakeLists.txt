@@ -82,6 +82,7 @@ add_library(pldm_learning
   src/eval/experiment.cpp
   src/eval/episode_tracker.cpp
   src/plan/mpc_controller.cpp
+  src/plan/mpc_env.cpp
 )
 target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -152,6 +153,7 @@ target_sources(pldm_core PRIVATE src/env/maze_layout.cpp src/env/maze_trials.cpp
 find_package(mujoco REQUIRED)
 add_library(pldm_mujoco
   src/env/point_maze.cpp
+  src/env/point_maze_sim.cpp
   src/data/maze_generator.cpp
   src/data/maze_window_loader.cpp
 )

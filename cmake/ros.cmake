@@ -22,10 +22,12 @@ endfunction()
 
 pldm_ros_node(two_rooms_sim src/ros/two_rooms_sim_node.cpp)
 pldm_ros_node(pldm_controller src/ros/pldm_controller_node.cpp pldm_learning)
-pldm_ros_node(world_model_trainer src/ros/world_model_trainer_node.cpp pldm_learning)
+pldm_ros_node(world_model_trainer src/ros/world_model_trainer_node.cpp pldm_maze_learning)
 pldm_ros_node(pldm_bag_to_dataset src/ros/pldm_bag_to_dataset.cpp CLI11::CLI11)
 pldm_ros_node(pldm_experiment_runner src/ros/pldm_experiment_runner.cpp pldm_learning)
 pldm_ros_node(pldm_random_teleop src/ros/pldm_random_teleop_node.cpp)
+pldm_ros_node(point_maze_sim src/ros/point_maze_sim_node.cpp pldm_mujoco)
+pldm_ros_node(pldm_maze_experiment_runner src/ros/pldm_maze_experiment_runner.cpp pldm_maze_learning)
 
 install(DIRECTORY msg srv action cfg rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # rosbag record that creates the bag's folder first (used by two_rooms_experiment.launch).

@@ -8,8 +8,15 @@ add_test(NAME pldm_ros_test_model
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/train_test_model.sh ${PLDM_ROS_BIN}/pldm_train ${PLDM_ROS_TEST_MODEL})
 set_tests_properties(pldm_ros_test_model PROPERTIES FIXTURES_SETUP pldm_ros_model TIMEOUT 300)
 
-function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL] [LIBS ...] [DEPENDS ...])
-  cmake_parse_arguments(arg "NEEDS_MODEL" "" "LIBS;DEPENDS" ${ARGN})
+# The maze rostest's model, likewise trained on every run (test/ros/maze_test_train.yaml, about 2 minutes).
+set(PLDM_ROS_MAZE_TEST_MODEL ${CMAKE_BINARY_DIR}/ros_maze_test_model)
+add_test(NAME pldm_ros_maze_test_model
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/train_test_model.sh ${PLDM_ROS_BIN}/pldm_train
+    ${PLDM_ROS_MAZE_TEST_MODEL} maze_test_train.yaml)
+set_tests_properties(pldm_ros_maze_test_model PROPERTIES FIXTURES_SETUP pldm_ros_maze_model TIMEOUT 400)
+
+function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL|NEEDS_MAZE_MODEL] [LIBS ...] [DEPENDS ...])
+  cmake_parse_arguments(arg "NEEDS_MODEL;NEEDS_MAZE_MODEL" "" "LIBS;DEPENDS" ${ARGN})
   add_rostest_gtest(test_ros_${name} test/ros/${name}.test test/ros/test_${name}.cpp)
   target_link_libraries(test_ros_${name} pldm_ros_adapters ${arg_LIBS})
   add_dependencies(test_ros_${name} ${PROJECT_NAME}_generate_messages_cpp ${arg_DEPENDS})
@@ -21,6 +28,10 @@ function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL] [LIBS ...] [DEP
     set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_model
       ENVIRONMENT "PLDM_TEST_MODEL=${PLDM_ROS_TEST_MODEL}/checkpoint.pt")
   endif()
+  if(arg_NEEDS_MAZE_MODEL)
+    set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_maze_model
+      ENVIRONMENT "PLDM_MAZE_TEST_MODEL=${PLDM_ROS_MAZE_TEST_MODEL}/checkpoint.pt")
+  endif()
 endfunction()
 
 pldm_rostest(sim DEPENDS two_rooms_sim)
@@ -28,6 +39,7 @@ pldm_rostest(controller NEEDS_MODEL DEPENDS two_rooms_sim pldm_controller)
 pldm_rostest(bag DEPENDS two_rooms_sim pldm_bag_to_dataset)
 pldm_rostest(trainer LIBS pldm_learning DEPENDS world_model_trainer)
 pldm_rostest(bag_train LIBS pldm_learning DEPENDS two_rooms_sim pldm_random_teleop)
+pldm_rostest(maze_controller NEEDS_MAZE_MODEL DEPENDS point_maze_sim pldm_controller)
 
 # Every launch file parses and names existing packages, nodes and files (roslaunch-check).
 find_package(roslaunch REQUIRED)
@@ -37,3 +49,10 @@ roslaunch_add_file_check(launch)
 add_test(NAME pldm_ros_experiment_launch
   COMMAND ${CATKIN_ENV} bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/run_experiment.sh ${CMAKE_BINARY_DIR}/ros_test_experiment)
 set_tests_properties(pldm_ros_experiment_launch PROPERTIES TIMEOUT 300)
+
+# The maze experiment launch end to end on a small scale: a 50-step training through the action, 2 trials on a
+# held-out layout, the report, its PNG and the bag.
+add_test(NAME pldm_ros_maze_experiment_launch
+  COMMAND ${CATKIN_ENV} bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/run_maze_experiment.sh
+    ${CMAKE_BINARY_DIR}/ros_test_maze_experiment)
+set_tests_properties(pldm_ros_maze_experiment_launch PROPERTIES TIMEOUT 300)

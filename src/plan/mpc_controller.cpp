@@ -64,8 +64,12 @@ std::string MpcSettings::check() const
     return fmt::format("uncertainty_weight must be a non-negative number, got {}", uncertainty_weight);
   if (warm_start != "shift" && warm_start != "reference" && warm_start != "none")
     return fmt::format("warm_start must be shift, reference or none, got `{}`", warm_start);
-  if (!std::isfinite(goal_tolerance_px) || goal_tolerance_px <= 0.0)
-    return fmt::format("goal_tolerance must be a positive number, got {}", goal_tolerance_px);
+  if (!std::isfinite(goal_tolerance_m) || goal_tolerance_m < 0.0)
+    return fmt::format("goal_tolerance must be a non-negative number (0 = the env's), got {}", goal_tolerance_m);
+  if (!std::isfinite(units.metres_per_pixel) || units.metres_per_pixel <= 0.0 || !std::isfinite(units.sim_rate) ||
+      units.sim_rate <= 0.0)
+    return fmt::format("metres_per_pixel ({}) and sim_rate ({}) must be positive numbers", units.metres_per_pixel,
+                       units.sim_rate);
   if (!std::isfinite(latent_tolerance) || latent_tolerance <= 0.0)
     return fmt::format("latent_tolerance must be a positive number, got {}", latent_tolerance);
   if (visualize_samples < 0 || visualize_samples > 1000)
@@ -95,7 +99,8 @@ struct MpcController::Session
   std::string path;
   train::LoadedModel lm;
   std::unique_ptr<eval::LocationProbe> probe;
-  env::TwoRoomsGeometry geometry;
+  std::shared_ptr<const MpcEnv> env;
+  env::TwoRoomsGeometry geometry;  // Two-Rooms only (default otherwise)
   std::string summary;
 
   std::mutex mutex;  // serialises ticks on this session
@@ -106,10 +111,26 @@ struct MpcController::Session
   int since_plan = 0;
   torch::Tensor target_latent;
 
-  int64_t obsSize() const { return 2LL * geometry.img_size * geometry.img_size; }
-  torch::Tensor encode(const uint8_t* obs)
+  int64_t obsSize() const { return env->observationSize(); }
+  std::string shape() const
   {
-    return eval::encodeObservations(lm.model, lm.meta.normalizer, obs, 1, geometry.img_size);
+    return fmt::format("{}x{}x{} = {}", env->channels(), env->imageSize(), env->imageSize(), obsSize());
+  }
+  /// One observation (and its proprio inputs; empty = at rest) to a [1, latent...] tensor.
+  torch::Tensor encode(const uint8_t* obs, const std::vector<float>& proprio = {})
+  {
+    const int s = env->imageSize();
+    auto x = torch::empty({1, env->channels(), s, s});
+    env->modelInput(obs, x.data_ptr<float>());
+    torch::Tensor p;
+    if (env->proprioDim() > 0)
+    {
+      p = torch::zeros({1, env->proprioDim()});
+      if (!proprio.empty())
+        std::copy(proprio.begin(), proprio.end(), p.data_ptr<float>());
+    }
+    torch::NoGradGuard ng;
+    return lm.model->encode(x, p);
   }
 };
 
@@ -143,14 +164,12 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
   {
     s->path = path;
     s->lm = train::loadModel(path);
-    if (s->lm.meta.env != "two_rooms")
-      throw std::runtime_error(fmt::format("a checkpoint for env `{}`, not two_rooms", s->lm.meta.env));
-    s->geometry = train::checkpointGeometry(s->lm.meta);
     const auto& mc = s->lm.model->config();
-    if (mc.input_channels != 2 || mc.image_size != s->geometry.img_size || mc.action_dim != 2)
-      throw std::runtime_error(fmt::format("model takes {}x{}x{} observations and {}-d actions; Two-Rooms needs 2x{}x{} "
-                                           "and 2-d", mc.input_channels, mc.image_size, mc.image_size, mc.action_dim,
-                                           s->geometry.img_size, s->geometry.img_size));
+    s->env = makeMpcEnv(s->lm.meta.env, s->lm.meta.config, s->lm.meta.normalizer, static_cast<int>(mc.input_channels),
+                        static_cast<int>(mc.image_size), static_cast<int>(mc.action_dim),
+                        static_cast<int>(mc.proprio_dim), settings().units);
+    if (const auto* tr = dynamic_cast<const TwoRoomsMpcEnv*>(s->env.get()))
+      s->geometry = tr->geometry();
     s->lm.model->eval();
     const auto probe_path = std::filesystem::path(path).parent_path() / "probe.pt";
     if (std::filesystem::exists(probe_path))
@@ -166,8 +185,7 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
       }
     }
     // A dry run catches a model that loads but cannot encode this layout.
-    std::vector<uint8_t> obs(static_cast<size_t>(s->obsSize()));
-    env::renderObservation(s->geometry, {16.0, 32.0}, obs.data());
+    const auto obs = s->env->sampleObservation();
     const auto z = s->encode(obs.data());
     if (!torch::isfinite(z).all().item<bool>())
       throw std::runtime_error("the model encodes a valid observation to non-finite latents");
@@ -184,9 +202,11 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
                             {"env", s->lm.meta.env},
                             {"model", s->lm.model->config().toJson()},
                             {"parameters", s->lm.model->totalParameters()},
-                            {"geometry", s->geometry.toJson()},
+                            {"environment", s->env->summary()},
                             {"probe", static_cast<bool>(s->probe)},
                             {"losses", s->lm.meta.losses}};
+  if (s->env->name() == "two_rooms")
+    summary["geometry"] = s->geometry.toJson();  // the experiment runner reads it
   if (s->lm.meta.config.contains("name"))
     summary["name"] = s->lm.meta.config["name"];
   s->summary = summary.dump();
@@ -226,19 +246,12 @@ MpcResult MpcController::setTarget(MpcMode mode, const std::vector<uint8_t>& obs
   }
   if (static_cast<int64_t>(obs.size()) != s->obsSize())
   {
-    r.message = fmt::format("the target observation has {} bytes; the model needs 2x{}x{} = {}", obs.size(),
-                            s->geometry.img_size, s->geometry.img_size, s->obsSize());
+    r.message = fmt::format("the target observation has {} bytes; the model needs {}", obs.size(), s->shape());
     return r;
   }
-  const int64_t plane = s->obsSize() / 2;
-  uint8_t agent_max = 0;
-  for (int64_t i = 0; i < plane; ++i)
-    agent_max = std::max(agent_max, obs[static_cast<size_t>(i)]);
-  if (agent_max == 0)
-  {
-    r.message = "the target observation's agent channel (channel 0) is empty: there is no robot to reach";
+  r.message = s->env->checkTarget(obs);
+  if (!r.message.empty())
     return r;
-  }
   if (px && (!std::isfinite((*px)[0]) || !std::isfinite((*px)[1])))
   {
     r.message = "the target position is not finite";
@@ -313,7 +326,7 @@ MpcSettings MpcController::settings() const
   return settings_;
 }
 
-MpcOutput MpcController::tick(const uint8_t* obs, size_t size)
+MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector<float>& proprio)
 {
   MpcOutput out;
   std::shared_ptr<Session> s;
@@ -338,10 +351,21 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size)
     return out;
   if (obs == nullptr || static_cast<int64_t>(size) != s->obsSize())
   {
-    out.error = fmt::format("observation has {} bytes; the model needs 2x{}x{} = {}", size, s->geometry.img_size,
-                            s->geometry.img_size, s->obsSize());
+    out.error = fmt::format("observation has {} bytes; the model needs {}", size, s->shape());
     return out;
   }
+  if (static_cast<int>(proprio.size()) != s->env->proprioDim())
+  {
+    out.error = fmt::format("{} proprio values given; the {} model needs {}", proprio.size(), s->env->name(),
+                            s->env->proprioDim());
+    return out;
+  }
+  for (float v : proprio)
+    if (!std::isfinite(v))
+    {
+      out.error = "a proprio input (velocity) is not finite";
+      return out;
+    }
   try
   {
     std::lock_guard<std::mutex> lock(s->mutex);
@@ -370,7 +394,7 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size)
       s->target_version = tg.target_version;
     }
     const auto t0 = SteadyClock::now();
-    const auto z = s->encode(obs);
+    const auto z = s->encode(obs, proprio);
     if (!torch::isfinite(z).all().item<bool>())
       throw std::runtime_error("the observation encodes to non-finite latents");
     const int plan_len = s->have_plan ? static_cast<int>(s->current.actions.size(1)) : 0;
@@ -383,20 +407,22 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size)
       out.replan_ms = msSince(t0);
     }
     const auto a = s->current.actions[0][s->since_plan];
-    out.action_px = {a[0].item<double>(), a[1].item<double>()};
+    out.action = {a[0].item<double>(), a[1].item<double>()};
+    const Eigen::Vector2d cmd = s->env->actionToCommand(out.action);
+    out.command = {cmd.x(), cmd.y()};
     ++s->since_plan;
     out.active = true;
     out.latent_distance = (z.flatten(1) - s->target_latent.flatten(1)).pow(2).mean().item<double>();
     if (s->probe)
     {
       const auto p = s->probe->predict(z.flatten(1));
-      out.probe_position_px = {p[0][0].item<double>(), p[0][1].item<double>()};
+      out.probe_position = {p[0][0].item<double>(), p[0][1].item<double>()};
       if (tg.position_px)
-        out.probe_distance_px = std::hypot(out.probe_position_px[0] - (*tg.position_px)[0],
-                                           out.probe_position_px[1] - (*tg.position_px)[1]);
+        out.probe_distance_m = s->env->metresPerUnit() * std::hypot(out.probe_position[0] - (*tg.position_px)[0],
+                                                                   out.probe_position[1] - (*tg.position_px)[1]);
       if (out.replanned)
       {
-        out.planned_path_px = toPath(s->probe->predict(s->current.latents[0]));
+        out.planned_path = toPath(s->probe->predict(s->current.latents[0]));
         if (s->current.sample_actions_normalized.defined())
         {
           // Sampled rollouts of member 0 from the current latent, decoded through the probe.
@@ -410,7 +436,7 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size)
           const int64_t H1 = roll.size(0);
           const auto px = s->probe->predict(roll.reshape({H1 * m, -1})).view({H1, m, 2});
           for (int64_t j = 0; j < m; ++j)
-            out.sample_paths_px.push_back(toPath(px.select(1, j)));
+            out.sample_paths.push_back(toPath(px.select(1, j)));
         }
       }
     }
@@ -424,14 +450,15 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size)
     out.error = fmt::format("control tick failed: {}", what.substr(0, what.find('\n')));
     return out;
   }
+  const double tolerance = st.goal_tolerance_m > 0.0 ? st.goal_tolerance_m : s->env->defaultGoalTolerance();
   std::lock_guard<std::mutex> lock(mutex_);
   if (target_.mode_version == tg.mode_version)
   {
     ++target_.steps;
     if (target_.mode == MpcMode::kGoal && !target_.reached)
     {
-      const bool close = std::isfinite(out.probe_distance_px) ? out.probe_distance_px < st.goal_tolerance_px
-                                                              : out.latent_distance < st.latent_tolerance;
+      const bool close = std::isfinite(out.probe_distance_m) ? out.probe_distance_m < tolerance
+                                                             : out.latent_distance < st.latent_tolerance;
       target_.reached = close;
     }
     out.goal_reached = target_.reached;
@@ -468,6 +495,12 @@ MpcMode MpcController::mode() const
 {
   std::lock_guard<std::mutex> lock(mutex_);
   return target_.mode;
+}
+
+std::shared_ptr<const MpcEnv> MpcController::env() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return session_ ? session_->env : nullptr;
 }
 
 env::TwoRoomsGeometry MpcController::geometry() const

@@ -49,17 +49,40 @@ sensor_msgs::Image observationToRgbImage(const std::vector<uint8_t>& chw, int n,
 
 std::string imageToObservation(const sensor_msgs::Image& img, int n, std::vector<uint8_t>* chw)
 {
-  if (img.encoding != "8UC2")
-    return fmt::format("the image encoding is `{}`; the observation must be 8UC2 (2 interleaved uint8 channels)",
-                       img.encoding);
+  return imageToChannelsFirst(img, 2, n, chw);
+}
+
+std::string observationEncoding(int channels)
+{
+  return channels == 3 ? "rgb8" : fmt::format("8UC{}", channels);
+}
+
+sensor_msgs::Image channelsFirstToImage(const std::vector<uint8_t>& chw, int c, int n, const ros::Time& stamp,
+                                       const std::string& frame_id)
+{
+  auto hwc = pldm::env::toChannelsLast(chw.data(), c, n, n);
+  std_msgs::Header h;
+  h.stamp = stamp;
+  h.frame_id = frame_id;
+  const cv::Mat m(n, n, CV_8UC(c), hwc.data());
+  return *cv_bridge::CvImage(h, observationEncoding(c), m).toImageMsg();  // toImageMsg copies the pixels
+}
+
+std::string imageToChannelsFirst(const sensor_msgs::Image& img, int c, int n, std::vector<uint8_t>* chw)
+{
+  const std::string want = observationEncoding(c);
+  if (img.encoding != want)
+    return fmt::format("the image encoding is `{}`; the observation must be {} ({} interleaved uint8 channels)",
+                       img.encoding, want, c);
   if (static_cast<int>(img.width) != n || static_cast<int>(img.height) != n)
     return fmt::format("the image is {}x{}; the model needs {}x{}", img.width, img.height, n, n);
-  if (img.step < 2 * img.width || img.data.size() < static_cast<size_t>(img.step) * img.height)
-    return fmt::format("the image data ({} bytes, step {}) is too short for {}x{}x2", img.data.size(), img.step, n, n);
-  std::vector<uint8_t> hwc(static_cast<size_t>(2 * n * n));
+  if (img.step < c * img.width || img.data.size() < static_cast<size_t>(img.step) * img.height)
+    return fmt::format("the image data ({} bytes, step {}) is too short for {}x{}x{}", img.data.size(), img.step, n,
+                       n, c);
+  std::vector<uint8_t> hwc(static_cast<size_t>(c * n * n));
   for (int r = 0; r < n; ++r)
-    std::copy_n(img.data.begin() + static_cast<std::ptrdiff_t>(r) * img.step, 2 * n, hwc.begin() + 2 * n * r);
-  *chw = pldm::env::toChannelsFirst(hwc.data(), 2, n, n);
+    std::copy_n(img.data.begin() + static_cast<std::ptrdiff_t>(r) * img.step, c * n, hwc.begin() + c * n * r);
+  *chw = pldm::env::toChannelsFirst(hwc.data(), c, n, n);
   return "";
 }
 

@@ -29,4 +29,13 @@ sensor_msgs::Image observationToRgbImage(const std::vector<uint8_t>& chw, int im
 /// does not fit (encoding, size, step, data length).
 std::string imageToObservation(const sensor_msgs::Image& img, int img_size, std::vector<uint8_t>* chw);
 
+/// A channels-first observation as an image: 8UC2 for 2 channels (Two-Rooms), rgb8 for 3 (the maze's RGB frame).
+sensor_msgs::Image channelsFirstToImage(const std::vector<uint8_t>& chw, int channels, int img_size,
+                                       const ros::Time& stamp, const std::string& frame_id);
+/// The image encoding of a `channels`-channel observation (8UC2 or rgb8).
+std::string observationEncoding(int channels);
+/// An 8UC2 (2 channels) or rgb8 (3 channels) image back to a channels-first observation. Returns an empty string on
+/// success, else why the image does not fit (encoding, size, step, data length).
+std::string imageToChannelsFirst(const sensor_msgs::Image& img, int channels, int img_size, std::vector<uint8_t>* chw);
+
 }  // namespace pldm_ros

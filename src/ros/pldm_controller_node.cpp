@@ -1,8 +1,13 @@
 // pldm_controller: latent-MPPI model-predictive control as a ROS node. A thin adapter over
 // pldm::plan::MpcController (model, planner, goal, thread-safe checkpoint swap; include/pldm/plan/mpc_controller.h).
 //
-// Subscribes observation (sensor_msgs/Image 8UC2). Publishes cmd_vel (geometry_msgs/Twist, while a goal or avoid
-// target is active, then one zero command), ~status (pldm/ControllerStatus, every tick), ~planned_path
+// Runs Two-Rooms and Diverse PointMaze checkpoints alike: what differs (observation encoding, units, the command)
+// comes from the checkpoint's pldm::plan::MpcEnv, so this node has no environment branches.
+//
+// Subscribes observation (sensor_msgs/Image: 8UC2 for Two-Rooms, rgb8 for the maze) and odom (nav_msgs/Odometry:
+// the velocity, for models with proprio inputs, i.e. the maze). Publishes the command while a goal or avoid target
+// is active, then one zero command: cmd_vel (geometry_msgs/Twist, m/s) for Two-Rooms, cmd_accel (geometry_msgs/Accel,
+// actuator controls in [-1, 1]) for the maze; ~status (pldm/ControllerStatus, every tick), ~planned_path
 // (nav_msgs/Path, the nominal plan through the probe) and ~rollouts (visualization_msgs/MarkerArray, sampled
 // rollouts through the probe; only with ~visualize). Services: ~set_goal, ~set_avoid_target, ~clear_goal,
 // ~load_checkpoint. dynamic_reconfigure: samples, horizon, lambda, noise_sigma, replan_every, uncertainty_weight.
@@ -16,8 +21,10 @@
 #include "pldm/runtime/torch_runtime.h"
 
 #include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/Accel.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <pldm/ControllerConfig.h>
 #include <pldm/ControllerStatus.h>
@@ -58,12 +65,10 @@ public:
     int seed = 0;
     pnh.param("seed", seed, seed);
     s.seed = static_cast<uint64_t>(std::max(0, seed));
-    pnh.param("metres_per_pixel", mpp_, 0.1);
-    pnh.param("sim_rate", sim_rate_, 10.0);
+    pnh.param("metres_per_pixel", s.units.metres_per_pixel, s.units.metres_per_pixel);
+    pnh.param("sim_rate", s.units.sim_rate, s.units.sim_rate);
     pnh.param("rate", rate_, 10.0);
-    double tol_m = std::sqrt(2.0) * mpp_;
-    pnh.param("goal_tolerance", tol_m, tol_m);
-    s.goal_tolerance_px = tol_m / mpp_;
+    pnh.param("goal_tolerance", s.goal_tolerance_m, 0.0);  // 0: the environment's success distance
     pnh.param("visualize", visualize_, false);
     pnh.param("visualize_samples", visualize_samples_, 16);
     s.visualize_samples = visualize_ ? visualize_samples_ : 0;
@@ -71,9 +76,9 @@ public:
     pnh.param("observation_timeout", observation_timeout_, 1.0);
     pnh.param<std::string>("map_frame", map_frame_, "map");
     pnh.param<std::string>("render_service", render_service_, "/two_rooms_sim/render_observation");
-    for (double v : {mpp_, sim_rate_, rate_, observation_timeout_})
+    for (double v : {rate_, observation_timeout_})
       if (!std::isfinite(v) || v <= 0.0)
-        throw std::invalid_argument("metres_per_pixel, sim_rate, rate and observation_timeout must be positive");
+        throw std::invalid_argument("rate and observation_timeout must be positive");
     ctrl_ = std::make_unique<pldm::plan::MpcController>(s);  // throws with the reason on bad settings
 
     std::string checkpoint;
@@ -90,10 +95,12 @@ public:
       ROS_WARN("pldm_controller: no ~checkpoint parameter: waiting for load_checkpoint");
 
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 2);
+    accel_pub_ = nh.advertise<geometry_msgs::Accel>("cmd_accel", 2);
     status_pub_ = pnh.advertise<pldm::ControllerStatus>("status", 10);
     path_pub_ = pnh.advertise<nav_msgs::Path>("planned_path", 2, true);
     marker_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("rollouts", 2);
     obs_sub_ = nh.subscribe("observation", 2, &ControllerNode::onObservation, this);
+    odom_sub_ = nh.subscribe("odom", 10, &ControllerNode::onOdom, this);
     goal_srv_ = pnh.advertiseService("set_goal", &ControllerNode::onSetGoal, this);
     avoid_srv_ = pnh.advertiseService("set_avoid_target", &ControllerNode::onSetAvoid, this);
     clear_srv_ = pnh.advertiseService("clear_goal", &ControllerNode::onClear, this);
@@ -133,6 +140,34 @@ private:
     last_obs_ = msg;
   }
 
+  void onOdom(const nav_msgs::Odometry& msg)
+  {
+    std::lock_guard<std::mutex> lock(obs_mutex_);
+    // The simulator stamps odom and observation of one state alike; keep a few to pair them by stamp.
+    velocities_.push_back({msg.header.stamp, {static_cast<float>(msg.twist.twist.linear.x),
+                                              static_cast<float>(msg.twist.twist.linear.y)}});
+    if (velocities_.size() > 16)
+      velocities_.erase(velocities_.begin());
+  }
+
+  /// The proprio inputs for the observation stamped `stamp`: the velocity of the odom with the same stamp, else
+  /// the latest one. Empty (with `why`) if the model needs them and none has arrived.
+  std::vector<float> proprioFor(const ros::Time& stamp, int dim, std::string* why)
+  {
+    if (dim == 0)
+      return {};
+    std::lock_guard<std::mutex> lock(obs_mutex_);
+    if (velocities_.empty())
+    {
+      *why = "the model needs the velocity and no odom has arrived yet";
+      return {};
+    }
+    for (auto it = velocities_.rbegin(); it != velocities_.rend(); ++it)
+      if (it->first == stamp)
+        return {it->second[0], it->second[1]};
+    return {velocities_.back().second[0], velocities_.back().second[1]};
+  }
+
   void onReconfigure(pldm::ControllerConfig& c, uint32_t)
   {
     auto s = ctrl_->settings();
@@ -159,8 +194,8 @@ private:
       img = last_obs_;
     }
     pldm::plan::MpcOutput out;
-    const int n = ctrl_->geometry().img_size;
-    if (ctrl_->mode() == pldm::plan::MpcMode::kIdle)
+    const auto env = ctrl_->env();
+    if (ctrl_->mode() == pldm::plan::MpcMode::kIdle || !env)
       out = ctrl_->tick(nullptr, 0);  // idle: fills the status only
     else if (!img)
       out.error = "no observation received yet";
@@ -170,28 +205,25 @@ private:
     else
     {
       std::vector<uint8_t> obs;
-      const std::string why = imageToObservation(*img, n, &obs);
+      std::string why = imageToChannelsFirst(*img, env->channels(), env->imageSize(), &obs);
+      const auto proprio = why.empty() ? proprioFor(img->header.stamp, env->proprioDim(), &why) : std::vector<float>();
       if (!why.empty())
         out.error = "bad observation: " + why;
       else
-        out = ctrl_->tick(obs.data(), obs.size());
+        out = ctrl_->tick(obs.data(), obs.size(), proprio);
     }
     if (!out.error.empty() && ctrl_->mode() != pldm::plan::MpcMode::kIdle)
       ROS_WARN_THROTTLE(2.0, "pldm_controller: %s", out.error.c_str());
 
-    const pldm::env::TwoRoomsFrame frame{ctrl_->geometry(), mpp_};
     if (out.active)
     {
-      const Eigen::Vector2d v = frame.actionToVelocity({out.action_px[0], out.action_px[1]}, 1.0 / sim_rate_);
-      geometry_msgs::Twist cmd;
-      cmd.linear.x = v.x();
-      cmd.linear.y = v.y();
-      cmd_pub_.publish(cmd);
+      publishCommand(env->commandKind(), out.command[0], out.command[1]);
       was_active_ = true;
+      last_kind_ = env->commandKind();
     }
     else if (was_active_)
     {
-      cmd_pub_.publish(geometry_msgs::Twist());  // one stop command when control ends
+      publishCommand(last_kind_, 0.0, 0.0);  // one stop command when control ends
       was_active_ = false;
     }
     if (out.goal_reached && !reported_reached_)
@@ -202,14 +234,30 @@ private:
         ctrl_->clearGoal();
     }
     const ros::Time now = ros::Time::now();
-    if (!out.planned_path_px.empty())
-      publishPath(frame, out.planned_path_px, now);
-    if (visualize_ && !out.sample_paths_px.empty())
-      publishRollouts(frame, out.sample_paths_px, now);
+    if (env && !out.planned_path.empty())
+      publishPath(*env, out.planned_path, now);
+    if (env && visualize_ && !out.sample_paths.empty())
+      publishRollouts(*env, out.sample_paths, now);
     publishStatus(out, now);
   }
 
-  void publishPath(const pldm::env::TwoRoomsFrame& frame, const std::vector<std::array<float, 2>>& px,
+  void publishCommand(pldm::plan::CommandKind kind, double x, double y)
+  {
+    if (kind == pldm::plan::CommandKind::kAcceleration)
+    {
+      geometry_msgs::Accel a;
+      a.linear.x = x;
+      a.linear.y = y;
+      accel_pub_.publish(a);
+      return;
+    }
+    geometry_msgs::Twist t;
+    t.linear.x = x;
+    t.linear.y = y;
+    cmd_pub_.publish(t);
+  }
+
+  void publishPath(const pldm::plan::MpcEnv& env, const std::vector<std::array<float, 2>>& px,
                    const ros::Time& now)
   {
     nav_msgs::Path path;
@@ -219,7 +267,7 @@ private:
     {
       geometry_msgs::PoseStamped ps;
       ps.header = path.header;
-      const Eigen::Vector2d m = frame.toMap({p[0], p[1]});
+      const Eigen::Vector2d m = env.envToMap({p[0], p[1]});
       ps.pose.position.x = m.x();
       ps.pose.position.y = m.y();
       ps.pose.orientation.w = 1.0;
@@ -228,7 +276,7 @@ private:
     path_pub_.publish(path);
   }
 
-  void publishRollouts(const pldm::env::TwoRoomsFrame& frame,
+  void publishRollouts(const pldm::plan::MpcEnv& env,
                        const std::vector<std::vector<std::array<float, 2>>>& paths, const ros::Time& now)
   {
     visualization_msgs::MarkerArray arr;
@@ -245,14 +293,14 @@ private:
       m.type = visualization_msgs::Marker::LINE_STRIP;
       m.action = visualization_msgs::Marker::ADD;
       m.pose.orientation.w = 1.0;
-      m.scale.x = 0.2 * mpp_;
+      m.scale.x = 0.02;
       m.color.r = 0.2f;
       m.color.g = 0.6f;
       m.color.b = 1.0f;
       m.color.a = 0.5f;
       for (const auto& p : paths[i])
       {
-        const Eigen::Vector2d q = frame.toMap({p[0], p[1]});
+        const Eigen::Vector2d q = env.envToMap({p[0], p[1]});
         geometry_msgs::Point pt;
         pt.x = q.x();
         pt.y = q.y();
@@ -277,7 +325,7 @@ private:
     st.checkpoint = ctrl_->checkpointPath();
     st.goal_reached = out.goal_reached;
     st.latent_distance = out.latent_distance;
-    st.probe_distance = out.probe_distance_px * mpp_;
+    st.probe_distance = out.probe_distance_m;
     if (out.replanned)
       last_replan_ms_ = out.replan_ms;
     st.replan_ms = last_replan_ms_;
@@ -292,21 +340,21 @@ private:
   std::string targetObservation(const geometry_msgs::PoseStamped& pose, const sensor_msgs::Image& image,
                                 std::vector<uint8_t>* obs, std::array<double, 2>* px)
   {
-    if (!ctrl_->loaded())
+    const auto env = ctrl_->env();
+    if (!env)
       return "no checkpoint loaded: call load_checkpoint first";
     Eigen::Vector2d xy;
     std::string why = poseToMap(pose, map_frame_, &xy);
     if (!why.empty())
       return why;
-    const pldm::env::TwoRoomsFrame frame{ctrl_->geometry(), mpp_};
-    why = frame.checkPosition(xy);
+    why = env->checkPosition(xy);
     if (!why.empty())
       return why;
-    const Eigen::Vector2d p = frame.toPixel(xy);
+    const Eigen::Vector2d p = env->mapToEnv(xy);
     *px = {p.x(), p.y()};
     if (!image.data.empty())
     {
-      why = imageToObservation(image, frame.geometry.img_size, obs);
+      why = imageToChannelsFirst(image, env->channels(), env->imageSize(), obs);
       return why.empty() ? "" : "goal image: " + why;
     }
     pldm::RenderObservation srv;
@@ -317,7 +365,7 @@ private:
       return fmt::format("the render service {} failed", render_service_);
     if (!srv.response.success)
       return "the simulator could not render the goal: " + srv.response.message;
-    why = imageToObservation(srv.response.observation, frame.geometry.img_size, obs);
+    why = imageToChannelsFirst(srv.response.observation, env->channels(), env->imageSize(), obs);
     return why.empty() ? "" : "rendered goal: " + why;
   }
 
@@ -331,8 +379,8 @@ private:
       avoid_sub_.shutdown();
       const auto r = ctrl_->setGoal(obs, px);
       res.success = r.success;
-      res.message = r.success ? fmt::format("goal set at ({:.3f}, {:.3f}) m", req.goal.pose.position.x,
-                                            req.goal.pose.position.y)
+      res.message = r.success ? fmt::format("{} goal set at ({:.3f}, {:.3f}) m", ctrl_->env()->name(),
+                                            req.goal.pose.position.x, req.goal.pose.position.y)
                               : r.message;
       if (r.success)
         reported_reached_ = false;
@@ -406,17 +454,19 @@ private:
 
   ros::NodeHandle nh_, pnh_;
   std::unique_ptr<pldm::plan::MpcController> ctrl_;
-  double mpp_ = 0.1, sim_rate_ = 10.0, rate_ = 10.0, observation_timeout_ = 1.0;
+  double rate_ = 10.0, observation_timeout_ = 1.0;
   bool visualize_ = false, stop_when_reached_ = false;
   int visualize_samples_ = 16;
   std::string map_frame_, render_service_;
   std::mutex obs_mutex_;
   sensor_msgs::ImageConstPtr last_obs_;
+  std::vector<std::pair<ros::Time, std::array<float, 2>>> velocities_;  // recent odom twists, oldest first
   bool was_active_ = false;         // control thread only
+  pldm::plan::CommandKind last_kind_ = pldm::plan::CommandKind::kVelocity;  // control thread only
   std::atomic<bool> reported_reached_{false};  // set by the control thread, reset by set_goal
   double last_replan_ms_ = 0.0;     // control thread only
-  ros::Publisher cmd_pub_, status_pub_, path_pub_, marker_pub_;
-  ros::Subscriber obs_sub_, avoid_sub_;
+  ros::Publisher cmd_pub_, accel_pub_, status_pub_, path_pub_, marker_pub_;
+  ros::Subscriber obs_sub_, odom_sub_, avoid_sub_;
   ros::ServiceServer goal_srv_, avoid_srv_, clear_srv_, load_srv_;
   ros::ServiceClient render_client_;
   boost::recursive_mutex reconfigure_mutex_;

@@ -1,12 +1,14 @@
 // world_model_trainer: the actionlib server of pldm/TrainWorldModel. A thin adapter over pldm::train::Trainer
 // (which has the stop flag and the progress callback): bags are converted with the core's stream rules, the
-// progress lines become feedback, and a preemption request stops training, which saves a checkpoint.
+// progress lines become feedback, and a preemption request stops training, which saves a checkpoint. Trains every
+// environment pldm_train does (two_rooms, point_maze).
 //
 // Action: ~train (pldm/TrainWorldModelAction). Parameters: ~metres_per_pixel, ~sim_rate, ~odom_topic,
 // ~applied_topic (how bag files are read), ~split_length (bag trajectories are cut into pieces of this many rows).
 
 #include "bag_stream.h"
 
+#include "pldm/train/maze_data_source.h"
 #include "pldm/train/trainer.h"
 
 #include <actionlib/server/simple_action_server.h>
@@ -67,6 +69,9 @@ private:
       auto cfg = pldm::train::TrainConfig::fromFile(goal->config);
       if (goal->max_steps > 0)
         cfg.optim.max_steps = goal->max_steps;
+      if ((!goal->dataset_files.empty() || !goal->bag_files.empty()) && cfg.env != "two_rooms")
+        throw std::runtime_error(fmt::format("dataset_files and bag_files are Two-Rooms data; config {} is for env {} "
+                                             "(its data: section names the data)", goal->config, cfg.env));
       if (!goal->dataset_files.empty() || !goal->bag_files.empty())
       {
         // Every named source is concatenated into one file in output_dir, which the Trainer then loads.
@@ -96,7 +101,7 @@ private:
                  static_cast<long>(all.numTrajectories()), static_cast<long>(all.rows()), goal->dataset_files.size(),
                  goal->bag_files.size());
       }
-      pldm::train::Trainer trainer(cfg, goal->output_dir, goal->resume);
+      pldm::train::Trainer trainer(cfg, goal->output_dir, goal->resume, pldm::train::makeAnyDataSource);
       const auto r = trainer.run(&stop_, [this](const pldm::train::TrainProgress& p) {
         pldm::TrainWorldModelFeedback fb;
         fb.step = p.step;

@@ -109,9 +109,9 @@ TEST(MpcController, ValidatesTargetsAndObservations)
   const auto out = c.tick(obs.data(), obs.size());
   ASSERT_TRUE(out.active) << out.error;
   EXPECT_TRUE(out.replanned);
-  EXPECT_TRUE(std::isfinite(out.action_px[0]) && std::isfinite(out.action_px[1]));
+  EXPECT_TRUE(std::isfinite(out.action[0]) && std::isfinite(out.action[1]));
   EXPECT_TRUE(std::isfinite(out.latent_distance));
-  EXPECT_FALSE(std::isfinite(out.probe_distance_px)) << "no probe";
+  EXPECT_FALSE(std::isfinite(out.probe_distance_m)) << "no probe";
   EXPECT_EQ(out.steps, 1);
   c.clearGoal();
   EXPECT_FALSE(c.tick(obs.data(), obs.size()).active);

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# ctest fixture: trains the small model the controller rostests use (test/ros/ros_test_train.yaml, ~30 s).
-# Usage: train_test_model.sh <pldm_train binary> <output dir>. Retrains from scratch every run.
+# ctest fixture: trains a small model the rostests use, from scratch on every run.
+# Usage: train_test_model.sh <pldm_train binary> <output dir> [config in test/ros/, default ros_test_train.yaml]
+# (ros_test_train.yaml: the Two-Rooms controller tests' model, ~30 s; maze_test_train.yaml: the maze's, ~2 min).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 rm -rf "$2"
-"$1" --config "$here/ros_test_train.yaml" --output "$2" --threads 1 >/dev/null
+"$1" --config "$here/${3:-ros_test_train.yaml}" --output "$2" --threads 1 >/dev/null
 test -f "$2/checkpoint.pt" && test -f "$2/probe.pt"
 echo "trained $2/checkpoint.pt"

@@ -2,6 +2,8 @@
 /// @file mpc_controller.h
 /// A thread-safe receding-horizon controller for one robot: a loaded checkpoint (model, normaliser, optional
 /// probe), an MPPI planner and a goal or avoid target. The ROS-free logic behind the `pldm_controller` node.
+/// The environment-specific part (observation format, units, commands) is the checkpoint's MpcEnv (mpc_env.h):
+/// Two-Rooms and Diverse PointMaze checkpoints both run, and a load may switch between them.
 ///
 /// Threading: tick() may run on one thread while every other call runs on others. loadCheckpoint() builds the new
 /// model outside any lock the control tick takes and then swaps a pointer, so a tick in progress finishes with the
@@ -9,6 +11,7 @@
 /// header is deliberately torch-free, so adapters that include it compile quickly.
 
 #include "pldm/env/two_rooms.h"
+#include "pldm/plan/mpc_env.h"
 
 #include <array>
 #include <cstdint>
@@ -34,10 +37,12 @@ struct MpcSettings
   int replan_every = 1;         ///< ticks between re-plans; the plan's next action is executed in between
   double uncertainty_weight = 0.0;
   std::string warm_start = "shift";  ///< shift (receding horizon), reference or none; see MppiConfig
-  double goal_tolerance_px = 1.41421356237;  ///< goal reached when the probe puts the robot this close to the goal
+  double goal_tolerance_m = 0.0;   ///< goal reached when the probe puts the robot this close (m); 0 = the env's
+                                   ///< success distance (Two-Rooms sqrt(2) px, the maze 0.5 m)
   double latent_tolerance = 0.05;  ///< without a probe: goal reached when the latent goal cost falls below this
   int visualize_samples = 0;       ///< sampled rollouts decoded through the probe per re-plan (0 = none)
   uint64_t seed = 0;
+  MpcUnits units;                  ///< Two-Rooms scales, read when a checkpoint is loaded
 
   /// Empty if every field is in range, else the first problem in words.
   std::string check() const;
@@ -62,18 +67,19 @@ struct MpcResult
 struct MpcOutput
 {
   bool active = false;                     ///< false: no model, idle or an error; the command is zero
-  std::array<double, 2> action_px{0.0, 0.0};  ///< displacement for the next step, pixels (x column, y row)
+  std::array<double, 2> action{0.0, 0.0};  ///< the next step's action, env units (Two-Rooms px; maze control)
+  std::array<double, 2> command{0.0, 0.0}; ///< the same as the robot's command (MpcEnv::actionToCommand)
   bool replanned = false;
   double replan_ms = 0.0;                  ///< encode + plan time of this tick's re-plan (0 if none)
   double latent_distance = std::numeric_limits<double>::quiet_NaN();  ///< mean squared latent error to the target
-  double probe_distance_px = std::numeric_limits<double>::quiet_NaN();  ///< probe position to target, pixels
-  std::array<double, 2> probe_position_px{std::numeric_limits<double>::quiet_NaN(),
-                                          std::numeric_limits<double>::quiet_NaN()};
+  double probe_distance_m = std::numeric_limits<double>::quiet_NaN();  ///< probe position to target, metres
+  std::array<double, 2> probe_position{std::numeric_limits<double>::quiet_NaN(),
+                                       std::numeric_limits<double>::quiet_NaN()};  ///< env units
   bool goal_reached = false;               ///< latched once per goal
   int64_t steps = 0;                       ///< ticks since the target was set
   int horizon = 0, samples = 0;
-  std::vector<std::array<float, 2>> planned_path_px;  ///< nominal plan through the probe (re-plan ticks, probe only)
-  std::vector<std::vector<std::array<float, 2>>> sample_paths_px;  ///< sampled rollouts through the probe
+  std::vector<std::array<float, 2>> planned_path;  ///< nominal plan through the probe, env units (re-plan ticks)
+  std::vector<std::vector<std::array<float, 2>>> sample_paths;  ///< sampled rollouts through the probe, env units
   std::string error;                       ///< why the tick could not control (empty otherwise)
 };
 
@@ -88,8 +94,9 @@ public:
   /// Loads `path` (and `probe.pt` beside it, if present). On any problem returns success = false and keeps the
   /// current model. `summary_json` receives the checkpoint's resolved config summary.
   MpcResult loadCheckpoint(const std::string& path, std::string* summary_json = nullptr);
-  /// Sets a goal observation (2 x H x W bytes, channels first) and, optionally, its true pixel position (for the
-  /// probe distance and goal-reached test). Needs a loaded model; validates the size and contents.
+  /// Sets a goal observation (the env's channels x H x W bytes, channels first) and, optionally, its true position
+  /// in env units (for the probe distance and goal-reached test). Needs a loaded model; validates the size and
+  /// contents. The goal is encoded at rest (zero proprio inputs), as the maze protocol does.
   MpcResult setGoal(const std::vector<uint8_t>& observation, const std::optional<std::array<double, 2>>& goal_px);
   /// Sets (or, with `update_only` in avoid mode, moves) the target to stay away from.
   MpcResult setAvoid(const std::vector<uint8_t>& observation, const std::optional<std::array<double, 2>>& target_px,
@@ -100,15 +107,18 @@ public:
   MpcResult updateSettings(const MpcSettings& settings);
   MpcSettings settings() const;
 
-  /// One control step from the current observation (2 x H x W bytes, channels first).
-  MpcOutput tick(const uint8_t* observation, size_t size);
+  /// One control step from the current observation (channels first) and, for envs with proprio inputs (the maze:
+  /// the velocity, m/s), those values.
+  MpcOutput tick(const uint8_t* observation, size_t size, const std::vector<float>& proprio = {});
 
   bool loaded() const;
   bool hasProbe() const;
   std::string checkpointPath() const;
   std::string summaryJson() const;
   MpcMode mode() const;
-  /// The layout the loaded model was trained on (the default layout if none is loaded).
+  /// The loaded checkpoint's environment conventions (null if none is loaded).
+  std::shared_ptr<const MpcEnv> env() const;
+  /// The Two-Rooms layout the loaded model was trained on (the default layout if none, or a maze, is loaded).
   env::TwoRoomsGeometry geometry() const;
   /// Bytes of one observation for the loaded model (0 if none).
   int64_t observationSize() const;

@@ -1,0 +1,8 @@
+# MppiConfig keys of the maze protocol that pldm_controller has no parameter for (pldm_reference.md 5.8; the same
+# values as config/point_maze/eval/mpc_heldout.yaml). samples, horizon, lambda, noise, warm start and seed come from
+# the controller's parameters.
+planner:
+  iterations: 1
+  min_step: 0.0         # action-norm bound [0, 1] in raw control units (identity normaliser)
+  max_step: 1.0
+  init_random_rows: 15

@@ -1,0 +1,142 @@
+#pragma once
+/// @file mpc_env.h
+/// The environment-specific part of the MPC controller, one small class per environment: what an observation is,
+/// how it becomes the model's input, which units positions and actions have, and what command a planned action
+/// becomes. MpcController picks one from the checkpoint's `env` at load time, so neither the controller nor the
+/// `pldm_controller` node branches on the environment. Torch-free (adapters include it).
+///
+/// Positions: the controller works in the environment's own units (Two-Rooms pixels with y down, maze qpos); the
+/// map frame is metres (REP-103). Commands: Two-Rooms plans displacements per step and commands a velocity (m/s);
+/// the maze plans actuator controls in [-1, 1] and commands them as they are.
+
+#include "pldm/data/window_loader.h"
+#include "pldm/env/two_rooms.h"
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pldm
+{
+namespace plan
+{
+/// What the robot's command means.
+enum class CommandKind
+{
+  kVelocity,      ///< geometry_msgs/Twist linear x, y in m/s (map axes)
+  kAcceleration,  ///< geometry_msgs/Accel linear x, y: the actuator controls in [-1, 1] (map axes)
+};
+
+/// Scales the Two-Rooms controller needs from the robot's side (the maze has fixed units).
+struct MpcUnits
+{
+  double metres_per_pixel = 0.1;  ///< Two-Rooms map scale (must equal the simulator's)
+  double sim_rate = 10.0;         ///< Two-Rooms simulator steps per second: px per step -> m/s
+};
+
+/// One environment's conventions for the controller. Immutable once built.
+class MpcEnv
+{
+public:
+  virtual ~MpcEnv() = default;
+  /// The checkpoint's `env` ("two_rooms", "point_maze").
+  virtual std::string name() const = 0;
+  /// Observation channels and side (channels first, uint8).
+  virtual int channels() const = 0;
+  virtual int imageSize() const = 0;
+  int64_t observationSize() const { return static_cast<int64_t>(channels()) * imageSize() * imageSize(); }
+  /// Proprioceptive inputs the model takes beside the image (the maze: the velocity, 2), 0 if none.
+  virtual int proprioDim() const { return 0; }
+  virtual CommandKind commandKind() const = 0;
+  /// Map metres -> environment position units, and back.
+  virtual Eigen::Vector2d mapToEnv(const Eigen::Vector2d& map_xy) const = 0;
+  virtual Eigen::Vector2d envToMap(const Eigen::Vector2d& env_xy) const = 0;
+  /// Metres per environment position unit (for distances).
+  virtual double metresPerUnit() const = 0;
+  /// The goal tolerance (m) when none is configured: the environment's success distance.
+  virtual double defaultGoalTolerance() const = 0;
+  /// Empty if a target at this map position is acceptable as far as the controller can tell, else why not.
+  virtual std::string checkPosition(const Eigen::Vector2d& map_xy) const = 0;
+  /// A planned action (environment units) -> the command to publish (see CommandKind).
+  virtual Eigen::Vector2d actionToCommand(const std::array<double, 2>& action) const = 0;
+  /// Empty if `obs` (observationSize() bytes) can be a target, else why not (e.g. no robot in it).
+  virtual std::string checkTarget(const std::vector<uint8_t>& obs) const = 0;
+  /// An observation the model must encode to finite latents (the load-time dry run).
+  virtual std::vector<uint8_t> sampleObservation() const = 0;
+  /// Fills the model's image input (observationSize() floats) from a channels-first uint8 observation.
+  virtual void modelInput(const uint8_t* obs, float* out) const = 0;
+  /// What to put in the checkpoint summary about the environment (geometry, layout conventions).
+  virtual nlohmann::json summary() const = 0;
+};
+
+/// Two-Rooms: 2-channel 65 px observations normalised by the checkpoint's normaliser, pixel positions, velocity
+/// commands.
+class TwoRoomsMpcEnv : public MpcEnv
+{
+public:
+  TwoRoomsMpcEnv(const env::TwoRoomsGeometry& geometry, const data::Normalizer& normalizer, const MpcUnits& units);
+  std::string name() const override { return "two_rooms"; }
+  int channels() const override { return 2; }
+  int imageSize() const override { return geometry_.img_size; }
+  CommandKind commandKind() const override { return CommandKind::kVelocity; }
+  Eigen::Vector2d mapToEnv(const Eigen::Vector2d& map_xy) const override;
+  Eigen::Vector2d envToMap(const Eigen::Vector2d& env_xy) const override;
+  double metresPerUnit() const override { return units_.metres_per_pixel; }
+  double defaultGoalTolerance() const override;
+  std::string checkPosition(const Eigen::Vector2d& map_xy) const override;
+  Eigen::Vector2d actionToCommand(const std::array<double, 2>& action) const override;
+  std::string checkTarget(const std::vector<uint8_t>& obs) const override;
+  std::vector<uint8_t> sampleObservation() const override;
+  void modelInput(const uint8_t* obs, float* out) const override;
+  nlohmann::json summary() const override;
+  const env::TwoRoomsGeometry& geometry() const { return geometry_; }
+
+private:
+  env::TwoRoomsGeometry geometry_;
+  data::Normalizer normalizer_;
+  MpcUnits units_;
+};
+
+/// Diverse PointMaze: 3 x 64 x 64 RGB frames (raw pixels: the maze's identity normaliser) plus the velocity,
+/// qpos positions (map = qpos + 1.2 m), actuator-control commands. The layout is the simulator's business: the
+/// controller only checks that a target lies inside the 6 x 6 grid's interior (the render service checks the rest).
+class PointMazeMpcEnv : public MpcEnv
+{
+public:
+  /// `image_size` is the model's; `success_distance` the physics' (0.5).
+  PointMazeMpcEnv(int image_size, double success_distance);
+  std::string name() const override { return "point_maze"; }
+  int channels() const override { return 3; }
+  int imageSize() const override { return image_size_; }
+  int proprioDim() const override { return 2; }
+  CommandKind commandKind() const override { return CommandKind::kAcceleration; }
+  Eigen::Vector2d mapToEnv(const Eigen::Vector2d& map_xy) const override;
+  Eigen::Vector2d envToMap(const Eigen::Vector2d& env_xy) const override;
+  double metresPerUnit() const override { return 1.0; }
+  double defaultGoalTolerance() const override { return success_distance_; }
+  std::string checkPosition(const Eigen::Vector2d& map_xy) const override;
+  Eigen::Vector2d actionToCommand(const std::array<double, 2>& action) const override;
+  std::string checkTarget(const std::vector<uint8_t>& obs) const override;
+  std::vector<uint8_t> sampleObservation() const override;
+  void modelInput(const uint8_t* obs, float* out) const override;
+  nlohmann::json summary() const override;
+
+private:
+  int image_size_;
+  double success_distance_;
+};
+
+/// Builds the environment of a checkpoint from its `env` and resolved config (checkpoint metadata), checking that
+/// the model's input and action sizes fit it. Throws std::runtime_error naming the problem (unknown env, a config
+/// without the env's section, a model of another shape).
+std::shared_ptr<const MpcEnv> makeMpcEnv(const std::string& env, const nlohmann::json& config,
+                                         const data::Normalizer& normalizer, int input_channels, int image_size,
+                                         int action_dim, int proprio_dim, const MpcUnits& units);
+
+}  // namespace plan
+}  // namespace pldm
