@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <geometry_msgs/Accel.h>
+#include <geometry_msgs/AccelStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <pldm/ControllerStatus.h>
@@ -43,6 +44,8 @@ protected:
     accel_sub_ = nh_.subscribe("cmd_accel", 200, &MazeTest::onAccel, this);
     status_sub_ = nh_.subscribe("/pldm_controller/status", 100, &MazeTest::onStatus, this);
     layout_sub_ = nh_.subscribe("/point_maze_sim/layout", 5, &MazeTest::onLayout, this);
+    applied_sub_ = nh_.subscribe("applied_cmd", 200, &MazeTest::onApplied, this);
+    accel_pub_ = nh_.advertise<geometry_msgs::Accel>("cmd_accel", 10);
     for (const char* s : {"/pldm_controller/set_goal", "/pldm_controller/clear_goal", "/point_maze_sim/teleport",
                           "/point_maze_sim/load_layout", "/point_maze_sim/render_observation"})
       ASSERT_TRUE(ros::service::waitForService(s, ros::Duration(60))) << s;
@@ -53,7 +56,7 @@ protected:
   {
     std_srvs::Trigger t;
     ros::service::call("/pldm_controller/clear_goal", t);
-    for (auto* s : {&odom_sub_, &obs_sub_, &accel_sub_, &status_sub_, &layout_sub_})
+    for (auto* s : {&odom_sub_, &obs_sub_, &accel_sub_, &status_sub_, &layout_sub_, &applied_sub_})
       s->shutdown();
   }
 
@@ -84,6 +87,24 @@ protected:
   {
     std::lock_guard<std::mutex> lock(m_);
     layout_ = s.data;
+  }
+  void onApplied(const geometry_msgs::AccelStamped& a)
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    applied_y_.push_back(a.accel.linear.y);
+  }
+  size_t appliedCount()
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    return applied_y_.size();
+  }
+  double maxAppliedY(size_t from)
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    double m = -1e9;
+    for (size_t i = from; i < applied_y_.size(); ++i)
+      m = std::max(m, applied_y_[i]);
+    return m;
   }
   bool hasStatus()
   {
@@ -132,7 +153,9 @@ protected:
   }
 
   ros::NodeHandle nh_;
-  ros::Subscriber odom_sub_, obs_sub_, accel_sub_, status_sub_, layout_sub_;
+  ros::Subscriber odom_sub_, obs_sub_, accel_sub_, status_sub_, layout_sub_, applied_sub_;
+  ros::Publisher accel_pub_;
+  std::vector<double> applied_y_;
   std::mutex m_;
   std::vector<nav_msgs::Odometry> odom_;
   sensor_msgs::Image obs_;
@@ -193,9 +216,24 @@ TEST_F(MazeTest, SimulatorTopicsAndServices)
   ASSERT_TRUE(ros::service::call("/point_maze_sim/render_observation", ro));
   EXPECT_FALSE(ro.response.success);
 
-  // With no commands the watchdog holds the agent at the start (the goal below is not reached by drifting).
+  // With no commands the watchdog holds the agent at the start (the goals below are not reached by drifting).
   ros::WallDuration(1.5).sleep();
   EXPECT_LT((position() - kStart).norm(), 1e-3);
+
+  // cmd_accel (the controller is idle): a non-finite command is ignored, an over-large one clipped to [-1, 1].
+  geometry_msgs::Accel a;
+  a.linear.x = NAN;
+  for (int i = 0; i < 5; ++i, ros::WallDuration(0.1).sleep())
+    accel_pub_.publish(a);
+  EXPECT_LT((position() - kStart).norm(), 1e-3) << "a NaN command moved the agent";
+  a.linear.x = 0.0;
+  a.linear.y = 5.0;  // +y along the open corridor of row 1
+  const size_t before = appliedCount();
+  for (int i = 0; i < 5; ++i, ros::WallDuration(0.1).sleep())
+    accel_pub_.publish(a);
+  EXPECT_TRUE(waitFor([&] { return maxAppliedY(before) > 0.0; }, 2.0)) << "the command was not applied";
+  EXPECT_DOUBLE_EQ(maxAppliedY(before), 1.0) << "clipped to the control bound";
+  EXPECT_GT(position().y(), kStart.y());
 }
 
 TEST_F(MazeTest, ReachesEasyGoalsOnAHeldOutLayout)
@@ -217,9 +255,10 @@ TEST_F(MazeTest, ReachesEasyGoalsOnAHeldOutLayout)
   EXPECT_NE(g.message.find("wall"), std::string::npos) << g.message;
   EXPECT_EQ(lastStatus().mode_name, "idle");
 
-  // Three goals 2-3 cells away along straight corridors of the layout (map = cell (i, j) at (i + 1, j + 1)). With
-  // the maze protocol's 200-step budget the fixture's model reached each of them in 17-27 steps in pldm_eval_maze,
-  // and the same model after 1 training step reached none (closest approaches 2.0, 2.0 and 2.6 m).
+  // Three goals 2-3 cells away along straight corridors of the layout (map = cell (i, j) at (i + 1, j + 1)). Within
+  // the maze protocol's 200-step budget a model of the fixture's recipe reached each of them in 17-27 steps in
+  // pldm_eval_maze, and here 3/3 and 2/3 in two runs (12-71 steps); the same recipe stopped after 1 training step
+  // reached none, here or in pldm_eval_maze (closest approaches 1.8-3.0 m), so this test fails without planning.
   struct Trial
   {
     Eigen::Vector2d start, goal;
