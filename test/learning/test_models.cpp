@@ -148,8 +148,12 @@ TEST(Losses, ChunkedPredictionsAreComparedWithEveryCthEncoding)
   JepaLoss loss(cfg, std::vector<int64_t>{2}, 2);
   const auto out = loss->forward(z, zhat, torch::zeros({4, 2, 2}));
   for (const auto& kv : out.terms)
+  {
     if (kv.first == "sim")
+    {
       EXPECT_NEAR(kv.second.item<double>(), (1.0 + 9.0) / 2.0, 1e-6);  // mean of errors 1 (frame 2) and 9 (frame 4)
+    }
+  }
   EXPECT_THROW(loss->forward(z, torch::zeros({1, 4, 2, 2}), torch::zeros({4, 2, 2})), std::invalid_argument);
 }
 
@@ -211,8 +215,12 @@ TEST(Losses, EveryTermByHand)
   for (int t = 0; t < 3; ++t)
     cov_all += covarianceLoss(z[t]).item<double>();
   for (const auto& kv : out_all.terms)
+  {
     if (kv.first == "cov")
+    {
       EXPECT_NEAR(kv.second.item<double>(), cov_all / 3.0, 1e-5);
+    }
+  }
 }
 
 TEST(Losses, IdmHeadIsFrozenByDefaultAndTrainedOnRequest)
@@ -268,9 +276,13 @@ TEST(Losses, MazePropioAndSpatialIdm)
   for (const auto& kv : out.terms)
   {
     if (kv.first == "propio")
+    {
       EXPECT_NEAR(kv.second.item<double>(), 1.0, 1e-5);
+    }
     if (kv.first == "sim")
+    {
       EXPECT_NEAR(kv.second.item<double>(), 0.0, 1e-6);  // obs channels identical
+    }
   }
 }
 
