@@ -1,8 +1,8 @@
-# The CPU-fast Two-Rooms world model (ours): a 3-layer strided CNN to a 32-d latent and a residual MLP predictor.
-# It trains and plans an order of magnitude faster than the paper's IMPALA + GRU on 2 CPU cores (docs/models.md).
-# Losses and normalisation are the reference's seqlen90_3M recipe except the time-similarity coefficient, which is
-# 10 instead of 0.74: at our short CPU schedule it is what gives the latent a goal cost that reaches across rooms
-# (medium-level success 65 % at 0.74, 85 % at 3, 95 % at 10; docs/evaluation.md has the sweep and its commands).
+# The CPU-fast Two-Rooms world model (ours): a 3-layer strided CNN to a 32-d latent and a residual MLP predictor that
+# takes 3 actions per call. It trains and plans an order of magnitude faster than the paper's IMPALA + GRU on 2 CPU
+# cores (docs/models.md). Losses and normalisation are the reference's seqlen90_3M recipe except the time-similarity
+# coefficient, 30 instead of 0.74: at our short CPU schedule it is what gives the latent a goal cost that follows the
+# path through the door (docs/evaluation.md has the sweep, the 3-seed results and their commands).
 name: fast
 env: two_rooms
 data:
@@ -21,13 +21,14 @@ model:
   fast_channels: 32
   ensemble: 1
   tie_ln: true        # the predictor's output LayerNorm is the encoder's (as the reference's tie_backbone_ln)
+  action_chunk: 3     # ours: one predictor call per 3 actions (a 96-step plan is 32 calls; it divides window - 1 = 15)
 loss:
   sim: 1.0
   std: 3.9843
   cov: 6.9238
   std_t: 0.24535
   cov_t: 0.0
-  sim_t: 10.0                # ours (reference 0.74242): see the header
+  sim_t: 30.0                # ours (reference 0.74242): see the header
   idm: 1.072
   var_cov_all_steps: false   # reference: t = 0 only (paper: every t)
   idm_trained: false         # reference: frozen random IDM head (paper: trained)
