@@ -2,8 +2,10 @@
 # CMakeLists.txt; every node is a thin wrapper over pldm_core / pldm_learning.
 set(PLDM_ROS_BIN ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
-# Message <-> core conversions and bag reading, shared by the nodes.
-add_library(pldm_ros_adapters src/ros/conversions.cpp src/ros/bag_stream.cpp)
+# Message <-> core conversions, bag reading, the simulator nodes' state publishing and service answers, and the
+# experiment runners' service calls and checkpoint training: shared by the nodes.
+add_library(pldm_ros_adapters src/ros/conversions.cpp src/ros/bag_stream.cpp src/ros/sim_node_util.cpp
+  src/ros/experiment_runner_util.cpp)
 target_include_directories(pldm_ros_adapters SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(pldm_ros_adapters PUBLIC pldm_core ${catkin_LIBRARIES} ${OpenCV_LIBS})
 add_dependencies(pldm_ros_adapters ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)

@@ -7,18 +7,17 @@
 // An episode ends when the robot is within ~success_distance (px) of the goal, or after ~max_steps simulator
 // steps (odom messages); unlike pldm_eval, which always runs the full budget, so min/final distances may differ.
 
+#include "experiment_runner_util.h"
+
 #include "pldm/eval/episode_tracker.h"
 #include "pldm/env/two_rooms_sim.h"
 
-#include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <pldm/ControllerStatus.h>
-#include <pldm/LoadCheckpoint.h>
 #include <pldm/SetGoal.h>
 #include <pldm/Teleport.h>
-#include <pldm/TrainWorldModelAction.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 
@@ -37,14 +36,9 @@ namespace pldm_ros
 class ExperimentRunner
 {
 public:
-  explicit ExperimentRunner(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh)
+  explicit ExperimentRunner(ros::NodeHandle& nh, ros::NodeHandle& pnh)
+    : nh_(nh), training_(checkpointSourceFromParams(pnh))
   {
-    pnh.param<std::string>("checkpoint", checkpoint_, "");
-    pnh.param<std::string>("train_config", train_config_, "");
-    pnh.param<std::string>("train_output", train_output_, "");
-    int max_train_steps = 0;
-    pnh.param("train_max_steps", max_train_steps, 0);
-    train_max_steps_ = max_train_steps;
     pnh.param("episodes", cfg_.episodes, 10);
     pnh.param<std::string>("level", cfg_.level, "easy");
     pnh.param("max_steps", cfg_.max_steps, 50);
@@ -59,7 +53,6 @@ public:
     pnh.param("metres_per_pixel", frame_.metres_per_pixel, 0.1);
     pnh.param<std::string>("controller", controller_, "/pldm_controller");
     pnh.param<std::string>("sim", sim_, "/two_rooms_sim");
-    pnh.param<std::string>("trainer_action", trainer_action_, "/world_model_trainer/train");
     if (cfg_.episodes < 1 || cfg_.max_steps < 1 || (cfg_.level != "easy" && cfg_.level != "medium"))
       throw std::invalid_argument("episodes and max_steps must be positive and level easy or medium");
     frame_.validate();
@@ -70,17 +63,12 @@ public:
 
   int run()
   {
-    const std::string ckpt = ensureCheckpoint();
+    const std::string ckpt = ensureCheckpoint(training_, kLogName, kWaitS);
     if (ckpt.empty())
       return 1;
-    pldm::LoadCheckpoint load;
-    load.request.path = ckpt;
-    if (!waitAndCall(controller_ + "/load_checkpoint", load) || !load.response.success)
-    {
-      ROS_ERROR("runner: load_checkpoint failed: %s", load.response.message.c_str());
+    nlohmann::json summary;
+    if (!loadIntoController(controller_, ckpt, kLogName, kWaitS, &summary))
       return 1;
-    }
-    const auto summary = nlohmann::json::parse(load.response.config_summary);
     frame_.geometry = pldm::env::TwoRoomsGeometry::fromJson(summary.at("geometry"));
 
     pldm::Rng rng(cfg_.seed);
@@ -109,67 +97,13 @@ public:
   }
 
 private:
-  template <typename Srv>
-  bool waitAndCall(const std::string& name, Srv& srv)
-  {
-    if (!ros::service::waitForService(name, ros::Duration(30.0)))
-    {
-      ROS_ERROR("runner: service %s is not available", name.c_str());
-      return false;
-    }
-    return ros::service::call(name, srv);
-  }
-
-  std::string ensureCheckpoint()
-  {
-    if (!checkpoint_.empty() && fs::exists(checkpoint_))
-      return checkpoint_;
-    if (train_config_.empty() || train_output_.empty())
-    {
-      ROS_ERROR("runner: checkpoint `%s` does not exist and no train_config/train_output is given",
-                checkpoint_.c_str());
-      return "";
-    }
-    const std::string trained = (fs::path(train_output_) / "checkpoint.pt").string();
-    if (fs::exists(trained))
-    {
-      ROS_INFO("runner: using the previously trained %s", trained.c_str());
-      return trained;
-    }
-    ROS_INFO("runner: no checkpoint: training %s into %s through %s", train_config_.c_str(), train_output_.c_str(),
-             trainer_action_.c_str());
-    actionlib::SimpleActionClient<pldm::TrainWorldModelAction> client(trainer_action_, true);
-    if (!client.waitForServer(ros::Duration(30.0)))
-    {
-      ROS_ERROR("runner: the trainer action %s is not available", trainer_action_.c_str());
-      return "";
-    }
-    pldm::TrainWorldModelGoal goal;
-    goal.config = train_config_;
-    goal.output_dir = train_output_;
-    goal.max_steps = train_max_steps_;
-    client.sendGoal(goal, {}, {}, [](const pldm::TrainWorldModelFeedbackConstPtr& fb) {
-      ROS_INFO_THROTTLE(5.0, "runner: training step %ld/%ld, %.1f steps/s, ETA %.0f s", static_cast<long>(fb->step),
-                        static_cast<long>(fb->total_steps), fb->steps_per_second, fb->eta_seconds);
-    });
-    while (ros::ok() && !client.waitForResult(ros::Duration(1.0)))
-    {
-    }
-    if (client.getState() != actionlib::SimpleClientGoalState::SUCCEEDED)
-    {
-      ROS_ERROR("runner: training did not succeed: %s", client.getState().getText().c_str());
-      return "";
-    }
-    return client.getResult()->checkpoint;
-  }
-
   pldm::eval::EpisodeRecord runEpisode(int index, const pldm::env::EpisodeSpec& spec)
   {
     std_srvs::Trigger clear;
-    waitAndCall(controller_ + "/clear_goal", clear);
+    waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
     pldm::Teleport tp;
     tp.request.pose = toPose(spec.start);
-    if (!waitAndCall(sim_ + "/teleport", tp) || !tp.response.success)
+    if (!waitAndCall(sim_ + "/teleport", tp, kLogName, kWaitS) || !tp.response.success)
       ROS_ERROR("runner: teleport failed: %s", tp.response.message.c_str());
     waitForPosition(spec.start);
     pldm::eval::EpisodeTracker tracker({spec.start.x(), spec.start.y()}, {spec.goal.x(), spec.goal.y()},
@@ -181,7 +115,7 @@ private:
     }
     pldm::SetGoal sg;
     sg.request.goal = toPose(spec.goal);
-    if (!waitAndCall(controller_ + "/set_goal", sg) || !sg.response.success)
+    if (!waitAndCall(controller_ + "/set_goal", sg, kLogName, kWaitS) || !sg.response.success)
       ROS_ERROR("runner: set_goal failed: %s", sg.response.message.c_str());
     {
       // Steps count from the accepted goal on, so the time the goal takes to render is not charged.
@@ -209,7 +143,7 @@ private:
       if (!planned_.empty())
         tracker.setPlannedPath(planned_);
     }
-    waitAndCall(controller_ + "/clear_goal", clear);
+    waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
     return tracker.record();
   }
 
@@ -305,8 +239,11 @@ private:
   }
 
   ros::NodeHandle nh_;
-  std::string checkpoint_, train_config_, train_output_, report_, controller_, sim_, trainer_action_;
-  int64_t train_max_steps_ = 0;
+  // The name this runner logs as, and how long it waits for a service or the trainer action.
+  static constexpr const char* kLogName = "runner";
+  static constexpr double kWaitS = 30.0;
+  CheckpointSource training_;
+  std::string report_, controller_, sim_;
   bool plot_ = true;
   pldm::eval::EvalConfig cfg_;
   pldm::env::TwoRoomsFrame frame_;
@@ -324,20 +261,5 @@ private:
 
 int main(int argc, char** argv)
 {
-  ros::init(argc, argv, "pldm_experiment_runner");
-  ros::NodeHandle nh, pnh("~");
-  int rc = 1;
-  try
-  {
-    ros::AsyncSpinner spinner(2);
-    spinner.start();
-    pldm_ros::ExperimentRunner runner(nh, pnh);
-    rc = runner.run();
-  }
-  catch (const std::exception& e)
-  {
-    ROS_FATAL("pldm_experiment_runner: %s", e.what());
-  }
-  ros::shutdown();
-  return rc;
+  return pldm_ros::runExperiment<pldm_ros::ExperimentRunner>(argc, argv, "pldm_experiment_runner");
 }

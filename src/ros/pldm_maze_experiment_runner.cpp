@@ -10,19 +10,18 @@
 // when the agent comes within the success distance (0.5 m) of the goal, or after ~max_steps agent steps (odom
 // messages; the protocol's 200).
 
+#include "experiment_runner_util.h"
+
 #include "pldm/env/maze_trials.h"
 #include "pldm/env/point_maze_sim.h"
 #include "pldm/eval/maze_eval.h"
 
-#include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <pldm/ControllerStatus.h>
-#include <pldm/LoadCheckpoint.h>
 #include <pldm/LoadLayout.h>
 #include <pldm/SetGoal.h>
 #include <pldm/Teleport.h>
-#include <pldm/TrainWorldModelAction.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 
@@ -41,12 +40,8 @@ namespace pldm_ros
 class MazeExperimentRunner
 {
 public:
-  MazeExperimentRunner(ros::NodeHandle& nh, ros::NodeHandle& pnh)
+  MazeExperimentRunner(ros::NodeHandle& nh, ros::NodeHandle& pnh) : training_(checkpointSourceFromParams(pnh))
   {
-    pnh.param<std::string>("checkpoint", checkpoint_, "");
-    pnh.param<std::string>("train_config", train_config_, "");
-    pnh.param<std::string>("train_output", train_output_, "");
-    pnh.param("train_max_steps", train_max_steps_, 0);
     pnh.param<std::string>("trials", trials_, "");
     pnh.param<std::string>("layout", layout_, "");
     pnh.param<std::string>("layouts_dir", layouts_dir_, "");
@@ -59,7 +54,6 @@ public:
     pnh.param("plot", plot_, true);
     pnh.param<std::string>("controller", controller_, "/pldm_controller");
     pnh.param<std::string>("sim", sim_, "/point_maze_sim");
-    pnh.param<std::string>("trainer_action", trainer_action_, "/world_model_trainer/train");
     if (episodes_ < 1 || max_steps_ < 1 || seed_ < 0 || !(success_distance_ > 0.0))
       throw std::invalid_argument("episodes and max_steps must be positive, seed >= 0 and success_distance > 0");
     trials_list_ = makeTrials();  // throws with the reason (bad layout, missing trial file)
@@ -69,17 +63,12 @@ public:
 
   int run()
   {
-    const std::string ckpt = ensureCheckpoint();
+    const std::string ckpt = ensureCheckpoint(training_, kLogName, kWaitS);
     if (ckpt.empty())
       return 1;
-    pldm::LoadCheckpoint load;
-    load.request.path = ckpt;
-    if (!waitAndCall(controller_ + "/load_checkpoint", load) || !load.response.success)
-    {
-      ROS_ERROR("maze runner: load_checkpoint failed: %s", load.response.message.c_str());
+    nlohmann::json summary;
+    if (!loadIntoController(controller_, ckpt, kLogName, kWaitS, &summary))
       return 1;
-    }
-    const auto summary = nlohmann::json::parse(load.response.config_summary);
     if (summary.value("env", "") != "point_maze")
     {
       ROS_ERROR("maze runner: %s is a %s checkpoint, not point_maze", ckpt.c_str(), summary.value("env", "?").c_str());
@@ -156,80 +145,25 @@ private:
     return pldm::env::generateTrials({layout}, train, tc, "layout", rng);
   }
 
-  template <typename Srv>
-  bool waitAndCall(const std::string& name, Srv& srv)
-  {
-    if (!ros::service::waitForService(name, ros::Duration(60.0)))
-    {
-      ROS_ERROR("maze runner: service %s is not available", name.c_str());
-      return false;
-    }
-    return ros::service::call(name, srv);
-  }
-
-  std::string ensureCheckpoint()
-  {
-    if (!checkpoint_.empty() && fs::exists(checkpoint_))
-      return checkpoint_;
-    if (train_config_.empty() || train_output_.empty())
-    {
-      ROS_ERROR("maze runner: checkpoint `%s` does not exist and no train_config/train_output is given",
-                checkpoint_.c_str());
-      return "";
-    }
-    const std::string trained = (fs::path(train_output_) / "checkpoint.pt").string();
-    if (fs::exists(trained))
-    {
-      ROS_INFO("maze runner: using the previously trained %s", trained.c_str());
-      return trained;
-    }
-    ROS_INFO("maze runner: no checkpoint: training %s into %s through %s", train_config_.c_str(),
-             train_output_.c_str(), trainer_action_.c_str());
-    actionlib::SimpleActionClient<pldm::TrainWorldModelAction> client(trainer_action_, true);
-    if (!client.waitForServer(ros::Duration(60.0)))
-    {
-      ROS_ERROR("maze runner: the trainer action %s is not available", trainer_action_.c_str());
-      return "";
-    }
-    pldm::TrainWorldModelGoal goal;
-    goal.config = train_config_;
-    goal.output_dir = train_output_;
-    goal.max_steps = train_max_steps_;
-    client.sendGoal(goal, {}, {}, [](const pldm::TrainWorldModelFeedbackConstPtr& fb) {
-      ROS_INFO_THROTTLE(5.0, "maze runner: training step %ld/%ld, %.1f steps/s, ETA %.0f s",
-                        static_cast<long>(fb->step), static_cast<long>(fb->total_steps), fb->steps_per_second,
-                        fb->eta_seconds);
-    });
-    while (ros::ok() && !client.waitForResult(ros::Duration(1.0)))
-    {
-    }
-    if (client.getState() != actionlib::SimpleClientGoalState::SUCCEEDED)
-    {
-      ROS_ERROR("maze runner: training did not succeed: %s", client.getState().getText().c_str());
-      return "";
-    }
-    return client.getResult()->checkpoint;
-  }
-
   pldm::eval::MazeTrialRecord runTrial(const pldm::env::MazeTrial& trial)
   {
     pldm::eval::MazeTrialRecord rec;
     rec.trial = trial;
     std_srvs::Trigger clear;
-    waitAndCall(controller_ + "/clear_goal", clear);
+    waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
     pldm::LoadLayout ll;
     ll.request.layout = trial.layout;
-    if (!waitAndCall(sim_ + "/load_layout", ll) || !ll.response.success)
+    if (!waitAndCall(sim_ + "/load_layout", ll, kLogName, kWaitS) || !ll.response.success)
       ROS_ERROR("maze runner: load_layout failed: %s", ll.response.message.c_str());
     const Eigen::Vector2d start = pldm::env::mazeQposToMap(trial.start), goal = pldm::env::mazeQposToMap(trial.goal);
     pldm::Teleport tp;
     tp.request.pose = toPose(start);
-    if (!waitAndCall(sim_ + "/teleport", tp) || !tp.response.success)
+    if (!waitAndCall(sim_ + "/teleport", tp, kLogName, kWaitS) || !tp.response.success)
       ROS_ERROR("maze runner: teleport failed: %s", tp.response.message.c_str());
     waitForPosition(start);
     pldm::SetGoal sg;
     sg.request.goal = toPose(goal);
-    if (!waitAndCall(controller_ + "/set_goal", sg) || !sg.response.success)
+    if (!waitAndCall(controller_ + "/set_goal", sg, kLogName, kWaitS) || !sg.response.success)
       ROS_ERROR("maze runner: set_goal failed: %s", sg.response.message.c_str());
     {
       // Steps count from the accepted goal on, so the time the goal takes to render is not charged.
@@ -268,7 +202,7 @@ private:
       std::lock_guard<std::mutex> lock(mutex_);
       recording_ = false;
     }
-    waitAndCall(controller_ + "/clear_goal", clear);
+    waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
     return rec;
   }
 
@@ -343,9 +277,12 @@ private:
     }
   }
 
-  std::string checkpoint_, train_config_, train_output_, trials_, layout_, layouts_dir_, train_layouts_, report_;
-  std::string controller_, sim_, trainer_action_, trial_source_;
-  int train_max_steps_ = 0, episodes_ = 10, max_steps_ = 200, seed_ = 0;
+  // The name this runner logs as, and how long it waits for a service or the trainer action.
+  static constexpr const char* kLogName = "maze runner";
+  static constexpr double kWaitS = 60.0;
+  CheckpointSource training_;
+  std::string trials_, layout_, layouts_dir_, train_layouts_, report_, controller_, sim_, trial_source_;
+  int episodes_ = 10, max_steps_ = 200, seed_ = 0;
   double success_distance_ = 0.5;
   bool plot_ = true;
   std::vector<pldm::env::MazeTrial> trials_list_;
@@ -362,20 +299,5 @@ private:
 
 int main(int argc, char** argv)
 {
-  ros::init(argc, argv, "pldm_maze_experiment_runner");
-  ros::NodeHandle nh, pnh("~");
-  int rc = 1;
-  try
-  {
-    ros::AsyncSpinner spinner(2);
-    spinner.start();
-    pldm_ros::MazeExperimentRunner runner(nh, pnh);
-    rc = runner.run();
-  }
-  catch (const std::exception& e)
-  {
-    ROS_FATAL("pldm_maze_experiment_runner: %s", e.what());
-  }
-  ros::shutdown();
-  return rc;
+  return pldm_ros::runExperiment<pldm_ros::MazeExperimentRunner>(argc, argv, "pldm_maze_experiment_runner");
 }

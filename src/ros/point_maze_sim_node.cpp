@@ -9,12 +9,12 @@
 // ~reset (std_srvs/Trigger), ~teleport (pldm/Teleport), ~render_observation (pldm/RenderObservation).
 
 #include "conversions.h"
+#include "sim_node_util.h"
 
 #include "pldm/env/point_maze_sim.h"
 
 #include <geometry_msgs/Accel.h>
 #include <geometry_msgs/AccelStamped.h>
-#include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <pldm/LoadLayout.h>
 #include <pldm/RenderObservation.h>
@@ -70,13 +70,7 @@ public:
     teleport_srv_ = pnh.advertiseService("teleport", &PointMazeSimNode::onTeleport, this);
     render_srv_ = pnh.advertiseService("render_observation", &PointMazeSimNode::onRender, this);
 
-    // The simulator is exact, so odom never drifts from map: map->odom is the identity (REP-105).
-    geometry_msgs::TransformStamped identity;
-    identity.header.stamp = ros::Time::now();
-    identity.header.frame_id = map_frame_;
-    identity.child_frame_id = odom_frame_;
-    identity.transform.rotation.w = 1.0;
-    static_tf_.sendTransform(identity);
+    sendIdentityMapToOdom(static_tf_, map_frame_, odom_frame_);
     publishLayout();
 
     state_stamp_ = ros::Time::now();
@@ -103,19 +97,15 @@ private:
     if (msg.linear.z != 0.0 || msg.angular.x != 0.0 || msg.angular.y != 0.0 || msg.angular.z != 0.0)
       ROS_WARN_THROTTLE(5.0, "point_maze_sim: cmd_accel linear.z and angular.* are ignored (a point mass)");
     const auto r = sim_->setCommand({msg.linear.x, msg.linear.y}, ros::Time::now().toSec());
-    if (!r.accepted)
-      ROS_WARN_THROTTLE(1.0, "point_maze_sim: %s", r.message.c_str());
-    else if (r.clipped)
-      ROS_WARN_THROTTLE(5.0, "point_maze_sim: %s", r.message.c_str());
+    warnCommandResult("point_maze_sim", r.accepted, r.clipped, r.message);
   }
 
   void onTimer(const ros::TimerEvent&)
   {
     const ros::Time now = ros::Time::now();
     const auto info = sim_->step(now.toSec());
-    if (info.watchdog_braking && !braking_)
-      ROS_WARN("point_maze_sim: no cmd_accel for %.2f s: braking", sim_->config().command_timeout_s);
-    braking_ = info.watchdog_braking;
+    warnWatchdogEdge("point_maze_sim", info.watchdog_braking, &braking_, "cmd_accel", sim_->config().command_timeout_s,
+                     "braking");
     geometry_msgs::AccelStamped applied;
     applied.header.stamp = state_stamp_;  // the state this control was applied from
     applied.header.frame_id = base_frame_;
@@ -128,27 +118,7 @@ private:
 
   void publishState(const ros::Time& stamp)
   {
-    const Eigen::Vector2d p = sim_->positionMap(), v = sim_->velocity();
-    geometry_msgs::TransformStamped tf;
-    tf.header.stamp = stamp;
-    tf.header.frame_id = odom_frame_;
-    tf.child_frame_id = base_frame_;
-    tf.transform.translation.x = p.x();
-    tf.transform.translation.y = p.y();
-    tf.transform.rotation.w = 1.0;
-    tf_.sendTransform(tf);
-
-    nav_msgs::Odometry odom;
-    odom.header.stamp = stamp;
-    odom.header.frame_id = odom_frame_;
-    odom.child_frame_id = base_frame_;
-    odom.pose.pose.position.x = p.x();
-    odom.pose.pose.position.y = p.y();
-    odom.pose.pose.orientation.w = 1.0;
-    odom.twist.twist.linear.x = v.x();
-    odom.twist.twist.linear.y = v.y();
-    odom_pub_.publish(odom);
-
+    publishPlanarOdometry(tf_, odom_pub_, stamp, odom_frame_, base_frame_, sim_->positionMap(), sim_->velocity());
     obs_pub_.publish(channelsFirstToImage(sim_->observation(), 3, sim_->imageSize(), stamp, base_frame_));
   }
 
@@ -196,49 +166,20 @@ private:
 
   bool onTeleport(pldm::Teleport::Request& req, pldm::Teleport::Response& res)
   {
-    Eigen::Vector2d xy;
-    res.message = poseToMap(req.pose, map_frame_, &xy);
-    if (res.message.empty())
-    {
-      try
-      {
-        sim_->teleport(xy);
-        state_stamp_ = ros::Time::now();
-        publishState(state_stamp_);
-        res.success = true;
-        res.message = "teleported";
-        return true;
-      }
-      catch (const std::exception& e)
-      {
-        res.message = e.what();
-      }
-    }
-    res.success = false;
-    ROS_WARN("point_maze_sim: teleport rejected: %s", res.message.c_str());
-    return true;
+    return answerPoseRequest(req.pose, map_frame_, res, "teleported", "point_maze_sim: teleport",
+                             [this](const Eigen::Vector2d& xy) {
+                               sim_->teleport(xy);
+                               state_stamp_ = ros::Time::now();
+                               publishState(state_stamp_);
+                             });
   }
 
   bool onRender(pldm::RenderObservation::Request& req, pldm::RenderObservation::Response& res)
   {
-    Eigen::Vector2d xy;
-    res.message = poseToMap(req.pose, map_frame_, &xy);
-    if (res.message.empty())
-    {
-      try
-      {
-        res.observation = channelsFirstToImage(sim_->renderAt(xy), 3, sim_->imageSize(), ros::Time::now(), map_frame_);
-        res.success = true;
-        res.message = "rendered";
-        return true;
-      }
-      catch (const std::exception& e)
-      {
-        res.message = e.what();
-      }
-    }
-    res.success = false;
-    return true;
+    // Rendering a hypothetical pose changes nothing, so a rejection is not logged.
+    return answerPoseRequest(req.pose, map_frame_, res, "rendered", "", [&](const Eigen::Vector2d& xy) {
+      res.observation = channelsFirstToImage(sim_->renderAt(xy), 3, sim_->imageSize(), ros::Time::now(), map_frame_);
+    });
   }
 
   std::unique_ptr<pldm::env::PointMazeSim> sim_;
@@ -257,17 +198,5 @@ private:
 
 int main(int argc, char** argv)
 {
-  ros::init(argc, argv, "point_maze_sim");
-  ros::NodeHandle nh, pnh("~");
-  try
-  {
-    pldm_ros::PointMazeSimNode node(nh, pnh);
-    ros::spin();  // one thread: callbacks never race on the simulator
-  }
-  catch (const std::exception& e)
-  {
-    ROS_FATAL("point_maze_sim: %s", e.what());
-    return 1;
-  }
-  return 0;
+  return pldm_ros::spinSimNode<pldm_ros::PointMazeSimNode>(argc, argv, "point_maze_sim");
 }

@@ -10,10 +10,10 @@
 // (pldm/RenderObservation).
 
 #include "conversions.h"
+#include "sim_node_util.h"
 
 #include "pldm/env/two_rooms_sim.h"
 
-#include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -69,14 +69,7 @@ public:
     teleport_srv_ = pnh.advertiseService("teleport", &TwoRoomsSimNode::onTeleport, this);
     render_srv_ = pnh.advertiseService("render_observation", &TwoRoomsSimNode::onRender, this);
 
-    // The simulator is exact, so odom never drifts from map: map->odom is the identity (REP-105).
-    geometry_msgs::TransformStamped identity;
-    identity.header.stamp = ros::Time::now();
-    identity.header.frame_id = map_frame_;
-    identity.child_frame_id = odom_frame_;
-    identity.transform.rotation.w = 1.0;
-    static_tf_.sendTransform(identity);
-    walls_pub_.publish(wallsMarker(identity.header.stamp));
+    walls_pub_.publish(wallsMarker(sendIdentityMapToOdom(static_tf_, map_frame_, odom_frame_)));
 
     state_stamp_ = ros::Time::now();
     publishState(state_stamp_);
@@ -92,19 +85,15 @@ private:
     if (msg.linear.z != 0.0 || msg.angular.z != 0.0)
       ROS_WARN_THROTTLE(5.0, "two_rooms_sim: cmd_vel linear.z and angular.* are ignored (a holonomic point robot)");
     const auto r = sim_->setCommand({msg.linear.x, msg.linear.y}, ros::Time::now().toSec());
-    if (!r.accepted)
-      ROS_WARN_THROTTLE(1.0, "two_rooms_sim: %s", r.message.c_str());
-    else if (r.clamped)
-      ROS_WARN_THROTTLE(5.0, "two_rooms_sim: %s", r.message.c_str());
+    warnCommandResult("two_rooms_sim", r.accepted, r.clamped, r.message);
   }
 
   void onTimer(const ros::TimerEvent&)
   {
     const ros::Time now = ros::Time::now();
     const auto info = sim_->step(now.toSec());
-    if (info.watchdog_stopped && !stopped_)
-      ROS_WARN("two_rooms_sim: no cmd_vel for %.2f s: stopping", sim_->config().command_timeout_s);
-    stopped_ = info.watchdog_stopped;
+    warnWatchdogEdge("two_rooms_sim", info.watchdog_stopped, &stopped_, "cmd_vel", sim_->config().command_timeout_s,
+                     "stopping");
     geometry_msgs::TwistStamped applied;
     applied.header.stamp = state_stamp_;  // the state this action was applied from
     applied.header.frame_id = base_frame_;
@@ -118,27 +107,7 @@ private:
 
   void publishState(const ros::Time& stamp)
   {
-    const Eigen::Vector2d p = sim_->positionMap(), v = sim_->lastVelocity();
-    geometry_msgs::TransformStamped tf;
-    tf.header.stamp = stamp;
-    tf.header.frame_id = odom_frame_;
-    tf.child_frame_id = base_frame_;
-    tf.transform.translation.x = p.x();
-    tf.transform.translation.y = p.y();
-    tf.transform.rotation.w = 1.0;
-    tf_.sendTransform(tf);
-
-    nav_msgs::Odometry odom;
-    odom.header.stamp = stamp;
-    odom.header.frame_id = odom_frame_;
-    odom.child_frame_id = base_frame_;
-    odom.pose.pose.position.x = p.x();
-    odom.pose.pose.position.y = p.y();
-    odom.pose.pose.orientation.w = 1.0;
-    odom.twist.twist.linear.x = v.x();
-    odom.twist.twist.linear.y = v.y();
-    odom_pub_.publish(odom);
-
+    publishPlanarOdometry(tf_, odom_pub_, stamp, odom_frame_, base_frame_, sim_->positionMap(), sim_->lastVelocity());
     const auto obs = sim_->observation();
     const int n = sim_->config().frame.geometry.img_size;
     obs_pub_.publish(observationToImage(obs, n, stamp, base_frame_));
@@ -192,51 +161,21 @@ private:
 
   bool onTeleport(pldm::Teleport::Request& req, pldm::Teleport::Response& res)
   {
-    Eigen::Vector2d xy;
-    res.message = poseToMap(req.pose, map_frame_, &xy);
-    if (res.message.empty())
-    {
-      try
-      {
-        sim_->teleport(xy);
-        state_stamp_ = ros::Time::now();
-        publishState(state_stamp_);
-        res.success = true;
-        res.message = "teleported";
-        return true;
-      }
-      catch (const std::exception& e)
-      {
-        res.message = e.what();
-      }
-    }
-    res.success = false;
-    ROS_WARN("two_rooms_sim: teleport rejected: %s", res.message.c_str());
-    return true;
+    return answerPoseRequest(req.pose, map_frame_, res, "teleported", "two_rooms_sim: teleport",
+                             [this](const Eigen::Vector2d& xy) {
+                               sim_->teleport(xy);
+                               state_stamp_ = ros::Time::now();
+                               publishState(state_stamp_);
+                             });
   }
 
   bool onRender(pldm::RenderObservation::Request& req, pldm::RenderObservation::Response& res)
   {
-    Eigen::Vector2d xy;
-    res.message = poseToMap(req.pose, map_frame_, &xy);
-    if (res.message.empty())
-    {
-      try
-      {
-        const auto obs = sim_->renderAt(xy);
-        res.observation =
-            observationToImage(obs, sim_->config().frame.geometry.img_size, ros::Time::now(), map_frame_);
-        res.success = true;
-        res.message = "rendered";
-        return true;
-      }
-      catch (const std::exception& e)
-      {
-        res.message = e.what();
-      }
-    }
-    res.success = false;
-    return true;
+    // Rendering a hypothetical pose changes nothing, so a rejection is not logged.
+    return answerPoseRequest(req.pose, map_frame_, res, "rendered", "", [&](const Eigen::Vector2d& xy) {
+      res.observation =
+          observationToImage(sim_->renderAt(xy), sim_->config().frame.geometry.img_size, ros::Time::now(), map_frame_);
+    });
   }
 
   std::unique_ptr<pldm::env::TwoRoomsSim> sim_;
@@ -256,17 +195,5 @@ private:
 
 int main(int argc, char** argv)
 {
-  ros::init(argc, argv, "two_rooms_sim");
-  ros::NodeHandle nh, pnh("~");
-  try
-  {
-    pldm_ros::TwoRoomsSimNode node(nh, pnh);
-    ros::spin();  // one thread: callbacks never race on the simulator
-  }
-  catch (const std::exception& e)
-  {
-    ROS_FATAL("two_rooms_sim: %s", e.what());
-    return 1;
-  }
-  return 0;
+  return pldm_ros::spinSimNode<pldm_ros::TwoRoomsSimNode>(argc, argv, "two_rooms_sim");
 }

@@ -3,14 +3,10 @@
 # trainer action), runs 2 trials on the held-out layout eval_40 #4, writes the report and its PNG, and records the bag.
 # Usage: run_maze_experiment.sh <output dir>. Runs its own master on a random port (never 11311).
 set -eo pipefail
-out="$1"
-rm -rf "$out"
-port=$((20000 + RANDOM % 20000))
-export ROS_MASTER_URI=http://localhost:$port ROS_HOSTNAME=localhost
-timeout 280 roslaunch -p "$port" pldm maze_experiment.launch output:="$out" episodes:=2 max_steps:=30 \
-  layout:=eval_40:4 train_max_steps:=50 rate:=10 > "$out.log" 2>&1 || { tail -40 "$out.log"; echo "roslaunch failed"; exit 1; }
-test -f "$out/model/checkpoint.pt" || { echo "no trained checkpoint"; exit 1; }
-test -f "$out/report.png" || { echo "no report.png"; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/experiment_test_lib.sh"
+pldm_test_setup "$1"
+pldm_test_launch 280 maze_experiment.launch episodes:=2 max_steps:=30 layout:=eval_40:4 train_max_steps:=50 rate:=10
+pldm_test_check_outputs
 python3 - "$out/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
@@ -21,8 +17,5 @@ assert ts[0]["layout"].split("\\")[1:5] == ["#OOOO#", "##O#O#", "##O#O#", "#OOOO
 assert 0.0 <= r["success_rate"] <= 1.0 and r["replan_calls"] > 0, r
 print("report ok:", r["success_rate"], r["replan_ms_median"])
 PY
-info="$(rosbag info "$out/experiment.bag")"
-for topic in /odom /applied_cmd /observation /cmd_accel /point_maze_sim/layout /pldm_controller/status; do
-  grep -q " $topic " <<< "$info" || { echo "$info"; echo "the bag lacks $topic"; exit 1; }
-done
+pldm_test_check_bag /odom /applied_cmd /observation /cmd_accel /point_maze_sim/layout /pldm_controller/status
 echo "maze experiment ok: $out"
