@@ -1,15 +1,17 @@
 #pragma once
 // Steps shared by the experiment runners (pldm_experiment_runner, pldm_maze_experiment_runner): calling a node's
-// service once it is up, and finding or training the checkpoint to evaluate. The runners differ in the environment
-// they score, not in how they talk to pldm_controller and world_model_trainer.
+// service once it is up, waiting on what the callbacks report, finding or training the checkpoint to evaluate and
+// loading it into pldm_controller, and main(). The runners differ in the environment they score, not in how they
+// talk to pldm_controller and world_model_trainer.
 
 #include <nlohmann/json.hpp>
 #include <ros/console.h>
-#include <ros/node_handle.h>
 #include <ros/duration.h>
 #include <ros/init.h>
+#include <ros/node_handle.h>
 #include <ros/service.h>
 #include <ros/spinner.h>
+#include <ros/time.h>
 
 #include <cstdint>
 #include <exception>
@@ -28,6 +30,21 @@ bool waitAndCall(const std::string& name, Srv& srv, const std::string& who, doub
     return false;
   }
   return ros::service::call(name, srv);
+}
+
+/// Polls `done` every 5 ms for up to `timeout_s` of wall time (the runners wait on callbacks filled by other
+/// threads). True once it holds; false on a timeout or shutdown.
+template <typename Predicate>
+bool pollUntil(Predicate&& done, double timeout_s)
+{
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout_s);
+  while (ros::ok() && ros::WallTime::now() < deadline)
+  {
+    if (done())
+      return true;
+    ros::WallDuration(0.005).sleep();
+  }
+  return false;
 }
 
 /// Where a runner's checkpoint comes from: an existing file, else one trained through the TrainWorldModel action.

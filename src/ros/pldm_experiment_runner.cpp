@@ -149,17 +149,14 @@ private:
 
   void waitForPosition(const Eigen::Vector2d& px)
   {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(5.0);
-    while (ros::ok() && ros::WallTime::now() < deadline)
-    {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if ((last_px_ - px).norm() < 1e-3)
-          return;
-      }
-      ros::WallDuration(0.005).sleep();
-    }
-    ROS_WARN("runner: the simulator did not report the start position within 5 s");
+    const bool arrived = pollUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          return (last_px_ - px).norm() < 1e-3;
+        },
+        5.0);
+    if (!arrived)
+      ROS_WARN("runner: the simulator did not report the start position within 5 s");
   }
 
   geometry_msgs::PoseStamped toPose(const Eigen::Vector2d& px) const

@@ -208,17 +208,14 @@ private:
 
   void waitForPosition(const Eigen::Vector2d& p)
   {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(5.0);
-    while (ros::ok() && ros::WallTime::now() < deadline)
-    {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if ((last_position_ - p).norm() < 1e-6)
-          return;
-      }
-      ros::WallDuration(0.005).sleep();
-    }
-    ROS_WARN("maze runner: the simulator did not report the start position within 5 s");
+    const bool arrived = pollUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          return (last_position_ - p).norm() < 1e-6;
+        },
+        5.0);
+    if (!arrived)
+      ROS_WARN("maze runner: the simulator did not report the start position within 5 s");
   }
 
   static geometry_msgs::PoseStamped toPose(const Eigen::Vector2d& m)
