@@ -1,11 +1,12 @@
 #include "pldm/data/maze_window_loader.h"
 
+#include "pldm/data/epoch_order.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cstring>
 #include <limits>
-#include <numeric>
 
 namespace pldm
 {
@@ -38,18 +39,12 @@ MazeWindowLoader::MazeWindowLoader(std::shared_ptr<const MazeDataset> ds, const 
 
 int64_t MazeWindowLoader::batchesPerEpoch() const
 {
-  return cfg_.drop_last ? total_windows_ / cfg_.batch_size : (total_windows_ + cfg_.batch_size - 1) / cfg_.batch_size;
+  return data::batchesPerEpoch(cfg_, total_windows_);
 }
 
 void MazeWindowLoader::startEpoch(int64_t epoch)
 {
-  order_.resize(static_cast<size_t>(total_windows_));
-  std::iota(order_.begin(), order_.end(), 0u);
-  if (cfg_.shuffle)
-  {
-    Rng rng = Rng::derive(cfg_.seed, static_cast<uint64_t>(epoch));
-    rng.shuffle(order_.begin(), order_.end());
-  }
+  epochOrder(cfg_, total_windows_, epoch, order_);
   cursor_ = 0;
 }
 

@@ -1,5 +1,7 @@
 #include "pldm/data/window_loader.h"
 
+#include "pldm/data/epoch_order.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -173,20 +175,30 @@ WindowLoader::WindowLoader(std::shared_ptr<const TrajectoryDataset> ds, const en
   startEpoch(0);
 }
 
+int64_t batchesPerEpoch(const LoaderConfig& cfg, int64_t windows)
+{
+  return cfg.drop_last ? windows / cfg.batch_size : (windows + cfg.batch_size - 1) / cfg.batch_size;
+}
+
+void epochOrder(const LoaderConfig& cfg, int64_t windows, int64_t epoch, std::vector<uint32_t>& order)
+{
+  order.resize(static_cast<size_t>(windows));
+  std::iota(order.begin(), order.end(), 0u);
+  if (cfg.shuffle)
+  {
+    Rng rng = Rng::derive(cfg.seed, static_cast<uint64_t>(epoch));
+    rng.shuffle(order.begin(), order.end());
+  }
+}
+
 int64_t WindowLoader::batchesPerEpoch() const
 {
-  return cfg_.drop_last ? total_windows_ / cfg_.batch_size : (total_windows_ + cfg_.batch_size - 1) / cfg_.batch_size;
+  return data::batchesPerEpoch(cfg_, total_windows_);
 }
 
 void WindowLoader::startEpoch(int64_t epoch)
 {
-  order_.resize(static_cast<size_t>(total_windows_));
-  std::iota(order_.begin(), order_.end(), 0u);
-  if (cfg_.shuffle)
-  {
-    Rng rng = Rng::derive(cfg_.seed, static_cast<uint64_t>(epoch));
-    rng.shuffle(order_.begin(), order_.end());
-  }
+  epochOrder(cfg_, total_windows_, epoch, order_);
   cursor_ = 0;
 }
 
