@@ -15,7 +15,8 @@ namespace pldm
 {
 namespace
 {
-std::string saveMazeModel(const std::string& path)
+/// A tiny maze_cnn + mlp architecture (untrained weights are enough for the controller's plumbing).
+model::ModelConfig tinyMazeModelConfig()
 {
   model::ModelConfig mc;
   mc.encoder = "maze_cnn";
@@ -26,6 +27,12 @@ std::string saveMazeModel(const std::string& path)
   mc.latent_dim = 8;
   mc.hidden = 16;
   mc.fast_channels = 8;
+  return mc;
+}
+
+std::string saveMazeModel(const std::string& path)
+{
+  const model::ModelConfig mc = tinyMazeModelConfig();
   torch::manual_seed(0);
   auto m = model::makeWorldModel(mc);
   train::CheckpointMeta meta;
@@ -157,15 +164,7 @@ TEST(MazeMpcController, BadMazeCheckpointsKeepThePreviousModel)
   plan::MpcController c(mazeSettings());
   ASSERT_TRUE(c.loadCheckpoint(saveMazeModel(dir.file("maze.pt"))).success);
   // A maze checkpoint without its physics section.
-  model::ModelConfig mc;
-  mc.encoder = "maze_cnn";
-  mc.predictor = "mlp";
-  mc.input_channels = 3;
-  mc.image_size = 64;
-  mc.proprio_dim = 2;
-  mc.latent_dim = 8;
-  mc.hidden = 16;
-  mc.fast_channels = 8;
+  const model::ModelConfig mc = tinyMazeModelConfig();
   auto m = model::makeWorldModel(mc);
   train::CheckpointMeta meta;
   meta.env = "point_maze";
