@@ -54,6 +54,30 @@ nlohmann::json MazeEvalConfig::toJson() const
           {"record_paths", record_paths}, {"single_env_timing", single_env_timing}};
 }
 
+void MazeEvalReport::tallyRecords()
+{
+  trials = static_cast<int>(records.size());
+  successes = 0;
+  groups.clear();
+  for (const auto& r : records)
+  {
+    auto& g = groups[r.trial.group];
+    ++g.trials;
+    g.mean_ood_distance += r.trial.ood_distance;
+    if (r.success)
+    {
+      ++g.successes;
+      ++successes;
+    }
+  }
+  for (auto& kv : groups)
+  {
+    kv.second.success_rate = static_cast<double>(kv.second.successes) / kv.second.trials;
+    kv.second.mean_ood_distance /= kv.second.trials;
+  }
+  success_rate = trials ? static_cast<double>(successes) / trials : 0.0;
+}
+
 nlohmann::json MazeEvalReport::toJson() const
 {
   nlohmann::json recs = nlohmann::json::array();
@@ -250,23 +274,7 @@ MazeEvalReport evaluateMaze(model::WorldModel model, plan::Planner& planner, con
     }
   }
 
-  for (const auto& r : report.records)
-  {
-    auto& g = report.groups[r.trial.group];
-    ++g.trials;
-    g.mean_ood_distance += r.trial.ood_distance;
-    if (r.success)
-    {
-      ++g.successes;
-      ++report.successes;
-    }
-  }
-  for (auto& kv : report.groups)
-  {
-    kv.second.success_rate = static_cast<double>(kv.second.successes) / kv.second.trials;
-    kv.second.mean_ood_distance /= kv.second.trials;
-  }
-  report.success_rate = static_cast<double>(report.successes) / report.trials;
+  report.tallyRecords();
   report.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   return report;
 }

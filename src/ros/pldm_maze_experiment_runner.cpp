@@ -92,24 +92,7 @@ public:
     }
     report.single_env_replan_ms = report.replan_ms;  // one robot: every re-plan is a single-environment one
     report.replan_ms_per_env = report.replan_ms;
-    for (const auto& r : report.records)
-    {
-      auto& g = report.groups[r.trial.group];
-      ++g.trials;
-      g.mean_ood_distance += r.trial.ood_distance;
-      if (r.success)
-      {
-        ++g.successes;
-        ++report.successes;
-      }
-    }
-    for (auto& kv : report.groups)
-    {
-      kv.second.success_rate = static_cast<double>(kv.second.successes) / kv.second.trials;
-      kv.second.mean_ood_distance /= kv.second.trials;
-    }
-    report.trials = static_cast<int>(report.records.size());
-    report.success_rate = report.trials ? static_cast<double>(report.successes) / report.trials : 0.0;
+    report.tallyRecords();
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     writeReport(report, ckpt, summary);
     ROS_INFO("maze runner: success %.1f %% (%d/%d); report %s", 100.0 * report.success_rate, report.successes,

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <tuple>
 
 namespace pldm
 {
@@ -402,6 +403,35 @@ TEST(MazeEval, ScriptedPlannerReachesAnEasyGoalAndStandingStillDoesNot)
   EXPECT_EQ(j["trial_results"].size(), 2u);
   EXPECT_TRUE(j["trial_results"][0]["success"].get<bool>());
   EXPECT_TRUE(j.contains("replan_ms_per_env_median"));
+}
+
+TEST(MazeEval, TallyCountsGroupsFromTheRecordsAlone)
+{
+  eval::MazeEvalReport r;
+  EXPECT_NO_THROW(r.tallyRecords());  // no records: zeros, not a division by zero
+  EXPECT_EQ(r.trials, 0);
+  EXPECT_DOUBLE_EQ(r.success_rate, 0.0);
+  const std::vector<std::tuple<std::string, int, bool>> recs = {
+      {"dmin_1", 1, true}, {"dmin_1", 1, false}, {"dmin_3", 3, true}, {"dmin_3", 5, true}, {"train", 0, false}};
+  for (const auto& [group, dmin, success] : recs)
+  {
+    eval::MazeTrialRecord rec;
+    rec.trial.group = group;
+    rec.trial.ood_distance = dmin;
+    rec.success = success;
+    r.records.push_back(rec);
+  }
+  r.successes = 99;  // stale values are recomputed, not added to
+  r.groups["stale"].trials = 7;
+  r.tallyRecords();
+  EXPECT_EQ(r.trials, 5);
+  EXPECT_EQ(r.successes, 3);
+  EXPECT_DOUBLE_EQ(r.success_rate, 0.6);
+  ASSERT_EQ(r.groups.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.groups.at("dmin_1").success_rate, 0.5);
+  EXPECT_DOUBLE_EQ(r.groups.at("dmin_3").success_rate, 1.0);
+  EXPECT_DOUBLE_EQ(r.groups.at("dmin_3").mean_ood_distance, 4.0);
+  EXPECT_EQ(r.groups.at("train").successes, 0);
 }
 
 TEST(MazeEval, TinyModelWithMppiPlansEveryTrialInOneBatch)

@@ -75,6 +75,8 @@ struct MazeEvalReport
   int threads = 0;
   std::vector<MazeTrialRecord> records;
 
+  /// Recomputes trials, successes, success_rate and the per-group results from `records` (the only source of truth).
+  void tallyRecords();
   nlohmann::json toJson() const;
 };
 
