@@ -28,6 +28,11 @@ int main(int argc, char** argv)
       ->check(CLI::PositiveNumber);
   app.add_flag("--dry-run", dry_run, "resolve and validate every run's config, print them, run nothing");
   app.add_flag("--no-plot", no_plot, "skip the matplotlib plot");
+  std::vector<std::string> reuse;
+  app.add_option("--reuse", reuse,
+                 "another sweep's output folder: its finished runs with the same training config are not trained "
+                 "again (repeatable)")
+      ->check(CLI::ExistingDirectory);
   return pldm::tools::runTool("pldm_experiment", app, argc, argv, [&]() {
     namespace fs = std::filesystem;
     const auto cfg = pldm::eval::ExperimentConfig::fromFile(config_path);
@@ -60,6 +65,7 @@ int main(int argc, char** argv)
     o.episodes_override = episodes;
     o.max_steps_override = max_steps;
     o.stop = stop;
+    o.reuse_dirs = reuse;
     o.log = [](const std::string& s) { std::fprintf(stderr, "[pldm_experiment] %s\n", s.c_str()); };
     const auto results = pldm::eval::runSweep(cfg, o);
     std::ofstream(fs::path(output) / "results.md") << pldm::eval::resultsMarkdown(results);

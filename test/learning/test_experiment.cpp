@@ -141,6 +141,51 @@ TEST(Experiment, PointsThatDifferOnlyInEvaluationShareTheirModel)
   EXPECT_TRUE(fs::exists(fs::path(o.output_dir) / "4" / "seed5" / "eval.json"));
 }
 
+TEST(Experiment, AnotherSweepsFinishedRunsAreReusedOnlyWhereTheirConfigsMatch)
+{
+  test::TempDir dir;
+  SweepOptions first;
+  first.output_dir = dir.file("first");
+  runSweep(ExperimentConfig::fromFile(writeExperiment(dir, "  - {label: \"8\", train: {model: {latent_dim: 8}}}\n")),
+           first);
+  // A second sweep, with its own folder: point `same` trains what `8` trained and evaluates it the same way; `eval`
+  // shares the model but plans with fewer samples; `other` trains another model.
+  const auto second = ExperimentConfig::fromFile(writeExperiment(
+      dir, "  - {label: same, train: {model: {latent_dim: 8}}}\n"
+           "  - {label: eval, train: {model: {latent_dim: 8}}, eval: {planner: {num_samples: 50}}}\n"
+           "  - {label: other, train: {model: {latent_dim: 16}}}\n"));
+  SweepOptions o;
+  o.output_dir = dir.file("second");
+  o.reuse_dirs = {first.output_dir};
+  std::vector<std::string> lines;
+  o.log = [&](const std::string& s) { lines.push_back(s); };
+  const auto r = runSweep(second, o);
+  ASSERT_TRUE(r.at("complete").get<bool>());
+  int trained = 0, reused_model = 0, reused_eval = 0, evaluated = 0;
+  for (const auto& l : lines)
+  {
+    trained += l.find("starting training") != std::string::npos;
+    reused_model += l.find("has the same training config") != std::string::npos;
+    reused_eval += l.find("evaluation has the same settings") != std::string::npos;
+    evaluated += l.find("evaluating") != std::string::npos;
+  }
+  EXPECT_EQ(trained, 1);       // only `other`
+  EXPECT_EQ(reused_model, 1);  // `same`; `eval` then shares it within this sweep
+  EXPECT_EQ(reused_eval, 1);   // `same` only: `eval` plans differently and is evaluated anew
+  EXPECT_EQ(evaluated, 2);
+  const auto a = r.at("points").at(0).at("runs").at(0);
+  std::ifstream in(first.output_dir + "/8/seed5/eval.json");
+  const auto first_eval = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(a.at("success_rate").get<double>(), first_eval.at("success_rate").get<double>());
+  EXPECT_FALSE(fs::exists(dir.file("second") + "/same/seed5/checkpoint.pt"));
+  EXPECT_TRUE(fs::exists(dir.file("second") + "/other/seed5/checkpoint.pt"));
+  // Nothing is reused without --reuse, and a reuse folder must exist.
+  SweepOptions none;
+  none.output_dir = dir.file("third");
+  none.reuse_dirs = {dir.file("missing")};
+  EXPECT_THROW(runSweep(second, none), std::invalid_argument);
+}
+
 TEST(Experiment, ToolWritesTableAndPlot)
 {
   test::TempDir dir;

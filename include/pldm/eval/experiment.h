@@ -68,6 +68,10 @@ struct SweepOptions
   int64_t max_steps_override = 0;
   const std::atomic<bool>* stop = nullptr;
   std::function<void(const std::string&)> log;  ///< progress lines
+  /// Folders of other sweeps whose finished runs may stand in for this sweep's: a run with the same training config
+  /// (its generated dataset compared by generator file content and size, not by path) is not trained again, and its
+  /// evaluation is reused when the planner and eval configs match too.
+  std::vector<std::string> reuse_dirs;
 };
 
 /// Runs (or resumes) the sweep and returns results.json's content: per point the per-seed success rates, their
