@@ -62,7 +62,7 @@ DatasetStats computeStats(const TrajectoryDataset& ds, const env::TwoRoomsGeomet
   if (s.trajectories == 0)
     return s;
   s.min_length = s.max_length = ds.length(0);
-  int64_t passing = 0, crossing = 0;
+  int64_t passing = 0, crossing = 0, entering = 0, doorway_states = 0;
   double spread = 0.0;
   for (int64_t t = 0; t < s.trajectories; ++t)
   {
@@ -71,12 +71,19 @@ DatasetStats computeStats(const TrajectoryDataset& ds, const env::TwoRoomsGeomet
     s.min_length = std::min(s.min_length, len);
     s.max_length = std::max(s.max_length, len);
     passing += passesDoor(g, loc, len);
+    int64_t in_doorway = 0;
+    for (int64_t i = 0; i < len; ++i)
+      in_doorway += loc[2 * i] > g.wallLeft() && loc[2 * i] < g.wallRight();
+    entering += in_doorway > 0;
+    doorway_states += in_doorway;
     const double x0 = loc[0], x1 = loc[2 * (len - 1)];
     crossing += ((x0 - g.wall_x) > 0) != ((x1 - g.wall_x) > 0);
     spread += maxPairwiseDistance(loc, len);
   }
   s.door_passing_fraction = static_cast<double>(passing) / s.trajectories;
   s.endpoint_crossing_fraction = static_cast<double>(crossing) / s.trajectories;
+  s.doorway_entering_fraction = static_cast<double>(entering) / s.trajectories;
+  s.doorway_state_fraction = static_cast<double>(doorway_states) / s.transitions;
   s.mean_max_pairwise_distance_px = spread / s.trajectories;
   double sum[4] = {0, 0, 0, 0}, sq[4] = {0, 0, 0, 0}, norm = 0.0;
   const double n = static_cast<double>(s.transitions);
@@ -110,6 +117,8 @@ nlohmann::json DatasetStats::toJson() const
           {"max_length", max_length},
           {"door_passing_fraction", door_passing_fraction},
           {"endpoint_crossing_fraction", endpoint_crossing_fraction},
+          {"doorway_entering_fraction", doorway_entering_fraction},
+          {"doorway_state_fraction", doorway_state_fraction},
           {"mean_max_pairwise_distance_px", mean_max_pairwise_distance_px},
           {"mean_action_norm", mean_action_norm},
           {"action_mean", {action_mean[0], action_mean[1]}},

@@ -20,6 +20,8 @@ int main(int argc, char** argv)
                 static_cast<long long>(s.transitions), static_cast<long long>(s.trajectories),
                 static_cast<long long>(s.min_length), static_cast<long long>(s.max_length));
     std::printf("door-passing trajectories: %.1f %%\n", 100.0 * s.door_passing_fraction);
+    std::printf("trajectories entering the doorway: %.1f %% (states in the doorway: %.2f %%)\n",
+                100.0 * s.doorway_entering_fraction, 100.0 * s.doorway_state_fraction);
     std::printf("mean max pairwise distance: %.2f px\n", s.mean_max_pairwise_distance_px);
     nlohmann::json j = s.toJson();
     j["file"] = path;

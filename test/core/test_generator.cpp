@@ -145,8 +145,28 @@ TEST(Generator, WallCrossingSelectionIsExact)
   const auto s0 = computeStats(generateTwoRoomsDataset(c), c.geometry);
   EXPECT_EQ(s0.trajectories, 1000);
   EXPECT_EQ(s0.door_passing_fraction, 0.0);
+  // No trajectory passes, yet both rooms' trajectories still reach into the doorway (what lets a model join them).
+  EXPECT_GT(s0.doorway_entering_fraction, 0.03);
+  EXPECT_GT(s0.doorway_state_fraction, 0.0);
   c.wall_crossing_rate = 0.5;
   EXPECT_DOUBLE_EQ(computeStats(generateTwoRoomsDataset(c), c.geometry).door_passing_fraction, 0.5);
+}
+
+TEST(Generator, DoorwayStatisticsCountByHand)
+{
+  env::TwoRoomsGeometry g;  // wall x span (31, 33)
+  TrajectoryDataset ds;
+  const float act[6] = {0, 0, 0, 0, 0, 0};
+  const float passes[6] = {30.f, 10.f, 32.f, 10.f, 34.f, 10.f};  // left room, doorway, right room
+  const float enters[6] = {29.f, 10.f, 32.5f, 10.f, 30.f, 10.f};  // into the doorway and back
+  const float stays[6] = {40.f, 40.f, 41.f, 40.f, 42.f, 40.f};
+  ds.append(passes, act, 3);
+  ds.append(enters, act, 3);
+  ds.append(stays, act, 3);
+  const auto s = computeStats(ds, g);
+  EXPECT_DOUBLE_EQ(s.door_passing_fraction, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.doorway_entering_fraction, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.doorway_state_fraction, 2.0 / 9.0);
 }
 
 TEST(Generator, NonRandomFractionMixesTheGenerators)

@@ -7,7 +7,7 @@ name: fast
 env: two_rooms
 data:
   generate: ../datasets/good_quality.yaml   # generated into <output>/dataset.npz on first use
-  transitions: 300000   # the good-quality generator at a tenth of the paper's 3M (1500 x 64 windows see it ~1x)
+  transitions: 300000   # the good-quality generator at a tenth of the paper's 3M (3000 x 64 windows see it ~2x)
 loader:
   window: 16          # frames per training sample (reference offline_wall_config.n_steps)
   batch_size: 64
@@ -39,7 +39,7 @@ optim:
   warmup_fraction: 0.1
   epochs: 1
   extra_epoch: false
-  max_steps: 1500            # reduced schedule that fits the 15-minute CPU budget with room to spare
+  max_steps: 3000            # reduced schedule (reference ~119k) that fits the 15-minute CPU budget
 run:
   seed: 101
   threads: 1

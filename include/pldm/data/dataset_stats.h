@@ -19,6 +19,10 @@ struct DatasetStats
   int64_t min_length = 0, max_length = 0;
   double door_passing_fraction = 0.0;        ///< min x < left face and max x > right face (reference select_wc.py)
   double endpoint_crossing_fraction = 0.0;   ///< start and end in different rooms (what generate_data.py prints)
+  /// Trajectories with a state strictly inside the wall's x span (in the doorway), whether they pass or not: how
+  /// much the two rooms' data overlap even when no trajectory passes (the `wc0` set).
+  double doorway_entering_fraction = 0.0;
+  double doorway_state_fraction = 0.0;       ///< rows whose state lies strictly inside the wall's x span
   double mean_max_pairwise_distance_px = 0.0;  ///< mean over trajectories of the largest distance between two states
   double mean_action_norm = 0.0;
   double action_mean[2] = {0, 0}, action_std[2] = {0, 0};
