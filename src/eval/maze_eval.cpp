@@ -231,6 +231,8 @@ MazeEvalReport evaluateMaze(model::WorldModel model, plan::Planner& planner, con
         }
       env.step(actions);
       score(t + 1);
+      if (progress)  // agent steps of all trials, so that one large batch still reports as it goes
+        progress(first * cfg.max_steps + n * (t + 1), total * cfg.max_steps);
     }
     for (int i = 0; i < n; ++i)
     {
@@ -241,8 +243,6 @@ MazeEvalReport evaluateMaze(model::WorldModel model, plan::Planner& planner, con
       r.min_distance = min_dist[static_cast<size_t>(i)];
       r.final_distance = (env.states().row(i).head<2>() - goals.row(i)).norm();
     }
-    if (progress)
-      progress(first + n, total);
   }
 
   // One environment planned alone at the full horizon: the latency a single robot (the ROS node) sees.

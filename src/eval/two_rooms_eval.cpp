@@ -269,6 +269,10 @@ EvalReport evaluateTwoRooms(model::WorldModel model, const data::Normalizer& nor
       env.step(actions);
       score(t + 1);
       push_path();
+      if (progress)  // decided episodes, so that one large batch still reports as it goes
+        progress(first + static_cast<int>(std::count_if(first_success.begin(), first_success.end(),
+                                                        [](int s) { return s >= 0; })),
+                 cfg.episodes);
     }
     for (int i = 0; i < n; ++i)
     {

@@ -51,7 +51,7 @@ int main(int argc, char** argv)
       std::fprintf(stderr, "[pldm_eval] %s: %d episodes (%s), %d samples, re-plan every %d, %s\n", ck.c_str(),
                    eval_cfg.episodes, eval_cfg.level.c_str(), planner_cfg.num_samples, eval_cfg.replan_every,
                    pldm::runtime::describe(info).c_str());
-      pldm::tools::ProgressLine progress("pldm_eval", "episodes", 0.0);
+      pldm::tools::ProgressLine progress("pldm_eval", "episodes decided", 10.0);
       const auto r = pldm::eval::evaluateTwoRooms(lm.model, lm.meta.normalizer, g, planner_cfg, eval_cfg, probe.get(),
                                                   std::ref(progress));
       nlohmann::json j = r.toJson();

@@ -63,7 +63,7 @@ int main(int argc, char** argv)
                  checkpoint.c_str(), n_trials, set.mode.c_str(), set.source.c_str(), planner_cfg.num_samples,
                  planner_cfg.max_horizon, eval_cfg.replan_every, pldm::runtime::describe(info).c_str());
     pldm::plan::MppiPlanner planner(lm.model, lm.meta.normalizer, planner_cfg);
-    pldm::tools::ProgressLine progress("pldm_eval_maze", "trials", 0.0);
+    pldm::tools::ProgressLine progress("pldm_eval_maze", "trial-steps", 10.0);
     const auto r = pldm::eval::evaluateMaze(lm.model, planner, set.trials, eval_cfg, planner_cfg.max_horizon, physics,
                                             camera, std::ref(progress));
     nlohmann::json report = r.toJson();

@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace pldm
 {
@@ -56,8 +58,18 @@ EvalConfig easyEval(int episodes)
 TEST(Eval, TrainedModelPlansEasyEpisodesToSuccess)
 {
   const auto& m = trainedModel();
-  const auto r = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), easyEval(10), nullptr);
+  std::vector<int> decided;
+  const auto r = evaluateTwoRooms(m.model, m.meta.normalizer, env::TwoRoomsGeometry(), easyPlanner(), easyEval(10),
+                                  nullptr, [&](int done, int total) {
+                                    EXPECT_EQ(total, 10);
+                                    decided.push_back(done);
+                                  });
   EXPECT_EQ(r.episodes, 10);
+  // Progress counts decided episodes as they are decided, never goes back, and ends at every episode.
+  ASSERT_GE(decided.size(), 2u);
+  EXPECT_TRUE(std::is_sorted(decided.begin(), decided.end()));
+  EXPECT_EQ(decided.back(), 10);
+  EXPECT_LT(decided.front(), 10);  // reported during the batch, not only at its end
   EXPECT_GE(r.success_rate, 0.7) << "success " << r.success_rate;
   EXPECT_GT(r.mean_steps_to_success, 0.0);
   EXPECT_LE(r.mean_steps_to_success, 50.0);

@@ -15,6 +15,8 @@
 
 #include <fstream>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 namespace pldm
 {
@@ -383,8 +385,13 @@ TEST(MazeEval, ScriptedPlannerReachesAnEasyGoalAndStandingStillDoesNot)
   cfg.replan_every = 4;
   cfg.single_env_timing = 0;
   const auto trials = corridorTrials();
-  const auto r = eval::evaluateMaze(model, planner, trials, cfg, 100, {}, {});
+  std::vector<std::pair<int, int>> progress;
+  const auto r = eval::evaluateMaze(model, planner, trials, cfg, 100, {}, {},
+                                    [&](int done, int total) { progress.emplace_back(done, total); });
   ASSERT_EQ(r.trials, 2);
+  ASSERT_EQ(progress.size(), 40u);  // one call per agent step of the (single) batch
+  EXPECT_EQ(progress.front(), std::make_pair(2, 80));
+  EXPECT_EQ(progress.back(), std::make_pair(80, 80));
   EXPECT_TRUE(r.records[0].success);
   EXPECT_GT(r.records[0].steps_to_success, 0);
   EXPECT_LT(r.records[0].min_distance, 0.5);

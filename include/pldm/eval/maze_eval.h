@@ -85,7 +85,8 @@ torch::Tensor encodeMazeObservations(model::WorldModel& model, const uint8_t* fr
                                      int size);
 
 /// Runs the evaluation of `trials` with `planner` (reset per batch). The planner's actions are in environment units
-/// and are clipped to [-1, 1] per component before stepping, as d4rl does.
+/// and are clipped to [-1, 1] per component before stepping, as d4rl does. `progress(done, total)` is called after
+/// every agent step and counts agent steps over all trials (total = trials x max_steps).
 MazeEvalReport evaluateMaze(model::WorldModel model, plan::Planner& planner, const std::vector<env::MazeTrial>& trials,
                             const MazeEvalConfig& config, int max_horizon, const env::PointMazePhysics& physics,
                             const env::MazeCameraConfig& camera,

@@ -93,7 +93,8 @@ double percentile(std::vector<double> v, double q);
 torch::Tensor encodeObservations(model::WorldModel& model, const data::Normalizer& normalizer, const uint8_t* obs,
                                  int n, int img_size, bool channels_last = true);
 
-/// Runs the evaluation. `probe` may be null (no planned paths).
+/// Runs the evaluation. `probe` may be null (no planned paths). `progress(done, total)` counts decided episodes
+/// (succeeded, or their batch finished) and is called after every environment step.
 EvalReport evaluateTwoRooms(model::WorldModel model, const data::Normalizer& normalizer,
                             const env::TwoRoomsGeometry& geometry, const plan::MppiConfig& planner_config,
                             const EvalConfig& config, const LocationProbe* probe,
