@@ -1,6 +1,6 @@
 # The experiment launch's default model when no checkpoint exists: the fast model at reduced scale
 # (test/data/e2e_train.yaml plus a probe), about a minute on one core. For the full fast model use
-# config/two_rooms/train/fast.yaml (about 10 minutes).
+# config/two_rooms/train/fast.yaml (about 5 minutes).
 name: ros_experiment
 env: two_rooms
 data:
