@@ -11,6 +11,7 @@ episodes: 100
 max_steps: 3000
 transitions: 300000
 points:
+  - {label: "0", x: 0.0001, train: {data: {generate: ../two_rooms/datasets/random.yaml}}}   # drawn at 1e-4 (log axis)
   - {label: "0.001", train: {data: {generate: ../two_rooms/datasets/non_random_0d001.yaml}}}
   - {label: "0.01", train: {data: {generate: ../two_rooms/datasets/non_random_0d01.yaml}}}
   - {label: "0.02", train: {data: {generate: ../two_rooms/datasets/non_random_0d02.yaml}}}
