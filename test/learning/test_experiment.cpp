@@ -83,6 +83,24 @@ TEST(Experiment, BadExperimentsNameTheProblem)
   EXPECT_THROW(ExperimentConfig::fromFile(dir.file("missing.yaml")), ConfigError);
 }
 
+TEST(Experiment, EveryShippedSweepResolvesForEverySeed)
+{
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(test::source("config/experiments")))
+  {
+    if (e.path().extension() != ".yaml")
+      continue;
+    SCOPED_TRACE(e.path().string());
+    const auto cfg = ExperimentConfig::fromFile(e.path().string());
+    EXPECT_FALSE(cfg.points.empty());
+    for (size_t i = 0; i < cfg.points.size(); ++i)
+      for (auto seed : cfg.seeds)
+        EXPECT_NO_THROW(resolveRun(cfg, i, seed)) << cfg.points[i].label;
+    ++n;
+  }
+  EXPECT_GE(n, 7);
+}
+
 TEST(Experiment, TinySweepRunsAndResumesWithoutRedoingWork)
 {
   test::TempDir dir;
