@@ -281,6 +281,18 @@ ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t point, uint64_t seed)
   return r;
 }
 
+data::TwoRoomsDatasetConfig generatedDatasetConfig(const train::TrainConfig& train)
+{
+  if (train.generate.empty())
+    throw std::invalid_argument("generatedDatasetConfig: the training config names no data.generate file");
+  ConfigNode root = ConfigNode::loadFile(train.generate);
+  auto dc = data::TwoRoomsDatasetConfig::fromConfig(root);
+  root.checkNoUnknownKeys();
+  if (train.generate_transitions > 0)
+    dc.transitions = train.generate_transitions;
+  return dc;
+}
+
 nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
 {
   auto log = [&](const std::string& s) {
@@ -317,11 +329,7 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
       dataset = (pdir / "dataset.npz").string();
       if (!fs::exists(dataset))
       {
-        ConfigNode root = ConfigNode::loadFile(first.train.generate);
-        auto dc = data::TwoRoomsDatasetConfig::fromConfig(root);
-        root.checkNoUnknownKeys();
-        if (first.train.generate_transitions > 0)
-          dc.transitions = first.train.generate_transitions;
+        const auto dc = generatedDatasetConfig(first.train);
         log(fmt::format("point {}: generating {} ({} transitions)", p.label, dc.name, dc.transitions));
         data::saveDataset(dataset, data::generateTwoRoomsDataset(dc));
       }

@@ -101,6 +101,47 @@ TEST(Experiment, EveryShippedSweepResolvesForEverySeed)
   EXPECT_GE(n, 7);
 }
 
+// A point that resolves to the same run as another measures nothing new. This caught dataset_size.yaml, whose points
+// named different generator files but inherited fast.yaml's 300k override, i.e. the same data at every "size".
+TEST(Experiment, EveryShippedSweepPointRunsSomethingDifferent)
+{
+  for (const auto& e : fs::directory_iterator(test::source("config/experiments")))
+  {
+    if (e.path().extension() != ".yaml")
+      continue;
+    SCOPED_TRACE(e.path().string());
+    const auto cfg = ExperimentConfig::fromFile(e.path().string());
+    std::map<std::string, std::string> seen;  // what a point runs -> its label
+    for (size_t i = 0; i < cfg.points.size(); ++i)
+    {
+      const ResolvedRun r = resolveRun(cfg, i, cfg.seeds.front());
+      nlohmann::json train = r.train.toJson();
+      nlohmann::json data = train["data"];
+      if (!r.train.generate.empty())
+      {
+        data = generatedDatasetConfig(r.train).toJson();
+        data.erase("name");  // a name is not a dataset property
+      }
+      train.erase("data");
+      const std::string key =
+          nlohmann::json({{"data", data}, {"train", train}, {"planner", r.planner.toJson()}, {"eval", r.eval.toJson()}})
+              .dump();
+      const auto [it, fresh] = seen.emplace(key, cfg.points[i].label);
+      EXPECT_TRUE(fresh) << "point " << cfg.points[i].label << " runs exactly what point " << it->second << " runs";
+    }
+  }
+}
+
+TEST(Experiment, GeneratedDatasetConfigAppliesTheSizeOverride)
+{
+  train::TrainConfig t;
+  EXPECT_THROW(generatedDatasetConfig(t), std::invalid_argument);
+  t.generate = test::source("config/two_rooms/datasets/size_634.yaml");
+  EXPECT_EQ(generatedDatasetConfig(t).transitions, 634);
+  t.generate_transitions = 5000;
+  EXPECT_EQ(generatedDatasetConfig(t).transitions, 5000);
+}
+
 TEST(Experiment, TinySweepRunsAndResumesWithoutRedoingWork)
 {
   test::TempDir dir;

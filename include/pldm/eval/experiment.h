@@ -5,6 +5,7 @@
 /// protocol. Results are written after every run, so an interrupted sweep resumes where it stopped.
 
 #include "pldm/common/config.h"
+#include "pldm/data/two_rooms_generator.h"
 #include "pldm/eval/two_rooms_eval.h"
 #include "pldm/train/trainer.h"
 
@@ -58,6 +59,10 @@ struct ResolvedRun
 /// Resolves one point: base configs + the point's overrides + the experiment-wide overrides + the seed. Every key
 /// is validated as in the single-run tools, and an unknown key names the experiment file and the point.
 ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t point, uint64_t seed);
+
+/// The dataset the sweep runner generates for a run: the run's generator file (`data.generate`) with its
+/// `data.transitions` override applied (0 keeps the file's own size). Throws if the run names no generator.
+data::TwoRoomsDatasetConfig generatedDatasetConfig(const train::TrainConfig& train);
 
 /// Options of a sweep run.
 struct SweepOptions
