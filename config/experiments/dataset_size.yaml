@@ -2,7 +2,8 @@
 # get "almost 80 %" with a few thousand transitions). The dataset size is the knob, so no `transitions` override.
 # CPU scale: the fast model, `max_steps` updates at every size (the reference trains more epochs on small sets),
 # 3 seeds x 100 medium episodes. Each point sets `transitions: 0` (= the generator file's own size): the base
-# fast.yaml fixes 300k, which would otherwise make every point the same dataset.
+# fast.yaml fixes 300k, which would otherwise make every point the same dataset. The reference's 1269 and 1.5M sets
+# (../two_rooms/datasets/size_1269.yaml, size_1500k.yaml) are left out to keep the sweep within a CPU session.
 name: dataset_size
 knob: "transitions"
 log_x: true
@@ -13,12 +14,10 @@ episodes: 100
 max_steps: 3000
 points:
   - {label: "634", train: {data: {generate: ../two_rooms/datasets/size_634.yaml, transitions: 0}}}
-  - {label: "1269", train: {data: {generate: ../two_rooms/datasets/size_1269.yaml, transitions: 0}}}
   - {label: "5078", train: {data: {generate: ../two_rooms/datasets/size_5078.yaml, transitions: 0}}}
   - {label: "20312", train: {data: {generate: ../two_rooms/datasets/size_20312.yaml, transitions: 0}}}
   - {label: "81250", train: {data: {generate: ../two_rooms/datasets/size_81250.yaml, transitions: 0}}}
   - {label: "325000", train: {data: {generate: ../two_rooms/datasets/size_325k.yaml, transitions: 0}}}
-  - {label: "1500000", train: {data: {generate: ../two_rooms/datasets/size_1500k.yaml, transitions: 0}}}
   - {label: "3000000", train: {data: {generate: ../two_rooms/datasets/good_quality.yaml, transitions: 0}}}
 paper:
   "3000000": "97.8 +- 0.7"

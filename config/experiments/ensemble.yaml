@@ -13,4 +13,3 @@ points:
   - {label: "K=1", x: 0, train: {model: {ensemble: 1}}}
   - {label: "K=5, beta=0", x: 1, train: {model: {ensemble: 5}}, eval: {planner: {uncertainty_weight: 0.0}}}
   - {label: "K=5, beta=1e-4", x: 2, train: {model: {ensemble: 5}}, eval: {planner: {uncertainty_weight: 1.0e-4}}}
-  - {label: "K=5, beta=1e-2", x: 3, train: {model: {ensemble: 5}}, eval: {planner: {uncertainty_weight: 1.0e-2}}}

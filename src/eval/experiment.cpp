@@ -1,6 +1,7 @@
 #include "pldm/eval/experiment.h"
 
 #include "pldm/common/hash.h"
+#include "pldm/common/stopwatch.h"
 #include "pldm/data/trajectory_dataset.h"
 #include "pldm/data/two_rooms_generator.h"
 #include "pldm/train/checkpoint.h"
@@ -436,7 +437,33 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
           if (fs::exists(model_dir / "probe.pt"))
             probe = std::make_unique<LocationProbe>((model_dir / "probe.pt").string());
           log(fmt::format("point {} seed {}: evaluating {} episodes", p.label, seed, r.eval.episodes));
-          const auto rep = evaluateTwoRooms(lm.model, lm.meta.normalizer, geometry, r.planner, r.eval, probe.get());
+          // An evaluation can take many minutes (an ensemble's): report it as it goes, and let a stop request end it
+          // now rather than at its end (nothing of it is kept; the same command evaluates again).
+          struct EvalStopped
+          {
+          };
+          auto last_report = SteadyClock::now();
+          const auto progress = [&](int done, int total) {
+            if (o.stop && o.stop->load())
+              throw EvalStopped{};
+            if (SteadyClock::now() - last_report > std::chrono::seconds(60))
+            {
+              last_report = SteadyClock::now();
+              log(fmt::format("point {} seed {}: {}/{} episodes decided", p.label, seed, done, total));
+            }
+          };
+          EvalReport rep;
+          try
+          {
+            rep = evaluateTwoRooms(lm.model, lm.meta.normalizer, geometry, r.planner, r.eval, probe.get(), progress);
+          }
+          catch (const EvalStopped&)
+          {
+            log(fmt::format("point {} seed {}: stopped during its evaluation; run the same command to resume", p.label,
+                            seed));
+            complete = false;
+            break;
+          }
           ej = rep.toJson();
           ej["config_hash"] = hash;
           ej["train_seconds"] = tj.at("seconds");

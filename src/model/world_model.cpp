@@ -276,6 +276,66 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------------------------------
+// Diverse PointMaze, ours: a small spatial latent with one pixel per maze cell (the crop shows the 6 x 6 grid
+// exactly), so that a 3x3 conv predictor sees each cell's walls locally, as MeNet6 + conv do, at a planning cost
+// close to the flat MLP's instead of ~400x it (docs/point_maze.md).
+class MazeSpatialEncoder : public EncoderImpl
+{
+public:
+  explicit MazeSpatialEncoder(const ModelConfig& c)
+    : channels_(c.spatial_channels), proprio_(c.proprio_dim), side_(c.spatial_side)
+  {
+    const int w = c.fast_channels;
+    // 64 -> 32 -> 16 -> 16, then an average pool onto the cell grid and a 1x1 conv to the latent channels.
+    conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 4).stride(2).padding(1)));
+    conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 4).stride(2).padding(1)));
+    conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(w, w, 3).padding(1)));
+    conv3_ = register_module("conv3", nn::Conv2d(nn::Conv2dOptions(w, c.spatial_channels, 1)));
+  }
+  /// `obs` holds raw 0..255 pixels (scaled here); `proprio` the raw velocity [N, proprio_dim], broadcast to planes.
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& proprio) override
+  {
+    auto x = torch::relu(conv0_(obs * (1.0 / 255.0)));
+    x = torch::relu(conv1_(x));
+    x = torch::relu(conv2_(x));
+    auto z = conv3_(torch::adaptive_avg_pool2d(x, {side_, side_}));
+    if (proprio_ == 0)
+      return z;
+    if (!proprio.defined() || proprio.dim() != 2 || proprio.size(1) != proprio_ || proprio.size(0) != obs.size(0))
+      throw std::invalid_argument(fmt::format("maze_spatial encoder: expected proprio [{}, {}]", obs.size(0), proprio_));
+    const auto planes = proprio.to(z.dtype()).view({proprio.size(0), proprio_, 1, 1}).expand({-1, -1, side_, side_});
+    return torch::cat({z, planes}, 1);
+  }
+  std::vector<int64_t> latentShape() const override { return {channels_ + proprio_, side_, side_}; }
+
+private:
+  int64_t channels_, proprio_, side_;
+  nn::Conv2d conv0_{nullptr}, conv1_{nullptr}, conv2_{nullptr}, conv3_{nullptr};
+};
+
+/// Residual cell-grid predictor: z' = z + conv1x1(ReLU(conv3x3([z, action planes]))). Each cell's update sees only
+/// its 3x3 neighbourhood; the agent moves at most ~0.2 cells per agent step, so that is all the dynamics needs.
+class CellConvPredictor : public PredictorImpl
+{
+public:
+  explicit CellConvPredictor(const ModelConfig& c)
+    : channels_(c.spatial_channels + c.proprio_dim), action_dim_(c.action_dim)
+  {
+    c0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(channels_ + action_dim_, c.hidden, 3).padding(1)));
+    c1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(c.hidden, channels_, 1)));
+  }
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    const auto planes = a.view({a.size(0), action_dim_, 1, 1}).expand({-1, -1, z.size(2), z.size(3)});
+    return z + c1_(torch::relu(c0_(torch::cat({z, planes}, 1))));
+  }
+
+private:
+  int64_t channels_, action_dim_;
+  nn::Conv2d c0_{nullptr}, c1_{nullptr};
+};
+
+// ---------------------------------------------------------------------------------------------------------------
 // Ant U-Maze, faithful (paper listing): xy -> 256-d embedding, the other state dims passed through a
 // non-affine LayerNorm; predictor MLP with Mish; the xy part's output LayerNorm shared.
 
@@ -351,8 +411,8 @@ private:
   PartialLayerNorm out_ln_{nullptr};
 };
 
-const std::vector<std::string> kEncoders = {"impala", "fast_cnn", "menet6", "maze_cnn", "ant_mlp"};
-const std::vector<std::string> kPredictors = {"gru", "mlp", "conv", "ant_mlp"};
+const std::vector<std::string> kEncoders = {"impala", "fast_cnn", "menet6", "maze_cnn", "maze_spatial", "ant_mlp"};
+const std::vector<std::string> kPredictors = {"gru", "mlp", "conv", "cell_conv", "ant_mlp"};
 }  // namespace
 
 ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
@@ -370,6 +430,8 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
   c.hidden = static_cast<int>(n.getInt("hidden", c.hidden, 8, 4096));
   c.fast_channels = static_cast<int>(n.getInt("fast_channels", c.fast_channels, 4, 256));
   c.action_chunk = static_cast<int>(n.getInt("action_chunk", c.action_chunk, 1, 16));
+  c.spatial_channels = static_cast<int>(n.getInt("spatial_channels", c.spatial_channels, 1, 256));
+  c.spatial_side = static_cast<int>(n.getInt("spatial_side", c.spatial_side, 1, 64));
   if (c.action_chunk > 1 && c.predictor != "mlp")
     n.fail("action_chunk", fmt::format("= {} needs the mlp predictor (predictor = {} takes one action per call)",
                                        c.action_chunk, c.predictor));
@@ -377,19 +439,27 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
                   (c.encoder == "fast_cnn" && (c.predictor == "gru" || c.predictor == "mlp")) ||
                   (c.encoder == "menet6" && c.predictor == "conv") ||
                   (c.encoder == "maze_cnn" && c.predictor == "mlp") ||
+                  (c.encoder == "maze_spatial" && c.predictor == "cell_conv") ||
                   (c.encoder == "ant_mlp" && c.predictor == "ant_mlp");
   if (!ok)
     n.fail("predictor", fmt::format("= {} cannot follow encoder {} (flat encoders take gru or mlp, menet6 takes conv, "
-                                    "maze_cnn takes mlp, ant_mlp takes ant_mlp)", c.predictor, c.encoder));
+                                    "maze_cnn takes mlp, maze_spatial takes cell_conv, ant_mlp takes ant_mlp)", c.predictor, c.encoder));
   return c;
 }
 
 nlohmann::json ModelConfig::toJson() const
 {
-  return {{"encoder", encoder},       {"predictor", predictor}, {"input_channels", input_channels},
-          {"image_size", image_size}, {"action_dim", action_dim}, {"proprio_dim", proprio_dim},
-          {"latent_dim", latent_dim}, {"ensemble", ensemble},     {"tie_ln", tie_ln},
-          {"hidden", hidden},         {"fast_channels", fast_channels}, {"action_chunk", action_chunk}};
+  nlohmann::json j = {{"encoder", encoder},       {"predictor", predictor}, {"input_channels", input_channels},
+                      {"image_size", image_size}, {"action_dim", action_dim}, {"proprio_dim", proprio_dim},
+                      {"latent_dim", latent_dim}, {"ensemble", ensemble},     {"tie_ln", tie_ln},
+                      {"hidden", hidden},         {"fast_channels", fast_channels}, {"action_chunk", action_chunk}};
+  // Written only where they are read, so that the configs (and hashes) of every other architecture stay as they were.
+  if (encoder == "maze_spatial")
+  {
+    j["spatial_channels"] = spatial_channels;
+    j["spatial_side"] = spatial_side;
+  }
+  return j;
 }
 
 ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
@@ -407,6 +477,8 @@ ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
   c.hidden = j.at("hidden").get<int>();
   c.fast_channels = j.at("fast_channels").get<int>();
   c.action_chunk = j.value("action_chunk", 1);  // checkpoints before action chunks were one-step models
+  c.spatial_channels = j.value("spatial_channels", c.spatial_channels);  // only maze_spatial reads them
+  c.spatial_side = j.value("spatial_side", c.spatial_side);
   return c;
 }
 
@@ -431,6 +503,12 @@ WorldModelImpl::WorldModelImpl(const ModelConfig& c) : config_(c)
       else
         predictors_.push_back(std::make_shared<MlpPredictor>(c, ln));
     }
+  }
+  else if (c.encoder == "maze_spatial")
+  {
+    encoder_ = std::make_shared<MazeSpatialEncoder>(c);
+    for (int k = 0; k < c.ensemble; ++k)
+      predictors_.push_back(std::make_shared<CellConvPredictor>(c));
   }
   else if (c.encoder == "menet6")
   {

@@ -132,6 +132,37 @@ TEST(Experiment, EveryShippedSweepPointRunsSomethingDifferent)
   }
 }
 
+TEST(Experiment, AStopRequestEndsARunningEvaluationAndTheSameCommandResumes)
+{
+  test::TempDir dir;
+  const auto cfg = ExperimentConfig::fromFile(writeExperiment(dir, kTwoPoints));
+  std::atomic<bool> stop{false};
+  SweepOptions o;
+  o.output_dir = dir.file("out");
+  o.stop = &stop;
+  std::vector<std::string> lines;
+  o.log = [&](const std::string& s) {
+    lines.push_back(s);
+    if (s.find("evaluating") != std::string::npos)
+      stop = true;  // as Ctrl-C would, once the first evaluation has begun
+  };
+  const auto r = runSweep(cfg, o);
+  EXPECT_FALSE(r.at("complete").get<bool>());
+  const fs::path run = fs::path(o.output_dir) / "8" / "seed5";
+  EXPECT_TRUE(fs::exists(run / "checkpoint.pt"));  // the training is kept
+  EXPECT_FALSE(fs::exists(run / "eval.json"));     // the cut evaluation is not
+  EXPECT_FALSE(fs::exists(fs::path(o.output_dir) / "16"));
+  bool said = false;
+  for (const auto& l : lines)
+    said = said || l.find("stopped during its evaluation") != std::string::npos;
+  EXPECT_TRUE(said);
+  stop = false;
+  o.log = nullptr;
+  const auto again = runSweep(cfg, o);
+  EXPECT_TRUE(again.at("complete").get<bool>());
+  EXPECT_TRUE(fs::exists(run / "eval.json"));
+}
+
 TEST(Experiment, GeneratedDatasetConfigAppliesTheSizeOverride)
 {
   train::TrainConfig t;

@@ -41,6 +41,44 @@ TEST(Models, MazeFaithfulParameterCountsMatchThePaper)
   EXPECT_EQ(m->predict(0, z, torch::randn({2, 2})).sizes(), z.sizes());
 }
 
+TEST(Models, MazeSpatialLatentHasOnePixelPerCellAndALocalPredictor)
+{
+  ModelConfig c;
+  c.encoder = "maze_spatial";
+  c.predictor = "cell_conv";
+  c.input_channels = 3;
+  c.image_size = 64;
+  c.proprio_dim = 2;
+  c.fast_channels = 16;
+  c.hidden = 16;
+  auto m = makeWorldModel(c);
+  // conv0 3->8 4x4, conv1 8->16 4x4, conv2 16->16 3x3, conv3 16->4 1x1; predictor conv 8->16 3x3, conv 16->6 1x1.
+  EXPECT_EQ(m->encoderParameters(), (3 * 16 * 8 + 8) + (8 * 16 * 16 + 16) + (16 * 9 * 16 + 16) + (16 * 4 + 4));
+  EXPECT_EQ(m->totalParameters() - m->encoderParameters(), (8 * 9 * 16 + 16) + (16 * 6 + 6));
+  const auto vel = torch::tensor({{0.5f, -2.0f}, {3.0f, 1.0f}});
+  const auto z = m->encode(torch::rand({2, 3, 64, 64}) * 255, vel);
+  ASSERT_EQ(z.sizes(), (std::vector<int64_t>{2, 6, 6, 6}));
+  // The velocity rides along as two constant planes.
+  for (int i = 0; i < 2; ++i)
+    for (int p = 0; p < 2; ++p)
+      EXPECT_TRUE(torch::allclose(z[i][4 + p], torch::full({6, 6}, vel[i][p].item<float>())));
+  // Locality: a change in one cell moves the next latent only in that cell's 3x3 neighbourhood.
+  torch::NoGradGuard ng;
+  const auto a = torch::randn({2, 2});
+  auto z2 = z.clone();
+  z2.index_put_({0, 0, 0, 0}, z2.index({0, 0, 0, 0}) + 5.0);
+  const auto diff = (m->predict(0, z2, a) - m->predict(0, z, a)).abs().sum(1)[0];  // [6, 6]
+  EXPECT_GT(diff.index({0, 0}).item<float>(), 0.0f);
+  EXPECT_GT(diff.narrow(0, 0, 2).narrow(1, 0, 2).sum().item<float>(), 0.0f);
+  EXPECT_EQ(diff.narrow(0, 2, 4).sum().item<float>(), 0.0f);
+  EXPECT_EQ(diff.narrow(1, 2, 4).sum().item<float>(), 0.0f);
+  // Spatial knobs round-trip through a checkpoint's JSON, and other architectures do not carry them.
+  const auto back = ModelConfig::fromJson(c.toJson());
+  EXPECT_EQ(back.spatial_channels, 4);
+  EXPECT_EQ(back.spatial_side, 6);
+  EXPECT_FALSE(ModelConfig().toJson().contains("spatial_side"));
+}
+
 TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
 {
   ModelConfig c;

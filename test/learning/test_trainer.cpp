@@ -256,7 +256,9 @@ TEST(Trainer, BadTrainingConfigsNameTheKey)
   EXPECT_NE(err("loader: {window: 16}\n").find("data.dataset"), std::string::npos);
   EXPECT_NE(err("data: {generate: x.yaml}\nrun: {device: gpu0}\n").find("run.device"), std::string::npos);
   if (!torch::cuda::is_available())
+  {
     EXPECT_NE(err("data: {generate: x.yaml}\nrun: {device: cuda}\n").find("no usable CUDA device"), std::string::npos);
+  }
   EXPECT_NE(err("data: {generate: x.yaml}\nmodel: {encoder: menet6, predictor: conv}\n").find("not a Two-Rooms encoder"),
             std::string::npos);
   // An action chunk must divide a training window's actions (16 frames: 15 actions).

@@ -265,6 +265,34 @@ TEST(MazeTrainer, FaithfulConfigParsesAndItsModelTrainsOneStep)
   EXPECT_EQ(lm.model->encoderParameters(), 33296);
 }
 
+TEST(MazeTrainer, SpatialConfigParsesAndItsModelTrainsAndReloads)
+{
+  auto c = train::TrainConfig::fromFile(test::source("config/point_maze/train/spatial_5maps.yaml"));
+  EXPECT_EQ(c.model.encoder, "maze_spatial");
+  EXPECT_EQ(c.loss.vicreg_channels, 4);
+  {
+    // The parameter counts docs/point_maze.md states for the spatial model.
+    auto m = model::makeWorldModel(c.model);
+    EXPECT_EQ(m->encoderParameters(), 4844);
+    EXPECT_EQ(m->totalParameters(), 4844 + 1270);
+    EXPECT_EQ(m->latentShape(), std::vector<int64_t>({6, 6, 6}));
+  }
+  c.generate = test::source("config/point_maze/datasets/maze_5maps_tiny.yaml");
+  c.generate_transitions = 1000;
+  c.loader.window = 3;
+  c.loader.batch_size = 4;
+  c.optim.max_steps = 2;
+  c.probe.enabled = false;
+  test::TempDir dir;
+  train::Trainer t(c, dir.file("run"), false, train::makeAnyDataSource);
+  const auto r = t.run();
+  EXPECT_EQ(r.steps, 2);
+  EXPECT_TRUE(std::isfinite(r.final_losses.at("propio")));
+  const auto lm = train::loadModel(dir.file("run/checkpoint.pt"));
+  EXPECT_EQ(lm.model->config().spatial_side, 6);
+  EXPECT_EQ(lm.model->latentShape(), std::vector<int64_t>({6, 6, 6}));
+}
+
 TEST(MazeTrainer, BadConfigsAndMismatchedCheckpointsFailClearly)
 {
   auto cfgError = [](const std::string& yaml) {

@@ -39,9 +39,9 @@ public:
 struct ModelConfig
 {
   /// impala (paper, Two-Rooms) | fast_cnn (ours, Two-Rooms) | menet6 (paper, maze) | maze_cnn (ours, maze) |
-  /// ant_mlp (paper, Ant)
+  /// maze_spatial (ours, maze: one latent pixel per maze cell) | ant_mlp (paper, Ant)
   std::string encoder = "impala";
-  /// gru (paper, Two-Rooms) | mlp (ours) | conv (paper, maze) | ant_mlp (paper, Ant)
+  /// gru (paper, Two-Rooms) | mlp (ours) | conv (paper, maze) | cell_conv (ours, maze_spatial) | ant_mlp (paper, Ant)
   std::string predictor = "gru";
   int input_channels = 2;     ///< image channels
   int image_size = 65;        ///< square image side
@@ -50,8 +50,10 @@ struct ModelConfig
   int latent_dim = 512;       ///< flat latents (impala: 512; fast_cnn: configurable)
   int ensemble = 1;           ///< K predictors sharing the encoder
   bool tie_ln = true;         ///< the predictor's output LayerNorm is the encoder's final one (reference tie_backbone_ln)
-  int hidden = 256;           ///< hidden width of MLP predictors / fast_cnn
-  int fast_channels = 32;     ///< fast_cnn conv width
+  int hidden = 256;           ///< hidden width of MLP predictors / fast_cnn / cell_conv channels
+  int fast_channels = 32;     ///< fast_cnn / maze_cnn / maze_spatial conv width
+  int spatial_channels = 4;   ///< maze_spatial: latent channels per cell (the velocity planes come on top)
+  int spatial_side = 6;       ///< maze_spatial: latent grid side (6 = the maze's 6 x 6 cells, border included)
   /// Actions one predictor call consumes (ours, mlp only): the predictor maps z_t and a_t..a_{t+c-1} to z_{t+c},
   /// so a plan of H steps needs H / c calls. 1 is the paper's one-step predictor.
   int action_chunk = 1;
