@@ -133,6 +133,37 @@ std::map<std::string, fs::path> findReusableRuns(const std::vector<std::string>&
   }
   return runs;
 }
+
+/// Where an evaluation of one model with one planner + eval config is kept: the key of findReusableEvals.
+std::string evalKey(const fs::path& model_dir, const nlohmann::json& planner, const nlohmann::json& eval)
+{
+  std::error_code ec;
+  const fs::path m = fs::weakly_canonical(model_dir, ec);
+  return (ec ? model_dir : m).string() + "|" + planner.dump() + "|" + eval.dump();
+}
+
+/// Finished evaluations under the reuse folders, by model folder and planner + eval config. A point that shared a
+/// sibling point's model (it differs only in evaluation) holds an eval.json but no model, so the runs alone miss it.
+std::map<std::string, fs::path> findReusableEvals(const std::vector<std::string>& roots)
+{
+  std::map<std::string, fs::path> evals;
+  for (const auto& root : roots)
+    for (const auto& point : fs::directory_iterator(root))
+      if (point.is_directory())
+        for (const auto& run : fs::directory_iterator(point.path()))
+        {
+          const fs::path e = run.path() / "eval.json";
+          if (!fs::exists(e))
+            continue;
+          const auto ej = readJson(e);
+          const auto c = ej.value("config", nlohmann::json::object());
+          if (!c.contains("planner") || !c.contains("eval"))
+            continue;
+          const fs::path model_dir = ej.value("model_dir", run.path().string());
+          evals.emplace(evalKey(model_dir, c["planner"], c["eval"]), e);
+        }
+  return evals;
+}
 }  // namespace
 
 ExperimentConfig ExperimentConfig::fromFile(const std::string& path)
@@ -310,6 +341,7 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
   std::map<std::string, std::string> datasets;  // generator config + size -> file
   std::map<std::string, fs::path> models;       // resolved training config -> run folder
   std::map<std::string, fs::path> reusable = findReusableRuns(o.reuse_dirs);
+  const std::map<std::string, fs::path> reusable_evals = findReusableEvals(o.reuse_dirs);
   for (size_t i = 0; i < cfg.points.size() && complete; ++i)
   {
     const SweepPoint& p = cfg.points[i];
@@ -367,6 +399,7 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
         fs::create_directories(rdir);
         fs::path model_dir = rdir;
         nlohmann::json tj, reused_eval;
+        fs::path reused_eval_path;
         const std::string reuse_key = reuseKey(r.train.toJson());
         if (models.count(train_key) && models[train_key] != rdir)
         {
@@ -381,15 +414,6 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
           tj = readJson(model_dir / "train.json");
           log(fmt::format("point {} seed {}: a run of another sweep, {}, has the same training config; reusing it",
                           p.label, seed, model_dir.string()));
-          const fs::path other_eval = model_dir / "eval.json";
-          if (fs::exists(other_eval))
-          {
-            const auto oe = readJson(other_eval);
-            const auto oc = oe.value("config", nlohmann::json::object());
-            if (oc.value("planner", nlohmann::json()) == r.planner.toJson() &&
-                oc.value("eval", nlohmann::json()) == r.eval.toJson())
-              reused_eval = oe;
-          }
         }
         else if (const fs::path train_path = rdir / "train.json";
                  fs::exists(train_path) && readJson(train_path).value("config_hash", "") == train_key)
@@ -419,12 +443,20 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
           writeJsonAtomic(train_path, tj);
         }
         models[train_key] = model_dir;
+        // Another sweep's model may have been evaluated there with these very settings (by its own point or a sibling).
+        if (model_dir != rdir)
+          if (const auto it = reusable_evals.find(evalKey(model_dir, r.planner.toJson(), r.eval.toJson()));
+              it != reusable_evals.end() && it->second != eval_path)
+          {
+            reused_eval_path = it->second;
+            reused_eval = readJson(reused_eval_path);
+          }
         if (!reused_eval.is_null())
         {
           ej = reused_eval;
           ej["config_hash"] = hash;
           ej["config"] = resolved;
-          ej["reused_from"] = (model_dir / "eval.json").string();
+          ej["reused_from"] = reused_eval_path.string();
           writeJsonAtomic(eval_path, ej);
           log(fmt::format("point {} seed {}: its evaluation has the same settings too; reused, success {:.1f} %",
                           p.label, seed, 100.0 * ej.at("success_rate").get<double>()));

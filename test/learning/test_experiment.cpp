@@ -276,6 +276,41 @@ TEST(Experiment, AnotherSweepsFinishedRunsAreReusedOnlyWhereTheirConfigsMatch)
   EXPECT_THROW(runSweep(second, none), std::invalid_argument);
 }
 
+// The ensemble sweep's K = 5 points differ only in the planner, so a part-sweep trains once and its second point
+// keeps an eval.json beside no model. Assembling the full sweep must reuse that evaluation as well.
+TEST(Experiment, AnotherSweepsEvaluationOfASharedModelIsReusedToo)
+{
+  test::TempDir dir;
+  const char* points = "  - {label: \"1\", eval: {eval: {replan_every: 1}}}\n  - {label: \"4\", eval: {eval: {replan_every: 4}}}\n";
+  SweepOptions first;
+  first.output_dir = dir.file("first");
+  const auto cfg = ExperimentConfig::fromFile(writeExperiment(dir, points));
+  const auto r1 = runSweep(cfg, first);
+  ASSERT_FALSE(fs::exists(fs::path(first.output_dir) / "4" / "seed5" / "checkpoint.pt"));
+  SweepOptions o;
+  o.output_dir = dir.file("second");
+  o.reuse_dirs = {first.output_dir};
+  std::vector<std::string> lines;
+  o.log = [&](const std::string& s) { lines.push_back(s); };
+  const auto r2 = runSweep(cfg, o);
+  ASSERT_TRUE(r2.at("complete").get<bool>());
+  int trained = 0, evaluated = 0, reused_eval = 0;
+  for (const auto& l : lines)
+  {
+    trained += l.find("starting training") != std::string::npos;
+    evaluated += l.find("evaluating") != std::string::npos;
+    reused_eval += l.find("evaluation has the same settings") != std::string::npos;
+  }
+  EXPECT_EQ(trained, 0);
+  EXPECT_EQ(evaluated, 0);
+  EXPECT_EQ(reused_eval, 2);
+  for (int i = 0; i < 2; ++i)
+    EXPECT_DOUBLE_EQ(r2.at("points").at(i).at("success_mean").get<double>(),
+                     r1.at("points").at(i).at("success_mean").get<double>());
+  std::ifstream in(dir.file("second") + "/4/seed5/eval.json");
+  EXPECT_EQ(nlohmann::json::parse(in).at("reused_from").get<std::string>(), first.output_dir + "/4/seed5/eval.json");
+}
+
 TEST(Experiment, ToolWritesTableAndPlot)
 {
   test::TempDir dir;
