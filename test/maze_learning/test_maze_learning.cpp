@@ -234,6 +234,19 @@ TEST(MazeTrainer, TrainsAFewStepsRoundTripsItsCheckpointAndResumes)
   EXPECT_EQ(train::readCheckpointMeta(out + "/checkpoint.pt").step, 5);
 }
 
+/// Trains a shipped maze config for `steps` steps on the tiny data at a small batch, into `dir`/run.
+train::TrainResult trainTiny(train::TrainConfig c, int steps, const test::TempDir& dir)
+{
+  c.generate = test::source("config/point_maze/datasets/maze_5maps_tiny.yaml");
+  c.generate_transitions = 1000;
+  c.loader.window = 3;
+  c.loader.batch_size = 4;
+  c.optim.max_steps = steps;
+  c.probe.enabled = false;
+  train::Trainer t(c, dir.file("run"), false, train::makeAnyDataSource);
+  return t.run();
+}
+
 TEST(MazeTrainer, FaithfulConfigParsesAndItsModelTrainsOneStep)
 {
   auto c = train::TrainConfig::fromFile(test::source("config/point_maze/train/faithful_5maps.yaml"));
@@ -250,15 +263,8 @@ TEST(MazeTrainer, FaithfulConfigParsesAndItsModelTrainsOneStep)
     EXPECT_EQ(m->latentShape(), std::vector<int64_t>({34}));
   }
   // One step of MeNet6 + conv on the tiny data, at a small batch (the real batch is 128 x 15 frames).
-  c.generate = test::source("config/point_maze/datasets/maze_5maps_tiny.yaml");
-  c.generate_transitions = 1000;
-  c.loader.window = 3;
-  c.loader.batch_size = 4;
-  c.optim.max_steps = 1;
-  c.probe.enabled = false;
   test::TempDir dir;
-  train::Trainer t(c, dir.file("run"), false, train::makeAnyDataSource);
-  const auto r = t.run();
+  const auto r = trainTiny(c, 1, dir);
   EXPECT_EQ(r.steps, 1);
   EXPECT_TRUE(std::isfinite(r.final_losses.at("total")));
   const auto lm = train::loadModel(dir.file("run/checkpoint.pt"));
@@ -277,15 +283,8 @@ TEST(MazeTrainer, SpatialConfigParsesAndItsModelTrainsAndReloads)
     EXPECT_EQ(m->totalParameters(), 4844 + 1270);
     EXPECT_EQ(m->latentShape(), std::vector<int64_t>({6, 6, 6}));
   }
-  c.generate = test::source("config/point_maze/datasets/maze_5maps_tiny.yaml");
-  c.generate_transitions = 1000;
-  c.loader.window = 3;
-  c.loader.batch_size = 4;
-  c.optim.max_steps = 2;
-  c.probe.enabled = false;
   test::TempDir dir;
-  train::Trainer t(c, dir.file("run"), false, train::makeAnyDataSource);
-  const auto r = t.run();
+  const auto r = trainTiny(c, 2, dir);
   EXPECT_EQ(r.steps, 2);
   EXPECT_TRUE(std::isfinite(r.final_losses.at("propio")));
   const auto lm = train::loadModel(dir.file("run/checkpoint.pt"));
