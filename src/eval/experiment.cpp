@@ -351,23 +351,22 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
     for (const auto& [label, value] : cfg.paper)
       if (label == p.label)
         pj["paper"] = value;
-    // One dataset per point, shared by its seeds (the seeds vary the model, as in the paper).
-    ResolvedRun first = resolveRun(cfg, i, cfg.seeds.front());
+    // One dataset per point, shared by its seeds (the seeds vary the model, as in the paper), and by later points
+    // with the same generator and size. It is generated only when a run trains, so a point whose runs all come from
+    // --reuse or an earlier invocation costs no generation.
+    const ResolvedRun first = resolveRun(cfg, i, cfg.seeds.front());
+    const bool generated = first.train.dataset.empty();
     std::string dataset = first.train.dataset;
     const std::string data_key = first.train.generate + "#" + std::to_string(first.train.generate_transitions);
-    if (dataset.empty() && datasets.count(data_key))
-      dataset = datasets[data_key];
-    else if (dataset.empty())
-    {
-      dataset = (pdir / "dataset.npz").string();
-      if (!fs::exists(dataset))
-      {
-        const auto dc = generatedDatasetConfig(first.train);
-        log(fmt::format("point {}: generating {} ({} transitions)", p.label, dc.name, dc.transitions));
-        data::saveDataset(dataset, data::generateTwoRoomsDataset(dc));
-      }
-      datasets[data_key] = dataset;
-    }
+    if (generated)
+      dataset = datasets.emplace(data_key, (pdir / "dataset.npz").string()).first->second;
+    auto ensureDataset = [&]() {
+      if (!generated || fs::exists(dataset))
+        return;
+      const auto dc = generatedDatasetConfig(first.train);
+      log(fmt::format("point {}: generating {} ({} transitions)", p.label, dc.name, dc.transitions));
+      data::saveDataset(dataset, data::generateTwoRoomsDataset(dc));
+    };
     std::vector<double> rates, replan, train_s;
     for (uint64_t seed : cfg.seeds)
     {
@@ -432,6 +431,7 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
           const bool resume = fs::exists(rdir / "checkpoint.pt");
           log(fmt::format("point {} seed {}: {} training ({} steps) in {}", p.label, seed,
                           resume ? "resuming" : "starting", r.train.optim.max_steps, rdir.string()));
+          ensureDataset();
           train::Trainer trainer(r.train, rdir.string(), resume);
           const auto tr = trainer.run(o.stop);
           if (tr.interrupted)

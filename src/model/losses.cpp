@@ -25,6 +25,9 @@ LossConfig LossConfig::fromConfig(const ConfigNode& n)
   c.vicreg_channels = static_cast<int>(n.getInt("vicreg_channels", c.vicreg_channels, -1, 100000));
   if (c.vicreg_channels == 0)
     n.fail("vicreg_channels", "= 0: use -1 for all channels");
+  c.idm_channels = static_cast<int>(n.getInt("idm_channels", c.idm_channels, -1, 100000));
+  if (c.idm_channels == 0)
+    n.fail("idm_channels", "= 0: use -1 for all channels, or set loss.idm to 0 to drop the term");
   c.idm_hidden = static_cast<int>(n.getInt("idm_hidden", c.idm_hidden, 8, 8192));
   return c;
 }
@@ -43,6 +46,7 @@ nlohmann::json LossConfig::toJson() const
           {"idm_trained", idm_trained},
           {"reduction", reduction},
           {"vicreg_channels", vicreg_channels},
+          {"idm_channels", idm_channels},
           {"idm_hidden", idm_hidden}};
 }
 
@@ -80,10 +84,14 @@ JepaLossImpl::JepaLossImpl(const LossConfig& config, std::vector<int64_t> latent
   if (vicreg_channels_ > latent_shape_[0])
     throw ConfigError(fmt::format("loss.vicreg_channels = {} exceeds the latent's {} channels", vicreg_channels_,
                                   latent_shape_[0]));
+  idm_channels_ = config_.idm_channels < 0 ? latent_shape_[0] : config_.idm_channels;
+  if (idm_channels_ > latent_shape_[0])
+    throw ConfigError(fmt::format("loss.idm_channels = {} exceeds the latent's {} channels", idm_channels_,
+                                  latent_shape_[0]));
   if (spatial_)
   {
     // Reference conv IDM head on concat(z_t, z_{t+1}); the flatten size follows from two 2x poolings.
-    const int64_t c = 2 * latent_shape_[0];
+    const int64_t c = 2 * idm_channels_;
     const int64_t side = latent_shape_[1] / 2 / 2;
     idm_ = nn::Sequential(nn::Conv2d(nn::Conv2dOptions(c, 32, 3).padding(1)), nn::GroupNorm(8, 32),
                           nn::Functional(torch::relu), nn::MaxPool2d(2),
@@ -94,7 +102,7 @@ JepaLossImpl::JepaLossImpl(const LossConfig& config, std::vector<int64_t> latent
   }
   else
   {
-    idm_ = nn::Sequential(nn::Linear(2 * latent_shape_[0], config_.idm_hidden), nn::Functional(torch::relu),
+    idm_ = nn::Sequential(nn::Linear(2 * idm_channels_, config_.idm_hidden), nn::Functional(torch::relu),
                           nn::Linear(config_.idm_hidden, action_dim));
   }
   register_module("idm", idm_);
@@ -120,7 +128,9 @@ torch::Tensor JepaLossImpl::idmPredict(const torch::Tensor& z0, const torch::Ten
 {
   // z0, z1: [T-1, B, latent...] -> [T-1, B, A]
   const int64_t t = z0.size(0), b = z0.size(1);
-  auto in = torch::cat({z0, z1}, 2).flatten(0, 1);
+  const bool all = idm_channels_ == latent_shape_[0];
+  auto in = torch::cat({all ? z0 : z0.narrow(2, 0, idm_channels_), all ? z1 : z1.narrow(2, 0, idm_channels_)}, 2)
+                .flatten(0, 1);
   return idm_->forward(in).view({t, b, -1});
 }
 

@@ -283,14 +283,17 @@ class MazeSpatialEncoder : public EncoderImpl
 {
 public:
   explicit MazeSpatialEncoder(const ModelConfig& c)
-    : channels_(c.spatial_channels), proprio_(c.proprio_dim), side_(c.spatial_side)
+    : channels_(c.spatial_channels), proprio_(c.proprio_dim), side_(c.spatial_side), s2d_(c.spatial_pool == "s2d")
   {
     const int w = c.fast_channels;
-    // 64 -> 32 -> 16 -> 16, then an average pool onto the cell grid and a 1x1 conv to the latent channels.
+    // 64 -> 32 -> 16 -> 16, then an average pool onto the cell grid and a 1x1 conv to the latent channels (avg), or
+    // onto a grid twice as fine and a 2x2 stride-2 conv (s2d): an average over a whole cell forgets where in the cell
+    // the agent is, and the predictor needs that to tell when it meets a wall.
     conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 4).stride(2).padding(1)));
     conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 4).stride(2).padding(1)));
     conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(w, w, 3).padding(1)));
-    conv3_ = register_module("conv3", nn::Conv2d(nn::Conv2dOptions(w, c.spatial_channels, 1)));
+    conv3_ = register_module("conv3", s2d_ ? nn::Conv2d(nn::Conv2dOptions(w, c.spatial_channels, 2).stride(2))
+                                           : nn::Conv2d(nn::Conv2dOptions(w, c.spatial_channels, 1)));
   }
   /// `obs` holds raw 0..255 pixels (scaled here); `proprio` the raw velocity [N, proprio_dim], broadcast to planes.
   torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& proprio) override
@@ -298,7 +301,8 @@ public:
     auto x = torch::relu(conv0_(obs * (1.0 / 255.0)));
     x = torch::relu(conv1_(x));
     x = torch::relu(conv2_(x));
-    auto z = conv3_(torch::adaptive_avg_pool2d(x, {side_, side_}));
+    const int64_t grid = s2d_ ? 2 * side_ : side_;
+    auto z = conv3_(torch::adaptive_avg_pool2d(x, {grid, grid}));
     if (proprio_ == 0)
       return z;
     if (!proprio.defined() || proprio.dim() != 2 || proprio.size(1) != proprio_ || proprio.size(0) != obs.size(0))
@@ -310,6 +314,7 @@ public:
 
 private:
   int64_t channels_, proprio_, side_;
+  bool s2d_;
   nn::Conv2d conv0_{nullptr}, conv1_{nullptr}, conv2_{nullptr}, conv3_{nullptr};
 };
 
@@ -333,6 +338,41 @@ public:
 private:
   int64_t channels_, action_dim_;
   nn::Conv2d c0_{nullptr}, c1_{nullptr};
+};
+
+/// Cell-grid predictor with a global velocity: the grid is updated as in cell_conv, and the velocity, one vector
+/// (held as constant planes in the latent), is updated from itself, the action and the grid's features averaged
+/// over all cells. The agent fills one or two cells, so that average carries its local wall context to the
+/// velocity, which no 3x3 update of velocity planes can do (each cell would see only its own neighbourhood).
+class CellPoolPredictor : public PredictorImpl
+{
+public:
+  explicit CellPoolPredictor(const ModelConfig& c)
+    : obs_(c.spatial_channels), proprio_(c.proprio_dim), action_dim_(c.action_dim)
+  {
+    if (proprio_ == 0)
+      throw ConfigError("model.predictor = cell_pool needs model.proprio_dim > 0 (it updates the velocity)");
+    c0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(obs_ + proprio_ + action_dim_, c.hidden, 3).padding(1)));
+    c1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(c.hidden, obs_, 1)));
+    v0_ = register_module("vel0", nn::Linear(c.hidden + proprio_ + action_dim_, 2 * c.hidden));
+    v1_ = register_module("vel1", nn::Linear(2 * c.hidden, proprio_));
+  }
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    const int64_t n = z.size(0), hh = z.size(2), ww = z.size(3);
+    const auto planes = a.view({n, action_dim_, 1, 1}).expand({-1, -1, hh, ww});
+    const auto h = torch::relu(c0_(torch::cat({z, planes}, 1)));
+    const auto obs = z.narrow(1, 0, obs_) + c1_(h);
+    const auto v = z.narrow(1, obs_, proprio_).mean({2, 3});  // the planes are constant: their mean is the vector
+    const auto dv = v1_(torch::relu(v0_(torch::cat({h.mean({2, 3}), v, a}, 1))));
+    const auto vel = (v + dv).view({n, proprio_, 1, 1}).expand({-1, -1, hh, ww});
+    return torch::cat({obs, vel}, 1);
+  }
+
+private:
+  int64_t obs_, proprio_, action_dim_;
+  nn::Conv2d c0_{nullptr}, c1_{nullptr};
+  nn::Linear v0_{nullptr}, v1_{nullptr};
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -412,7 +452,7 @@ private:
 };
 
 const std::vector<std::string> kEncoders = {"impala", "fast_cnn", "menet6", "maze_cnn", "maze_spatial", "ant_mlp"};
-const std::vector<std::string> kPredictors = {"gru", "mlp", "conv", "cell_conv", "ant_mlp"};
+const std::vector<std::string> kPredictors = {"gru", "mlp", "conv", "cell_conv", "cell_pool", "ant_mlp"};
 }  // namespace
 
 ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
@@ -432,6 +472,7 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
   c.action_chunk = static_cast<int>(n.getInt("action_chunk", c.action_chunk, 1, 16));
   c.spatial_channels = static_cast<int>(n.getInt("spatial_channels", c.spatial_channels, 1, 256));
   c.spatial_side = static_cast<int>(n.getInt("spatial_side", c.spatial_side, 1, 64));
+  c.spatial_pool = n.getEnum("spatial_pool", c.spatial_pool, {"avg", "s2d"});
   if (c.action_chunk > 1 && c.predictor != "mlp")
     n.fail("action_chunk", fmt::format("= {} needs the mlp predictor (predictor = {} takes one action per call)",
                                        c.action_chunk, c.predictor));
@@ -439,11 +480,11 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
                   (c.encoder == "fast_cnn" && (c.predictor == "gru" || c.predictor == "mlp")) ||
                   (c.encoder == "menet6" && c.predictor == "conv") ||
                   (c.encoder == "maze_cnn" && c.predictor == "mlp") ||
-                  (c.encoder == "maze_spatial" && c.predictor == "cell_conv") ||
+                  (c.encoder == "maze_spatial" && (c.predictor == "cell_conv" || c.predictor == "cell_pool")) ||
                   (c.encoder == "ant_mlp" && c.predictor == "ant_mlp");
   if (!ok)
     n.fail("predictor", fmt::format("= {} cannot follow encoder {} (flat encoders take gru or mlp, menet6 takes conv, "
-                                    "maze_cnn takes mlp, maze_spatial takes cell_conv, ant_mlp takes ant_mlp)", c.predictor, c.encoder));
+                                    "maze_cnn takes mlp, maze_spatial takes cell_conv or cell_pool, ant_mlp takes ant_mlp)", c.predictor, c.encoder));
   return c;
 }
 
@@ -458,6 +499,7 @@ nlohmann::json ModelConfig::toJson() const
   {
     j["spatial_channels"] = spatial_channels;
     j["spatial_side"] = spatial_side;
+    j["spatial_pool"] = spatial_pool;
   }
   return j;
 }
@@ -479,6 +521,7 @@ ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
   c.action_chunk = j.value("action_chunk", 1);  // checkpoints before action chunks were one-step models
   c.spatial_channels = j.value("spatial_channels", c.spatial_channels);  // only maze_spatial reads them
   c.spatial_side = j.value("spatial_side", c.spatial_side);
+  c.spatial_pool = j.value("spatial_pool", c.spatial_pool);
   return c;
 }
 
@@ -508,7 +551,12 @@ WorldModelImpl::WorldModelImpl(const ModelConfig& c) : config_(c)
   {
     encoder_ = std::make_shared<MazeSpatialEncoder>(c);
     for (int k = 0; k < c.ensemble; ++k)
-      predictors_.push_back(std::make_shared<CellConvPredictor>(c));
+    {
+      if (c.predictor == "cell_pool")
+        predictors_.push_back(std::make_shared<CellPoolPredictor>(c));
+      else
+        predictors_.push_back(std::make_shared<CellConvPredictor>(c));
+    }
   }
   else if (c.encoder == "menet6")
   {

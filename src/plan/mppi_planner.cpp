@@ -52,6 +52,7 @@ MppiConfig MppiConfig::fromConfig(const ConfigNode& n)
   c.init_random_rows = static_cast<int>(n.getInt("init_random_rows", c.init_random_rows, 0, 10000));
   c.warm_start = n.getEnum("warm_start", c.warm_start, {"reference", "shift", "none"});
   c.goal_l2 = n.getBool("goal_l2", c.goal_l2);
+  c.goal_reduction = n.getEnum("goal_reduction", c.goal_reduction, {"sum", "min"});
   c.goal_weight = n.getDouble("goal_weight", c.goal_weight, 0.0, 1e6);
   c.uncertainty_weight = n.getDouble("uncertainty_weight", c.uncertainty_weight, 0.0, 1e6);
   c.uncertainty_gamma = n.getDouble("uncertainty_gamma", c.uncertainty_gamma, 0.0, 1.0);
@@ -73,6 +74,7 @@ nlohmann::json MppiConfig::toJson() const
           {"init_random_rows", init_random_rows},
           {"warm_start", warm_start},
           {"goal_l2", goal_l2},
+          {"goal_reduction", goal_reduction},
           {"goal_weight", goal_weight},
           {"uncertainty_weight", uncertainty_weight},
           {"uncertainty_gamma", uncertainty_gamma},
@@ -94,7 +96,8 @@ MppiPlanner::MppiPlanner(model::WorldModel model, const data::Normalizer& normal
     action_mean_[k] = normalizer.action_mean[k];
     action_std_[k] = normalizer.action_std[k];
   }
-  auto goal = std::make_unique<GoalCost>(cfg_.goal_l2);
+  auto goal = std::make_unique<GoalCost>(
+      cfg_.goal_l2, cfg_.goal_reduction == "min" ? HorizonReduction::kMin : HorizonReduction::kSum);
   goal->weight = cfg_.goal_weight;
   costs_.push_back(std::move(goal));
   if (cfg_.uncertainty_weight > 0.0)
@@ -279,6 +282,8 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
       recorded = v.narrow(1, 0, std::min(record_samples_, S)).clone();
     eps = v - nominal_.unsqueeze(1);                   // the noise actually applied, after bounding
     auto cost = torch::zeros({N, S});
+    // Running minima of the kMin terms (one per term, in costs_ order; undefined for kSum terms).
+    std::vector<torch::Tensor> minima(costs_.size());
     std::vector<torch::Tensor> z(static_cast<size_t>(K), z0);
     std::vector<torch::Tensor> step(static_cast<size_t>(K));
     const auto v_flat = v.reshape({N * S, H, A});
@@ -295,11 +300,22 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
       const auto tc = Clock::now();
       const auto zs = K == 1 ? step[0].unsqueeze(0) : torch::stack(step, 0);  // [K, N, S, D]
       // A chunk's latent stands for its C steps, so per-step sums (the goal cost) keep their scale.
-      for (const auto& c : costs_)
-        if (c->weight != 0.0 && c->active(ctx_))
-          cost += (c->weight * C) * c->stepCost(t + C, zs, ctx_);
+      for (size_t i = 0; i < costs_.size(); ++i)
+      {
+        const auto& c = costs_[i];
+        if (c->weight == 0.0 || !c->active(ctx_))
+          continue;
+        const auto sc = c->stepCost(t + C, zs, ctx_);
+        if (c->reduction() == HorizonReduction::kSum)
+          cost += (c->weight * C) * sc;
+        else
+          minima[i] = minima[i].defined() ? torch::minimum(minima[i], sc) : sc;
+      }
       cost_ms += msSince(tc);
     }
+    for (size_t i = 0; i < costs_.size(); ++i)
+      if (minima[i].defined())
+        cost += (costs_[i]->weight * H) * minima[i];
     timing_.rollout_ms += msSince(t0) - cost_ms;
     timing_.cost_ms += cost_ms;
 
@@ -325,7 +341,10 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
     const auto r = model_->rollout(0, z0_in.reshape(env_shape), out.actions_normalized.transpose(0, 1).contiguous());
     out.latents = r.reshape({H / C + 1, N, D}).transpose(0, 1);
     if (ctx_.goal.defined())
-      out.cost = C * (out.latents.narrow(1, 1, H / C) - ctx_.goal.unsqueeze(1)).pow(2).mean(-1).sum(1);
+    {
+      const auto err = (out.latents.narrow(1, 1, H / C) - ctx_.goal.unsqueeze(1)).pow(2).mean(-1);  // [N, H / C]
+      out.cost = cfg_.goal_reduction == "min" ? H * std::get<0>(err.min(1)) : C * err.sum(1);
+    }
     timing_.rollout_ms += msSince(t0);
   }
   timing_.total_ms = msSince(t_total);

@@ -294,16 +294,20 @@ TEST(Experiment, AnotherSweepsEvaluationOfASharedModelIsReusedToo)
   o.log = [&](const std::string& s) { lines.push_back(s); };
   const auto r2 = runSweep(cfg, o);
   ASSERT_TRUE(r2.at("complete").get<bool>());
-  int trained = 0, evaluated = 0, reused_eval = 0;
+  int trained = 0, evaluated = 0, reused_eval = 0, generated = 0;
   for (const auto& l : lines)
   {
     trained += l.find("starting training") != std::string::npos;
     evaluated += l.find("evaluating") != std::string::npos;
     reused_eval += l.find("evaluation has the same settings") != std::string::npos;
+    generated += l.find("generating") != std::string::npos;
   }
   EXPECT_EQ(trained, 0);
   EXPECT_EQ(evaluated, 0);
   EXPECT_EQ(reused_eval, 2);
+  // Nothing trains, so no dataset is generated either.
+  EXPECT_EQ(generated, 0);
+  EXPECT_FALSE(fs::exists(fs::path(o.output_dir) / "1" / "dataset.npz"));
   for (int i = 0; i < 2; ++i)
     EXPECT_DOUBLE_EQ(r2.at("points").at(i).at("success_mean").get<double>(),
                      r1.at("points").at(i).at("success_mean").get<double>());

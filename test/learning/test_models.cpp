@@ -79,6 +79,59 @@ TEST(Models, MazeSpatialLatentHasOnePixelPerCellAndALocalPredictor)
   EXPECT_FALSE(ModelConfig().toJson().contains("spatial_side"));
 }
 
+TEST(Models, MazeSpatialPoolVariantKeepsSubCellPositionAndAGlobalVelocity)
+{
+  ModelConfig c;
+  c.encoder = "maze_spatial";
+  c.predictor = "cell_pool";
+  c.spatial_pool = "s2d";
+  c.input_channels = 3;
+  c.image_size = 64;
+  c.proprio_dim = 2;
+  c.fast_channels = 16;
+  c.hidden = 16;
+  auto m = makeWorldModel(c);
+  // s2d: conv3 is 16->4 2x2 stride 2. cell_pool: conv 8->16 3x3, conv 16->4 1x1, Linear 20->32, Linear 32->2.
+  EXPECT_EQ(m->encoderParameters(), (3 * 16 * 8 + 8) + (8 * 16 * 16 + 16) + (16 * 9 * 16 + 16) + (16 * 4 * 4 + 4));
+  EXPECT_EQ(m->totalParameters() - m->encoderParameters(),
+            (8 * 9 * 16 + 16) + (16 * 4 + 4) + (20 * 32 + 32) + (32 * 2 + 2));
+  torch::NoGradGuard ng;
+  const auto vel = torch::tensor({{0.5f, -2.0f}, {3.0f, 1.0f}});
+  const auto z = m->encode(torch::rand({2, 3, 64, 64}) * 255, vel);
+  ASSERT_EQ(z.sizes(), (std::vector<int64_t>{2, 6, 6, 6}));
+  // The predicted velocity stays one vector (constant planes), and it depends on a far cell's content, which the
+  // velocity planes of cell_conv cannot (their update sees a 3x3 neighbourhood only).
+  const auto a = torch::randn({2, 2});
+  const auto next = m->predict(0, z, a);
+  for (int i = 0; i < 2; ++i)
+    for (int p = 0; p < 2; ++p)
+      EXPECT_TRUE(torch::allclose(next[i][4 + p], torch::full({6, 6}, next[i][4 + p][0][0].item<float>())));
+  auto z2 = z.clone();
+  z2.index_put_({0, 0, 5, 5}, z2.index({0, 0, 5, 5}) + 5.0);
+  const auto moved = m->predict(0, z2, a);
+  EXPECT_GT((moved[0][4] - next[0][4]).abs().max().item<float>(), 0.0f);
+  // The grid update stays local: cell (5, 5) moves only its 3x3 neighbourhood's observation channels.
+  const auto diff = (moved - next).narrow(1, 0, 4).abs().sum(1)[0];
+  EXPECT_EQ(diff.narrow(0, 0, 4).sum().item<float>(), 0.0f);
+  EXPECT_EQ(diff.narrow(1, 0, 4).sum().item<float>(), 0.0f);
+  const auto back = ModelConfig::fromJson(c.toJson());
+  EXPECT_EQ(back.spatial_pool, "s2d");
+  EXPECT_EQ(back.predictor, "cell_pool");
+  // Bad input names the knob.
+  auto bad = ConfigNode::loadString("model: {encoder: maze_spatial, predictor: cell_conv, spatial_pool: max}\n", "m.yaml");
+  try
+  {
+    ModelConfig::fromConfig(bad.child("model"));
+    ADD_FAILURE() << "spatial_pool: max was accepted";
+  }
+  catch (const ConfigError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("spatial_pool"), std::string::npos) << e.what();
+  }
+  c.proprio_dim = 0;
+  EXPECT_THROW(makeWorldModel(c), ConfigError);
+}
+
 TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
 {
   ModelConfig c;
@@ -322,6 +375,46 @@ TEST(Losses, MazePropioAndSpatialIdm)
       EXPECT_NEAR(kv.second.item<double>(), 0.0, 1e-6);  // obs channels identical
     }
   }
+}
+
+TEST(Losses, IdmChannelsRestrictTheInverseDynamicsHeadToTheLeadingChannels)
+{
+  // With idm_channels = 4 the head reads the 4 observation channels only, so changing the velocity planes leaves the
+  // IDM term unchanged; with all channels (the reference) it changes it.
+  auto idmOf = [](int channels, const torch::Tensor& z) {
+    LossConfig cfg;
+    cfg.vicreg_channels = 4;
+    cfg.idm_channels = channels;
+    torch::manual_seed(3);  // the same frozen random head for both latents
+    JepaLoss loss(cfg, std::vector<int64_t>{6, 6, 6}, 2);
+    const auto out = loss->forward(z, z.unsqueeze(0), torch::ones({2, 3, 2}));
+    for (const auto& kv : out.terms)
+      if (kv.first == "idm")
+        return kv.second.item<double>();
+    return -1.0;
+  };
+  torch::manual_seed(0);
+  const auto z = torch::randn({3, 3, 6, 6, 6});
+  auto z2 = z.clone();
+  z2.narrow(2, 4, 2).add_(torch::randn({3, 3, 2, 6, 6}) * 3.0);
+  EXPECT_DOUBLE_EQ(idmOf(4, z), idmOf(4, z2));
+  EXPECT_NE(idmOf(-1, z), idmOf(-1, z2));
+  // Flat latents too, and more channels than the latent has is an error naming the knob.
+  LossConfig flat;
+  flat.idm_channels = 32;
+  JepaLoss ok(flat, std::vector<int64_t>{34}, 2);
+  flat.idm_channels = 35;
+  try
+  {
+    JepaLoss bad(flat, std::vector<int64_t>{34}, 2);
+    ADD_FAILURE() << "idm_channels 35 of 34 was accepted";
+  }
+  catch (const ConfigError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("idm_channels"), std::string::npos) << e.what();
+  }
+  auto zero = ConfigNode::loadString("loss: {idm_channels: 0}\n", "l.yaml");
+  EXPECT_THROW(LossConfig::fromConfig(zero.child("loss")), ConfigError);
 }
 
 }  // namespace model

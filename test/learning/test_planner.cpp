@@ -150,6 +150,75 @@ TEST(Planner, CostTermsByHand)
   EXPECT_NEAR(UncertaintyCost(0.9).stepCost(2, z, ctx)[0][1].item<double>(), 4 * 0.81, 1e-5);
 }
 
+/// z' = z + a, except that a wall at x = 1 for |y| < 2 stops the point (a pocket in front of a goal behind it).
+struct WalledIntegrator : model::PredictorImpl
+{
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    auto next = z + a;
+    const auto x = next.select(1, 0), y = next.select(1, 1);
+    const auto blocked = (z.select(1, 0) < 1.0) & (x >= 1.0) & (y.abs() < 2.0);
+    return torch::stack({torch::where(blocked, torch::full_like(x, 0.99), x), y}, 1);
+  }
+};
+
+/// Runs 30 re-plans of the walled system from (0, 0) toward (2, 0) and returns the closest distance reached.
+double closestApproachBehindWall(const std::string& reduction, uint64_t seed)
+{
+  model::ModelConfig mc;
+  mc.latent_dim = 2;
+  model::WorldModel m(mc, std::make_shared<IdentityEncoder>(),
+                      std::vector<std::shared_ptr<model::PredictorImpl>>{std::make_shared<WalledIntegrator>()});
+  auto cfg = linearConfig(seed);
+  cfg.max_horizon = 10;
+  cfg.noise_sigma = 1.0;
+  cfg.lambda = 0.01;
+  cfg.goal_reduction = reduction;
+  MppiPlanner p(m, data::Normalizer::identity(), cfg);
+  p.reset(1);
+  const auto goal = torch::tensor({{2.0f, 0.0f}});
+  p.setGoal(goal);
+  auto z = torch::zeros({1, 2});
+  double best = 1e9;
+  WalledIntegrator truth;
+  for (int t = 0; t < 30; ++t)
+  {
+    z = truth.forward(z, p.plan(z, 10).actions.select(1, 0));
+    best = std::min(best, (z - goal).norm().item<double>());
+  }
+  return best;
+}
+
+TEST(Planner, MinGoalReductionLeavesThePocketThatTheSumCostIsCaughtIn)
+{
+  // Straight at the goal, the point stops at the wall 1 from it: every step of the horizon then costs 0.5, the
+  // least a summed cost can get. The detour round the wall's end costs more summed over the horizon but comes
+  // closest to the goal, so only the min reduction takes it. Asserted over seeded runs, as OMPL's tests do.
+  int reached_sum = 0, reached_min = 0;
+  const int runs = 20;
+  for (int seed = 0; seed < runs; ++seed)
+  {
+    reached_sum += closestApproachBehindWall("sum", seed) < 0.3;
+    reached_min += closestApproachBehindWall("min", seed) < 0.3;
+  }
+  std::printf("round the wall: min %d / %d, sum %d / %d\n", reached_min, runs, reached_sum, runs);
+  EXPECT_GE(reached_min, runs - 2) << reached_min << " of " << runs << " min-reduction runs got round the wall";
+  EXPECT_LE(reached_sum, 2) << reached_sum << " of " << runs << " summed-cost runs got round the wall";
+}
+
+TEST(Planner, MinGoalReductionScoresTheNominalByItsClosestStep)
+{
+  auto cfg = linearConfig(0);
+  cfg.goal_reduction = "min";
+  MppiPlanner p(linearModel(), data::Normalizer::identity(), cfg);
+  p.reset(1);
+  p.setGoal(torch::tensor({{3.f, 0.f}}));
+  const Plan plan = p.plan(torch::zeros({1, 2}), 8);
+  const auto err = (plan.latents.narrow(1, 1, 8) - torch::tensor({{3.f, 0.f}})).pow(2).mean(-1);
+  EXPECT_NEAR(plan.cost[0].item<double>(), 8.0 * err.min().item<double>(), 1e-5);
+  EXPECT_EQ(cfg.toJson().at("goal_reduction"), "min");
+}
+
 TEST(Planner, ClampKeepsTheActionNormBound)
 {
   auto cfg = linearConfig(0);
@@ -290,6 +359,16 @@ TEST(Planner, BadInputGetsClearErrors)
   EXPECT_THROW(MppiConfig::fromConfig(bad.child("planner")), ConfigError);
   auto bad2 = ConfigNode::loadString("planner: {min_step: 3, max_step: 1}\n", "p.yaml");
   EXPECT_THROW(MppiConfig::fromConfig(bad2.child("planner")), ConfigError);
+  auto bad3 = ConfigNode::loadString("planner: {goal_reduction: mean}\n", "p.yaml");
+  try
+  {
+    MppiConfig::fromConfig(bad3.child("planner"));
+    ADD_FAILURE() << "goal_reduction: mean was accepted";
+  }
+  catch (const ConfigError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("goal_reduction"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Planner, PlannerNeverSeesGroundTruth)

@@ -35,6 +35,10 @@ struct LossConfig
   std::string reduction = "mean";
   /// Leading latent channels the VICReg terms see (-1 = all; maze: 16 obs channels; Ant: 256 xy dims).
   int vicreg_channels = -1;
+  /// Leading latent channels the inverse-dynamics head sees (-1 = all, the reference). Ours for the maze: the
+  /// observation channels only, so that the action must be read from how the agent moved in the image and not
+  /// from the change of the velocity planes alone (docs/point_maze.md).
+  int idm_channels = -1;
   int idm_hidden = 512;
 
   static LossConfig fromConfig(const ConfigNode& node);
@@ -74,6 +78,7 @@ private:
   LossConfig config_;
   std::vector<int64_t> latent_shape_;
   int64_t vicreg_channels_;
+  int64_t idm_channels_;
   torch::nn::Sequential idm_{nullptr};
   bool spatial_ = false;
 };

@@ -41,7 +41,8 @@ struct ModelConfig
   /// impala (paper, Two-Rooms) | fast_cnn (ours, Two-Rooms) | menet6 (paper, maze) | maze_cnn (ours, maze) |
   /// maze_spatial (ours, maze: one latent pixel per maze cell) | ant_mlp (paper, Ant)
   std::string encoder = "impala";
-  /// gru (paper, Two-Rooms) | mlp (ours) | conv (paper, maze) | cell_conv (ours, maze_spatial) | ant_mlp (paper, Ant)
+  /// gru (paper, Two-Rooms) | mlp (ours) | conv (paper, maze) | cell_conv, cell_pool (ours, maze_spatial) |
+  /// ant_mlp (paper, Ant)
   std::string predictor = "gru";
   int input_channels = 2;     ///< image channels
   int image_size = 65;        ///< square image side
@@ -54,6 +55,9 @@ struct ModelConfig
   int fast_channels = 32;     ///< fast_cnn / maze_cnn / maze_spatial conv width
   int spatial_channels = 4;   ///< maze_spatial: latent channels per cell (the velocity planes come on top)
   int spatial_side = 6;       ///< maze_spatial: latent grid side (6 = the maze's 6 x 6 cells, border included)
+  /// maze_spatial: avg (an average pool onto the grid, then a 1x1 conv) | s2d (an average pool onto a grid twice as
+  /// fine, then a 2x2 stride-2 conv, which keeps where in its cell the agent is to half a cell)
+  std::string spatial_pool = "avg";
   /// Actions one predictor call consumes (ours, mlp only): the predictor maps z_t and a_t..a_{t+c-1} to z_{t+c},
   /// so a plan of H steps needs H / c calls. 1 is the paper's one-step predictor.
   int action_chunk = 1;

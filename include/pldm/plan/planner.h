@@ -26,13 +26,21 @@ struct CostContext
   torch::Tensor avoid;  ///< [N, D] flat latents to stay away from (undefined if none)
 };
 
-/// One weighted term of the planning objective (nav2 "critic"). Every paper cost is a sum over the horizon, so a
-/// term is evaluated step by step on the predicted latents, and no [samples x horizon x latent] tensor is kept.
+/// How a cost term's per-step values combine over the horizon.
+enum class HorizonReduction
+{
+  kSum,  ///< sum over the steps (every paper cost)
+  kMin   ///< the horizon length times the smallest step value (ours: "reach it at some step")
+};
+
+/// One weighted term of the planning objective (nav2 "critic"). A term is evaluated step by step on the predicted
+/// latents and reduced over the horizon as it goes, so no [samples x horizon x latent] tensor is kept.
 class CostTerm
 {
 public:
   virtual ~CostTerm() = default;
   virtual std::string name() const = 0;
+  virtual HorizonReduction reduction() const { return HorizonReduction::kSum; }
   /// Cost increment of predicted step `t` (1..H) for every sample: `z` is [K, N, S, D] (ensemble member,
   /// environment, sample, flat latent); returns [N, S], before the weight is applied.
   virtual torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const = 0;
@@ -42,17 +50,24 @@ public:
 };
 
 /// Reference goal cost: sum over steps t = 1..H of the per-dimension mean squared error to the goal latent
-/// (averaged over ensemble members); with `l2`, the paper's un-squared L2 norm instead.
+/// (averaged over ensemble members); with `l2`, the paper's un-squared L2 norm instead. With HorizonReduction::kMin,
+/// H times the smallest step error instead of the sum: a sample is scored by how close it ever comes to the goal,
+/// which is the maze's success test (any step within 0.5), so a detour around a wall is not charged for its way.
 class GoalCost : public CostTerm
 {
 public:
-  explicit GoalCost(bool l2 = false) : l2_(l2) {}
+  explicit GoalCost(bool l2 = false, HorizonReduction reduction = HorizonReduction::kSum)
+    : l2_(l2), reduction_(reduction)
+  {
+  }
   std::string name() const override { return "goal"; }
+  HorizonReduction reduction() const override { return reduction_; }
   torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
   bool active(const CostContext& ctx) const override { return ctx.goal.defined(); }
 
 private:
   bool l2_;
+  HorizonReduction reduction_;
 };
 
 /// Paper's ensemble-uncertainty cost: sum_t gamma^t sum_j Var_k(z_{k,t,j}) over the K predictors.
@@ -140,6 +155,9 @@ struct MppiConfig
   /// shift: drop the executed step every call; none: start from zeros every call
   std::string warm_start = "reference";
   bool goal_l2 = false;           ///< paper's un-squared L2 goal cost instead of the reference's squared error
+  /// sum: the goal cost summed over the horizon (reference and paper); min: the horizon times its smallest step
+  /// (ours, for the maze's reach-at-any-step task)
+  std::string goal_reduction = "sum";
   double goal_weight = 1.0;
   double uncertainty_weight = 0.0;  ///< beta (paper: 1e-4 Two-Rooms, 1 Ant); 0 = off
   double uncertainty_gamma = 0.9;
