@@ -292,6 +292,28 @@ TEST(MazeTrainer, SpatialConfigParsesAndItsModelTrainsAndReloads)
   EXPECT_EQ(lm.model->latentShape(), std::vector<int64_t>({6, 6, 6}));
 }
 
+TEST(MazeTrainer, SpatialPoolConfigParsesAndItsModelTrainsAndReloads)
+{
+  auto c = train::TrainConfig::fromFile(test::source("config/point_maze/train/spatial_pool_5maps.yaml"));
+  EXPECT_EQ(c.model.predictor, "cell_pool");
+  EXPECT_EQ(c.model.spatial_pool, "s2d");
+  EXPECT_DOUBLE_EQ(c.loss.std_t, 60.0);
+  {
+    // The parameter counts docs/point_maze.md states for spatial v2.
+    auto m = model::makeWorldModel(c.model);
+    EXPECT_EQ(m->encoderParameters(), 5036);
+    EXPECT_EQ(m->totalParameters(), 5036 + 1974);
+  }
+  test::TempDir dir;
+  const auto r = trainTiny(c, 2, dir);
+  EXPECT_EQ(r.steps, 2);
+  EXPECT_TRUE(std::isfinite(r.final_losses.at("propio")));
+  const auto lm = train::loadModel(dir.file("run/checkpoint.pt"));
+  EXPECT_EQ(lm.model->config().spatial_pool, "s2d");
+  EXPECT_EQ(lm.model->config().predictor, "cell_pool");
+  EXPECT_EQ(lm.model->latentShape(), std::vector<int64_t>({6, 6, 6}));
+}
+
 TEST(MazeTrainer, BadConfigsAndMismatchedCheckpointsFailClearly)
 {
   auto cfgError = [](const std::string& yaml) {
