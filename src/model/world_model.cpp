@@ -17,6 +17,21 @@ torch::Tensor mishAct(const torch::Tensor& x)
   return x * torch::tanh(torch::nn::functional::softplus(x));
 }
 
+/// The maze encoders' velocity input, checked to be [n, dim] and cast to `like`'s dtype; `who` names the encoder.
+torch::Tensor checkedProprio(const char* who, const torch::Tensor& proprio, int64_t n, int64_t dim,
+                             const torch::Tensor& like)
+{
+  if (!proprio.defined() || proprio.dim() != 2 || proprio.size(1) != dim || proprio.size(0) != n)
+    throw std::invalid_argument(fmt::format("{} encoder: expected proprio [{}, {}]", who, n, dim));
+  return proprio.to(like.dtype());
+}
+
+/// A [N, D] vector broadcast to constant [N, D, side, side] planes (the reference's Expander2D).
+torch::Tensor constantPlanes(const torch::Tensor& v, int64_t side)
+{
+  return v.view({v.size(0), v.size(1), 1, 1}).expand({-1, -1, side, side});
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // Two-Rooms, faithful: IMPALA-small (reference pldm/models/encoders/impala.py), 2x65x65 -> 512.
 
@@ -192,9 +207,7 @@ public:
     auto z = ln_(fc_(x.flatten(1)));
     if (proprio_ == 0)
       return z;
-    if (!proprio.defined() || proprio.dim() != 2 || proprio.size(1) != proprio_ || proprio.size(0) != obs.size(0))
-      throw std::invalid_argument(fmt::format("maze_cnn encoder: expected proprio [{}, {}]", obs.size(0), proprio_));
-    return torch::cat({z, proprio.to(z.dtype())}, 1);
+    return torch::cat({z, checkedProprio("maze_cnn", proprio, obs.size(0), proprio_, z)}, 1);
   }
   std::vector<int64_t> latentShape() const override { return {dim_ + proprio_}; }
 
@@ -238,9 +251,7 @@ public:
     x = c4_(x);
     if (proprio_ == 0)
       return x;
-    // Velocity broadcast to constant planes (reference Expander2D).
-    auto planes = proprio.view({proprio.size(0), proprio_, 1, 1}).expand({-1, -1, side_, side_});
-    return torch::cat({x, planes}, 1);
+    return torch::cat({x, constantPlanes(checkedProprio("menet6", proprio, obs.size(0), proprio_, x), side_)}, 1);
   }
   std::vector<int64_t> latentShape() const override { return {16 + proprio_, side_, side_}; }
 
@@ -305,10 +316,7 @@ public:
     auto z = conv3_(torch::adaptive_avg_pool2d(x, {grid, grid}));
     if (proprio_ == 0)
       return z;
-    if (!proprio.defined() || proprio.dim() != 2 || proprio.size(1) != proprio_ || proprio.size(0) != obs.size(0))
-      throw std::invalid_argument(fmt::format("maze_spatial encoder: expected proprio [{}, {}]", obs.size(0), proprio_));
-    const auto planes = proprio.to(z.dtype()).view({proprio.size(0), proprio_, 1, 1}).expand({-1, -1, side_, side_});
-    return torch::cat({z, planes}, 1);
+    return torch::cat({z, constantPlanes(checkedProprio("maze_spatial", proprio, obs.size(0), proprio_, z), side_)}, 1);
   }
   std::vector<int64_t> latentShape() const override { return {channels_ + proprio_, side_, side_}; }
 
@@ -365,8 +373,7 @@ public:
     const auto obs = z.narrow(1, 0, obs_) + c1_(h);
     const auto v = z.narrow(1, obs_, proprio_).mean({2, 3});  // the planes are constant: their mean is the vector
     const auto dv = v1_(torch::relu(v0_(torch::cat({h.mean({2, 3}), v, a}, 1))));
-    const auto vel = (v + dv).view({n, proprio_, 1, 1}).expand({-1, -1, hh, ww});
-    return torch::cat({obs, vel}, 1);
+    return torch::cat({obs, (v + dv).view({n, proprio_, 1, 1}).expand({-1, -1, hh, ww})}, 1);
   }
 
 private:
