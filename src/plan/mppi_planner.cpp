@@ -28,7 +28,10 @@ torch::Tensor UncertaintyCost::stepCost(int t, const torch::Tensor& z, const Cos
 {
   if (z.size(0) < 2)
     return torch::zeros({z.size(1), z.size(2)}, z.options());
-  return std::pow(gamma_, t) * z.var(0, /*unbiased=*/false).sum(-1);
+  // Two passes by hand: torch's var over the leading (member) dim takes a slow generic reduction on CPU, which
+  // more than doubled a K = 5 re-plan (209 -> 474 ms, docs/point_maze.md); this costs ~K elementwise passes.
+  const auto centred = z - z.mean(0, /*keepdim=*/true);
+  return std::pow(gamma_, t) * centred.pow(2).mean(0).sum(-1);
 }
 
 torch::Tensor AvoidCost::stepCost(int, const torch::Tensor& z, const CostContext& ctx) const
