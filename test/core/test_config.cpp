@@ -1,4 +1,5 @@
 #include "pldm/common/config.h"
+#include "test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -8,15 +9,7 @@ namespace
 {
 std::string errorOf(const std::function<void()>& f)
 {
-  try
-  {
-    f();
-  }
-  catch (const ConfigError& e)
-  {
-    return e.what();
-  }
-  return "";
+  return test::errorOf<ConfigError>(f);
 }
 }  // namespace
 

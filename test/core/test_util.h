@@ -1,10 +1,12 @@
 #pragma once
-// Helpers shared by the core tests: temporary directories and running the project's own executables.
+// Helpers shared by the tests: temporary directories, running the project's own executables, error messages.
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <stdexcept>
 #include <string>
 
 namespace pldm
@@ -57,6 +59,21 @@ inline std::string bin(const std::string& tool)
 inline std::string source(const std::string& rel)
 {
   return std::string(PLDM_SOURCE_DIR) + "/" + rel;
+}
+
+/// The message of the E that `f` throws, or "" if it throws nothing (an exception of another type propagates).
+template <typename E = std::exception>
+std::string errorOf(const std::function<void()>& f)
+{
+  try
+  {
+    f();
+  }
+  catch (const E& e)
+  {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace test

@@ -3,6 +3,7 @@
 
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
+#include "../core/test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -41,16 +42,27 @@ TEST(Models, MazeFaithfulParameterCountsMatchThePaper)
   EXPECT_EQ(m->predict(0, z, torch::randn({2, 2})).sizes(), z.sizes());
 }
 
-TEST(Models, MazeSpatialLatentHasOnePixelPerCellAndALocalPredictor)
+namespace
+{
+/// The shipped spatial maze models' architecture (spatial_5maps.yaml, spatial_pool_5maps.yaml).
+ModelConfig mazeSpatialConfig(const std::string& predictor, const std::string& pool)
 {
   ModelConfig c;
   c.encoder = "maze_spatial";
-  c.predictor = "cell_conv";
+  c.predictor = predictor;
+  c.spatial_pool = pool;
   c.input_channels = 3;
   c.image_size = 64;
   c.proprio_dim = 2;
   c.fast_channels = 16;
   c.hidden = 16;
+  return c;
+}
+}  // namespace
+
+TEST(Models, MazeSpatialLatentHasOnePixelPerCellAndALocalPredictor)
+{
+  ModelConfig c = mazeSpatialConfig("cell_conv", "avg");
   auto m = makeWorldModel(c);
   // conv0 3->8 4x4, conv1 8->16 4x4, conv2 16->16 3x3, conv3 16->4 1x1; predictor conv 8->16 3x3, conv 16->6 1x1.
   EXPECT_EQ(m->encoderParameters(), (3 * 16 * 8 + 8) + (8 * 16 * 16 + 16) + (16 * 9 * 16 + 16) + (16 * 4 + 4));
@@ -81,15 +93,7 @@ TEST(Models, MazeSpatialLatentHasOnePixelPerCellAndALocalPredictor)
 
 TEST(Models, MazeSpatialPoolVariantKeepsSubCellPositionAndAGlobalVelocity)
 {
-  ModelConfig c;
-  c.encoder = "maze_spatial";
-  c.predictor = "cell_pool";
-  c.spatial_pool = "s2d";
-  c.input_channels = 3;
-  c.image_size = 64;
-  c.proprio_dim = 2;
-  c.fast_channels = 16;
-  c.hidden = 16;
+  ModelConfig c = mazeSpatialConfig("cell_pool", "s2d");
   auto m = makeWorldModel(c);
   // s2d: conv3 is 16->4 2x2 stride 2. cell_pool: conv 8->16 3x3, conv 16->4 1x1, Linear 20->32, Linear 32->2.
   EXPECT_EQ(m->encoderParameters(), (3 * 16 * 8 + 8) + (8 * 16 * 16 + 16) + (16 * 9 * 16 + 16) + (16 * 4 * 4 + 4));
@@ -119,15 +123,8 @@ TEST(Models, MazeSpatialPoolVariantKeepsSubCellPositionAndAGlobalVelocity)
   EXPECT_EQ(back.predictor, "cell_pool");
   // Bad input names the knob.
   auto bad = ConfigNode::loadString("model: {encoder: maze_spatial, predictor: cell_conv, spatial_pool: max}\n", "m.yaml");
-  try
-  {
-    ModelConfig::fromConfig(bad.child("model"));
-    ADD_FAILURE() << "spatial_pool: max was accepted";
-  }
-  catch (const ConfigError& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("spatial_pool"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(test::errorOf<ConfigError>([&] { ModelConfig::fromConfig(bad.child("model")); }).find("spatial_pool"),
+            std::string::npos);
   c.proprio_dim = 0;
   EXPECT_THROW(makeWorldModel(c), ConfigError);
 }
@@ -404,15 +401,8 @@ TEST(Losses, IdmChannelsRestrictTheInverseDynamicsHeadToTheLeadingChannels)
   flat.idm_channels = 32;
   JepaLoss ok(flat, std::vector<int64_t>{34}, 2);
   flat.idm_channels = 35;
-  try
-  {
-    JepaLoss bad(flat, std::vector<int64_t>{34}, 2);
-    ADD_FAILURE() << "idm_channels 35 of 34 was accepted";
-  }
-  catch (const ConfigError& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("idm_channels"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(test::errorOf<ConfigError>([&] { JepaLoss bad(flat, std::vector<int64_t>{34}, 2); }).find("idm_channels"),
+            std::string::npos);
   auto zero = ConfigNode::loadString("loss: {idm_channels: 0}\n", "l.yaml");
   EXPECT_THROW(LossConfig::fromConfig(zero.child("loss")), ConfigError);
 }

@@ -2,6 +2,7 @@
 // hand computations, the action-norm clamp, warm-start semantics, determinism, and bad input.
 
 #include "pldm/plan/planner.h"
+#include "../core/test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -360,15 +361,8 @@ TEST(Planner, BadInputGetsClearErrors)
   auto bad2 = ConfigNode::loadString("planner: {min_step: 3, max_step: 1}\n", "p.yaml");
   EXPECT_THROW(MppiConfig::fromConfig(bad2.child("planner")), ConfigError);
   auto bad3 = ConfigNode::loadString("planner: {goal_reduction: mean}\n", "p.yaml");
-  try
-  {
-    MppiConfig::fromConfig(bad3.child("planner"));
-    ADD_FAILURE() << "goal_reduction: mean was accepted";
-  }
-  catch (const ConfigError& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("goal_reduction"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(bad3.child("planner")); }).find("goal_reduction"),
+            std::string::npos);
 }
 
 TEST(Planner, PlannerNeverSeesGroundTruth)

@@ -24,18 +24,7 @@ TrainConfig tinyConfig()
   return TrainConfig::fromFile(test::source("test/data/tiny_train.yaml"));
 }
 
-std::string errorOf(const std::function<void()>& f)
-{
-  try
-  {
-    f();
-  }
-  catch (const std::exception& e)
-  {
-    return e.what();
-  }
-  return "";
-}
+using test::errorOf;
 
 double lastCsvTotal(const std::string& csv)
 {

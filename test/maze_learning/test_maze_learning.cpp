@@ -51,18 +51,7 @@ LoaderConfig loaderConfig(int window, int batch)
   return lc;
 }
 
-std::string errorOf(const std::function<void()>& f)
-{
-  try
-  {
-    f();
-  }
-  catch (const std::exception& e)
-  {
-    return e.what();
-  }
-  return "";
-}
+using test::errorOf;
 
 TEST(MazeWindowLoader, ShapesAndContentMatchTheDatasetAndTheRenderer)
 {
