@@ -128,9 +128,7 @@ torch::Tensor JepaLossImpl::idmPredict(const torch::Tensor& z0, const torch::Ten
 {
   // z0, z1: [T-1, B, latent...] -> [T-1, B, A]
   const int64_t t = z0.size(0), b = z0.size(1);
-  const bool all = idm_channels_ == latent_shape_[0];
-  auto in = torch::cat({all ? z0 : z0.narrow(2, 0, idm_channels_), all ? z1 : z1.narrow(2, 0, idm_channels_)}, 2)
-                .flatten(0, 1);
+  auto in = torch::cat({z0.narrow(2, 0, idm_channels_), z1.narrow(2, 0, idm_channels_)}, 2).flatten(0, 1);
   return idm_->forward(in).view({t, b, -1});
 }
 
