@@ -189,6 +189,7 @@ install(TARGETS pldm_mujoco pldm_generate_maze pldm_maze_trials
 add_library(pldm_maze_learning
   src/train/maze_data_source.cpp
   src/eval/maze_eval.cpp
+  src/eval/maze_oracle.cpp
 )
 target_include_directories(pldm_maze_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -198,6 +199,9 @@ target_link_libraries(pldm_train PRIVATE pldm_maze_learning)
 add_executable(pldm_eval_maze src/tools/pldm_eval_maze.cpp)
 target_link_libraries(pldm_eval_maze PRIVATE pldm_maze_learning CLI11::CLI11)
 set_target_properties(pldm_eval_maze PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(pldm_maze_oracle src/tools/pldm_maze_oracle.cpp)
+target_link_libraries(pldm_maze_oracle PRIVATE pldm_maze_learning CLI11::CLI11)
+set_target_properties(pldm_maze_oracle PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   file(GLOB MAZE_LEARNING_TESTS CONFIGURE_DEPENDS test/maze_learning/*.cpp)
   catkin_add_gtest(test_maze_learning ${MAZE_LEARNING_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
@@ -207,7 +211,7 @@ if(CATKIN_ENABLE_TESTING)
     PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
   add_dependencies(test_maze_learning pldm_train pldm_eval_maze pldm_generate_maze)
 endif()
-install(TARGETS pldm_maze_learning pldm_eval_maze
+install(TARGETS pldm_maze_learning pldm_eval_maze pldm_maze_oracle
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

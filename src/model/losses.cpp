@@ -28,13 +28,16 @@ LossConfig LossConfig::fromConfig(const ConfigNode& n)
   c.idm_channels = static_cast<int>(n.getInt("idm_channels", c.idm_channels, -1, 100000));
   if (c.idm_channels == 0)
     n.fail("idm_channels", "= 0: use -1 for all channels, or set loss.idm to 0 to drop the term");
+  c.propio_channels = static_cast<int>(n.getInt("propio_channels", c.propio_channels, -1, 100000));
+  if (c.propio_channels == 0)
+    n.fail("propio_channels", "= 0: use -1 for all channels, or set loss.propio to 0 to drop the term");
   c.idm_hidden = static_cast<int>(n.getInt("idm_hidden", c.idm_hidden, 8, 8192));
   return c;
 }
 
 nlohmann::json LossConfig::toJson() const
 {
-  return {{"sim", sim},
+  nlohmann::json j = {{"sim", sim},
           {"std", std},
           {"cov", cov},
           {"std_t", std_t},
@@ -48,6 +51,9 @@ nlohmann::json LossConfig::toJson() const
           {"vicreg_channels", vicreg_channels},
           {"idm_channels", idm_channels},
           {"idm_hidden", idm_hidden}};
+  if (propio_channels != -1)  // written only when set, so that every earlier config keeps its JSON and hash
+    j["propio_channels"] = propio_channels;
+  return j;
 }
 
 torch::Tensor varianceLoss(const torch::Tensor& x)
@@ -88,6 +94,11 @@ JepaLossImpl::JepaLossImpl(const LossConfig& config, std::vector<int64_t> latent
   if (idm_channels_ > latent_shape_[0])
     throw ConfigError(fmt::format("loss.idm_channels = {} exceeds the latent's {} channels", idm_channels_,
                                   latent_shape_[0]));
+  const int64_t after = latent_shape_[0] - vicreg_channels_;
+  propio_channels_ = config_.propio_channels < 0 ? after : config_.propio_channels;
+  if (propio_channels_ > after)
+    throw ConfigError(fmt::format("loss.propio_channels = {} exceeds the {} channels after the {} VICReg ones",
+                                  propio_channels_, after, vicreg_channels_));
   if (spatial_)
   {
     // Reference conv IDM head on concat(z_t, z_{t+1}); the flatten size follows from two 2x poolings.
@@ -208,7 +219,7 @@ LossOutput JepaLossImpl::forward(const torch::Tensor& z, const torch::Tensor& zh
   if (config_.propio != 0.0 && vicreg_channels_ < latent_shape_[0])
   {
     const int64_t lead = 2;
-    const int64_t rest = latent_shape_[0] - vicreg_channels_;
+    const int64_t rest = propio_channels_;
     const auto enc = z.narrow(lead, vicreg_channels_, rest).slice(0, chunk, T, chunk);
     const auto pred = zhat.narrow(lead + 1, vicreg_channels_, rest).narrow(1, 1, P - 1);
     add("propio", config_.propio, (pred - enc.unsqueeze(0)).pow(2).mean());

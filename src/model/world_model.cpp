@@ -383,6 +383,138 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------------------------------
+// Diverse PointMaze, ours: a flat latent plus a keypoint and a wall map, for a predictor that sees the walls around
+// the agent. Flat latent: [obs (latent_dim), keypoint (2), velocity (proprio_dim), map (spatial_channels x side x
+// side)]. The keypoint is a spatial softmax over a feature map (its expected image position); the map is the same
+// features through a 1x1 conv. The predictor reads the map at the keypoint, so what it learns about a wall next to
+// the agent holds in any layout (the flat model must learn each training layout's walls as a whole).
+
+/// Keypoint coordinates are scaled from [-1, 1] by this, so that the VICReg variance hinge (std >= 1) asks for a
+/// spread of 1/3 of the image, which an agent anywhere in the maze has, and a fixed point does not.
+constexpr double kKeypointScale = 3.0;
+/// The predictor's glimpse: kGlimpse x kGlimpse map samples spaced one map pixel apart around the keypoint (on the
+/// 16 x 16 map of a 64 px frame of 6 cells: +-0.75 cells, while the agent moves <= 0.2 cells per step).
+constexpr int kGlimpse = 5;
+
+class MazeGlimpseEncoder : public EncoderImpl
+{
+public:
+  MazeGlimpseEncoder(const ModelConfig& c, nn::LayerNorm ln)
+    : dim_(c.latent_dim), proprio_(c.proprio_dim), map_channels_(c.spatial_channels), side_(c.spatial_side),
+      own_obs_(c.glimpse_obs == "maze_cnn")
+  {
+    const int w = c.fast_channels;
+    if (own_obs_)
+    {
+      // The obs part is maze_cnn's (64 -> 20 -> 9, fc); the keypoint trunk is half as wide: 64 -> 32 -> 16.
+      obs0_ = register_module("obs0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 5).stride(3)));
+      obs1_ = register_module("obs1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 3).stride(2)));
+      const int n = convOut(convOut(c.image_size, 5, 3, 0), 3, 2, 0);
+      fc_ = register_module("fc", nn::Linear(w * n * n, c.latent_dim));
+      const int k = w / 4;
+      conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, k, 4).stride(2).padding(1)));
+      conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(k, k, 4).stride(2).padding(1)));
+      heat_ = register_module("heat", nn::Conv2d(nn::Conv2dOptions(k, 1, 1)));
+      map_ = register_module("map", nn::Conv2d(nn::Conv2dOptions(k, c.spatial_channels, 1)));
+    }
+    else
+    {
+      // 64 -> 32 -> 16 -> 16 (as maze_spatial), pooled to `side` for the keypoint and the map, to 8 x 8 for the obs.
+      conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 4).stride(2).padding(1)));
+      conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 4).stride(2).padding(1)));
+      conv2_ = register_module("conv2", nn::Conv2d(nn::Conv2dOptions(w, w, 3).padding(1)));
+      heat_ = register_module("heat", nn::Conv2d(nn::Conv2dOptions(w, 1, 1)));
+      map_ = register_module("map", nn::Conv2d(nn::Conv2dOptions(w, c.spatial_channels, 1)));
+      fc_ = register_module("fc", nn::Linear(w * 8 * 8, c.latent_dim));
+    }
+    ln_ = register_module("ln", ln);
+    coords_ = register_buffer("coords", torch::linspace(-1.0, 1.0, side_));
+  }
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& proprio) override
+  {
+    const int64_t n = obs.size(0);
+    const auto scaled = obs * (1.0 / 255.0);
+    auto x = torch::relu(conv0_(scaled));
+    x = torch::relu(conv1_(x));
+    torch::Tensor o;
+    if (own_obs_)
+    {
+      o = ln_(fc_(torch::relu(obs1_(torch::relu(obs0_(scaled)))).flatten(1)));
+    }
+    else
+    {
+      x = torch::relu(conv2_(x));
+      o = ln_(fc_(torch::adaptive_avg_pool2d(x, {8, 8}).flatten(1)));
+    }
+    const auto grid = torch::adaptive_avg_pool2d(x, {side_, side_});
+    // Spatial softmax: p [n, side (rows = y), side (cols = x)]; keypoint (x, y) in grid_sample's convention.
+    const auto p = torch::softmax(heat_(grid).view({n, side_ * side_}), 1).view({n, side_, side_});
+    const auto kx = (p.sum(1) * coords_).sum(1, true), ky = (p.sum(2) * coords_).sum(1, true);
+    std::vector<torch::Tensor> parts = {o, torch::cat({kx, ky}, 1) * kKeypointScale};
+    if (proprio_ > 0)
+      parts.push_back(checkedProprio("maze_glimpse", proprio, n, proprio_, o));
+    parts.push_back(map_(grid).flatten(1));
+    return torch::cat(parts, 1);
+  }
+  std::vector<int64_t> latentShape() const override { return {dim_ + 2 + proprio_ + map_channels_ * side_ * side_}; }
+  int64_t costDims() const override { return dim_ + 2 + proprio_; }
+
+private:
+  int64_t dim_, proprio_, map_channels_, side_;
+  bool own_obs_;
+  nn::Conv2d conv0_{nullptr}, conv1_{nullptr}, conv2_{nullptr}, heat_{nullptr}, map_{nullptr};
+  nn::Conv2d obs0_{nullptr}, obs1_{nullptr};
+  nn::Linear fc_{nullptr};
+  nn::LayerNorm ln_{nullptr};
+  torch::Tensor coords_;
+};
+
+/// Residual MLP on [obs, keypoint, velocity, action, glimpse of the map at the keypoint]; it updates the obs part
+/// (through the encoder's LayerNorm), the keypoint and the velocity, and carries the map unchanged (walls do not move).
+class GlimpsePredictor : public PredictorImpl
+{
+public:
+  GlimpsePredictor(const ModelConfig& c, nn::LayerNorm shared_ln)
+    : obs_(c.latent_dim), proprio_(c.proprio_dim), map_channels_(c.spatial_channels), side_(c.spatial_side)
+  {
+    if (side_ < kGlimpse)
+      throw ConfigError(fmt::format("model.spatial_side = {}: the glimpse predictor needs a map >= {} wide", side_,
+                                    kGlimpse));
+    const int64_t moving = obs_ + 2 + proprio_;
+    fc0_ = register_module("fc0", nn::Linear(moving + c.action_dim + map_channels_ * kGlimpse * kGlimpse, c.hidden));
+    fc1_ = register_module("fc1", nn::Linear(c.hidden, c.hidden));
+    fc2_ = register_module("fc2", nn::Linear(c.hidden, moving));
+    ln_ = c.tie_ln ? shared_ln : register_module("ln", nn::LayerNorm(nn::LayerNormOptions({c.latent_dim})));
+    const double step = 2.0 / static_cast<double>(side_ - 1);
+    const auto off = (torch::arange(kGlimpse, torch::kFloat) - (kGlimpse - 1) / 2.0) * step;
+    // [1, G, G, 2] offsets (x, y), added to the keypoint.
+    offsets_ = register_buffer("offsets", torch::stack(torch::meshgrid({off, off}, "xy"), -1).unsqueeze(0));
+  }
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    const int64_t n = z.size(0), moving = obs_ + 2 + proprio_;
+    const auto kp = z.narrow(1, obs_, 2) * (1.0 / kKeypointScale);
+    const auto map_flat = z.narrow(1, moving, map_channels_ * side_ * side_);
+    const auto map = map_flat.reshape({n, map_channels_, side_, side_});
+    const auto where = kp.view({n, 1, 1, 2}) + offsets_;
+    namespace F = torch::nn::functional;
+    const auto glimpse = F::grid_sample(map, where, F::GridSampleFuncOptions().align_corners(true).padding_mode(
+                                                         torch::kBorder)).flatten(1);
+    const auto head = z.narrow(1, 0, moving);
+    auto h = torch::relu(fc0_(torch::cat({head, a, glimpse}, 1)));
+    h = torch::relu(fc1_(h));
+    const auto next = head + fc2_(h);
+    return torch::cat({ln_(next.narrow(1, 0, obs_)), next.narrow(1, obs_, 2 + proprio_), map_flat}, 1);
+  }
+
+private:
+  int64_t obs_, proprio_, map_channels_, side_;
+  nn::Linear fc0_{nullptr}, fc1_{nullptr}, fc2_{nullptr};
+  nn::LayerNorm ln_{nullptr};
+  torch::Tensor offsets_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
 // Ant U-Maze, faithful (paper listing): xy -> 256-d embedding, the other state dims passed through a
 // non-affine LayerNorm; predictor MLP with Mish; the xy part's output LayerNorm shared.
 
@@ -458,8 +590,9 @@ private:
   PartialLayerNorm out_ln_{nullptr};
 };
 
-const std::vector<std::string> kEncoders = {"impala", "fast_cnn", "menet6", "maze_cnn", "maze_spatial", "ant_mlp"};
-const std::vector<std::string> kPredictors = {"gru", "mlp", "conv", "cell_conv", "cell_pool", "ant_mlp"};
+const std::vector<std::string> kEncoders = {"impala",       "fast_cnn",     "menet6", "maze_cnn",
+                                           "maze_spatial", "maze_glimpse", "ant_mlp"};
+const std::vector<std::string> kPredictors = {"gru", "mlp", "conv", "cell_conv", "cell_pool", "glimpse", "ant_mlp"};
 }  // namespace
 
 ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
@@ -480,6 +613,7 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
   c.spatial_channels = static_cast<int>(n.getInt("spatial_channels", c.spatial_channels, 1, 256));
   c.spatial_side = static_cast<int>(n.getInt("spatial_side", c.spatial_side, 1, 64));
   c.spatial_pool = n.getEnum("spatial_pool", c.spatial_pool, {"avg", "s2d"});
+  c.glimpse_obs = n.getEnum("glimpse_obs", c.glimpse_obs, {"shared", "maze_cnn"});
   if (c.action_chunk > 1 && c.predictor != "mlp")
     n.fail("action_chunk", fmt::format("= {} needs the mlp predictor (predictor = {} takes one action per call)",
                                        c.action_chunk, c.predictor));
@@ -488,10 +622,15 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
                   (c.encoder == "menet6" && c.predictor == "conv") ||
                   (c.encoder == "maze_cnn" && c.predictor == "mlp") ||
                   (c.encoder == "maze_spatial" && (c.predictor == "cell_conv" || c.predictor == "cell_pool")) ||
+                  (c.encoder == "maze_glimpse" && c.predictor == "glimpse") ||
                   (c.encoder == "ant_mlp" && c.predictor == "ant_mlp");
   if (!ok)
     n.fail("predictor", fmt::format("= {} cannot follow encoder {} (flat encoders take gru or mlp, menet6 takes conv, "
-                                    "maze_cnn takes mlp, maze_spatial takes cell_conv or cell_pool, ant_mlp takes ant_mlp)", c.predictor, c.encoder));
+                                    "maze_cnn takes mlp, maze_spatial takes cell_conv or cell_pool, maze_glimpse takes glimpse, ant_mlp takes "
+                                    "ant_mlp)", c.predictor, c.encoder));
+  if (c.encoder == "maze_glimpse" && c.spatial_side < kGlimpse)
+    n.fail("spatial_side", fmt::format("= {}: maze_glimpse's map must be at least {} wide (its glimpse)",
+                                       c.spatial_side, kGlimpse));
   return c;
 }
 
@@ -502,12 +641,15 @@ nlohmann::json ModelConfig::toJson() const
                       {"latent_dim", latent_dim}, {"ensemble", ensemble},     {"tie_ln", tie_ln},
                       {"hidden", hidden},         {"fast_channels", fast_channels}, {"action_chunk", action_chunk}};
   // Written only where they are read, so that the configs (and hashes) of every other architecture stay as they were.
-  if (encoder == "maze_spatial")
+  if (encoder == "maze_spatial" || encoder == "maze_glimpse")
   {
     j["spatial_channels"] = spatial_channels;
     j["spatial_side"] = spatial_side;
-    j["spatial_pool"] = spatial_pool;
   }
+  if (encoder == "maze_spatial")
+    j["spatial_pool"] = spatial_pool;
+  if (encoder == "maze_glimpse" && glimpse_obs != "shared")  // the first glimpse checkpoints had only "shared"
+    j["glimpse_obs"] = glimpse_obs;
   return j;
 }
 
@@ -529,6 +671,7 @@ ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
   c.spatial_channels = j.value("spatial_channels", c.spatial_channels);  // only maze_spatial reads them
   c.spatial_side = j.value("spatial_side", c.spatial_side);
   c.spatial_pool = j.value("spatial_pool", c.spatial_pool);
+  c.glimpse_obs = j.value("glimpse_obs", c.glimpse_obs);
   return c;
 }
 
@@ -565,6 +708,13 @@ WorldModelImpl::WorldModelImpl(const ModelConfig& c) : config_(c)
         predictors_.push_back(std::make_shared<CellConvPredictor>(c));
     }
   }
+  else if (c.encoder == "maze_glimpse")
+  {
+    nn::LayerNorm ln(nn::LayerNormOptions({c.latent_dim}));
+    encoder_ = std::make_shared<MazeGlimpseEncoder>(c, ln);
+    for (int k = 0; k < c.ensemble; ++k)
+      predictors_.push_back(std::make_shared<GlimpsePredictor>(c, ln));
+  }
   else if (c.encoder == "menet6")
   {
     encoder_ = std::make_shared<MeNet6Encoder>(c);
@@ -597,6 +747,12 @@ WorldModelImpl::WorldModelImpl(const ModelConfig& config, std::shared_ptr<Encode
   register_module("encoder", encoder_);
   for (size_t k = 0; k < predictors_.size(); ++k)
     register_module(fmt::format("predictor{}", k), predictors_[k]);
+}
+
+int64_t WorldModelImpl::costDims() const
+{
+  const int64_t d = encoder_->costDims();
+  return d > 0 ? d : latentNumel();
 }
 
 int64_t WorldModelImpl::latentNumel() const

@@ -21,7 +21,7 @@ torch::Tensor GoalCost::stepCost(int, const torch::Tensor& z, const CostContext&
 {
   const auto diff = z - ctx.goal.unsqueeze(0).unsqueeze(2);  // [K, N, S, D]
   const auto per_member = l2_ ? diff.pow(2).sum(-1).sqrt() : diff.pow(2).mean(-1);
-  return per_member.mean(0);
+  return saturate(per_member, saturation_).mean(0);
 }
 
 torch::Tensor UncertaintyCost::stepCost(int t, const torch::Tensor& z, const CostContext&) const
@@ -56,6 +56,7 @@ MppiConfig MppiConfig::fromConfig(const ConfigNode& n)
   c.warm_start = n.getEnum("warm_start", c.warm_start, {"reference", "shift", "none"});
   c.goal_l2 = n.getBool("goal_l2", c.goal_l2);
   c.goal_reduction = n.getEnum("goal_reduction", c.goal_reduction, {"sum", "min"});
+  c.goal_saturation = n.getDouble("goal_saturation", c.goal_saturation, 0.0, 1e6);
   c.goal_weight = n.getDouble("goal_weight", c.goal_weight, 0.0, 1e6);
   c.uncertainty_weight = n.getDouble("uncertainty_weight", c.uncertainty_weight, 0.0, 1e6);
   c.uncertainty_gamma = n.getDouble("uncertainty_gamma", c.uncertainty_gamma, 0.0, 1.0);
@@ -78,6 +79,7 @@ nlohmann::json MppiConfig::toJson() const
           {"warm_start", warm_start},
           {"goal_l2", goal_l2},
           {"goal_reduction", goal_reduction},
+          {"goal_saturation", goal_saturation},
           {"goal_weight", goal_weight},
           {"uncertainty_weight", uncertainty_weight},
           {"uncertainty_gamma", uncertainty_gamma},
@@ -100,7 +102,8 @@ MppiPlanner::MppiPlanner(model::WorldModel model, const data::Normalizer& normal
     action_std_[k] = normalizer.action_std[k];
   }
   auto goal = std::make_unique<GoalCost>(
-      cfg_.goal_l2, cfg_.goal_reduction == "min" ? HorizonReduction::kMin : HorizonReduction::kSum);
+      cfg_.goal_l2, cfg_.goal_reduction == "min" ? HorizonReduction::kMin : HorizonReduction::kSum,
+      cfg_.goal_saturation);
   goal->weight = cfg_.goal_weight;
   costs_.push_back(std::move(goal));
   if (cfg_.uncertainty_weight > 0.0)
@@ -138,14 +141,18 @@ void MppiPlanner::setGoal(const torch::Tensor& goal)
                                             goal[0].numel(), model_->latentNumel()));
   if (goal.defined() && !torch::isfinite(goal).all().item<bool>())
     throw std::invalid_argument("setGoal: the goal latent is not finite");
-  ctx_.goal = goal.defined() ? goal.reshape({num_envs_, -1}).detach() : torch::Tensor();
+  // Only the leading costDims() values enter a cost (WorldModel::costDims).
+  ctx_.goal = goal.defined() ? goal.reshape({num_envs_, -1}).narrow(1, 0, model_->costDims()).contiguous().detach()
+                             : torch::Tensor();
 }
 
 void MppiPlanner::setAvoid(const torch::Tensor& avoid)
 {
   if (avoid.defined() && (avoid.size(0) != num_envs_ || avoid[0].numel() != model_->latentNumel()))
     throw std::invalid_argument("setAvoid: expected one latent per environment");
-  ctx_.avoid = avoid.defined() ? avoid.reshape({num_envs_, -1}).detach() : torch::Tensor();
+  ctx_.avoid = avoid.defined()
+                   ? avoid.reshape({num_envs_, -1}).narrow(1, 0, model_->costDims()).contiguous().detach()
+                   : torch::Tensor();
 }
 
 torch::Tensor MppiPlanner::bound(const torch::Tensor& a) const
@@ -268,6 +275,7 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
   const int N = num_envs_, S = cfg_.num_samples, A = model_->config().action_dim;
   const int K = model_->ensembleSize();
   const int64_t D = model_->latentNumel();
+  const int64_t Dc = model_->costDims();
   resizeNominal(H, executed_steps);
 
   std::vector<int64_t> flat_shape = {static_cast<int64_t>(N) * S};
@@ -298,7 +306,7 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
       for (int k = 0; k < K; ++k)
       {
         z[static_cast<size_t>(k)] = model_->predict(k, z[static_cast<size_t>(k)], a_t);
-        step[static_cast<size_t>(k)] = z[static_cast<size_t>(k)].reshape({N, S, D});
+        step[static_cast<size_t>(k)] = z[static_cast<size_t>(k)].reshape({N, S, D}).narrow(2, 0, Dc);
       }
       const auto tc = Clock::now();
       const auto zs = K == 1 ? step[0].unsqueeze(0) : torch::stack(step, 0);  // [K, N, S, D]
@@ -345,7 +353,9 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
     out.latents = r.reshape({H / C + 1, N, D}).transpose(0, 1);
     if (ctx_.goal.defined())
     {
-      const auto err = (out.latents.narrow(1, 1, H / C) - ctx_.goal.unsqueeze(1)).pow(2).mean(-1);  // [N, H / C]
+      const auto err = GoalCost::saturate(
+          (out.latents.narrow(1, 1, H / C).narrow(2, 0, Dc) - ctx_.goal.unsqueeze(1)).pow(2).mean(-1),
+          cfg_.goal_saturation);  // [N, H / C]
       out.cost = cfg_.goal_reduction == "min" ? H * std::get<0>(err.min(1)) : C * err.sum(1);
     }
     timing_.rollout_ms += msSince(t0);

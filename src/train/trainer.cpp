@@ -115,9 +115,10 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
     root.child("model").fail("encoder", fmt::format("= {} is not a Two-Rooms encoder (impala or fast_cnn)", c.model.encoder));
   if (c.env == "point_maze")
   {
-    if (c.model.encoder != "menet6" && c.model.encoder != "maze_cnn" && c.model.encoder != "maze_spatial")
-      root.child("model").fail("encoder", fmt::format("= {} is not a PointMaze encoder (menet6, maze_cnn or maze_spatial)",
-                                                      c.model.encoder));
+    if (c.model.encoder != "menet6" && c.model.encoder != "maze_cnn" && c.model.encoder != "maze_spatial" &&
+        c.model.encoder != "maze_glimpse")
+      root.child("model").fail("encoder", fmt::format("= {} is not a PointMaze encoder (menet6, maze_cnn, maze_spatial "
+                                                      "or maze_glimpse)", c.model.encoder));
     if (c.loader.normalize)
       root.child("loader").fail("normalize", "= true: the maze uses the identity normaliser (pldm_reference.md 9.13); "
                                              "set it to false");

@@ -45,17 +45,24 @@ TEST(Models, MazeFaithfulParameterCountsMatchThePaper)
 namespace
 {
 /// The shipped spatial maze models' architecture (spatial_5maps.yaml, spatial_pool_5maps.yaml).
-ModelConfig mazeSpatialConfig(const std::string& predictor, const std::string& pool)
+/// A small model on 3 x 64 x 64 maze frames with the 2 velocities.
+ModelConfig mazeImageConfig(const std::string& encoder, const std::string& predictor)
 {
   ModelConfig c;
-  c.encoder = "maze_spatial";
+  c.encoder = encoder;
   c.predictor = predictor;
-  c.spatial_pool = pool;
   c.input_channels = 3;
   c.image_size = 64;
   c.proprio_dim = 2;
   c.fast_channels = 16;
   c.hidden = 16;
+  return c;
+}
+
+ModelConfig mazeSpatialConfig(const std::string& predictor, const std::string& pool)
+{
+  ModelConfig c = mazeImageConfig("maze_spatial", predictor);
+  c.spatial_pool = pool;
   return c;
 }
 }  // namespace
@@ -127,6 +134,64 @@ TEST(Models, MazeSpatialPoolVariantKeepsSubCellPositionAndAGlobalVelocity)
             std::string::npos);
   c.proprio_dim = 0;
   EXPECT_THROW(makeWorldModel(c), ConfigError);
+}
+
+TEST(Models, MazeGlimpsePredictorReadsTheWallMapOnlyAroundTheKeypointAndCarriesIt)
+{
+  ModelConfig c = mazeImageConfig("maze_glimpse", "glimpse");
+  c.latent_dim = 8;
+  c.spatial_channels = 2;
+  c.spatial_side = 16;
+  auto m = makeWorldModel(c);
+  // conv0 3->8 4x4, conv1 8->16 4x4, conv2 16->16 3x3, heat 16->1, map 16->2, fc 16*64->8, LayerNorm 8;
+  // predictor: Linear(12 + 2 + 2*25 -> 16), Linear(16 -> 16), Linear(16 -> 12) (the LayerNorm is the encoder's).
+  EXPECT_EQ(m->encoderParameters(), (3 * 16 * 8 + 8) + (8 * 16 * 16 + 16) + (16 * 9 * 16 + 16) + (16 + 1) +
+                                        (16 * 2 + 2) + (16 * 64 * 8 + 8) + 2 * 8);
+  EXPECT_EQ(m->totalParameters() - m->encoderParameters(), (64 * 16 + 16) + (16 * 16 + 16) + (16 * 12 + 12));
+  torch::NoGradGuard ng;
+  const auto vel = torch::tensor({{0.5f, -2.0f}, {3.0f, 1.0f}});
+  const auto z = m->encode(torch::rand({2, 3, 64, 64}) * 255, vel);
+  ASSERT_EQ(z.sizes(), (std::vector<int64_t>{2, 8 + 2 + 2 + 2 * 16 * 16}));
+  // [obs 8 | keypoint 2 (image position x 3) | velocity 2 | map]: the velocity is passed through.
+  EXPECT_TRUE(torch::allclose(z.narrow(1, 10, 2), vel));
+  EXPECT_LE(z.narrow(1, 8, 2).abs().max().item<float>(), 3.0f);
+  // Put both keypoints at map pixel (row 4, col 12): x = -1 + 12 * 2/15, y = -1 + 4 * 2/15 (scaled by 3).
+  auto zk = z.clone();
+  zk.narrow(1, 8, 1).fill_(3.0 * (-1.0 + 12.0 * 2.0 / 15.0));
+  zk.narrow(1, 9, 1).fill_(3.0 * (-1.0 + 4.0 * 2.0 / 15.0));
+  const auto a = torch::randn({2, 2});
+  const auto next = m->predict(0, zk, a);
+  // The map is carried unchanged (walls do not move).
+  EXPECT_TRUE(torch::equal(next.narrow(1, 12, 512), zk.narrow(1, 12, 512)));
+  auto mapAt = [](torch::Tensor t, int ch, int row, int col) { return t.narrow(1, 12 + ch * 256 + row * 16 + col, 1); };
+  // Map pixels well outside the 5 x 5 glimpse (rows 2..6, columns 10..14) change nothing; one inside it does.
+  auto far = zk.clone();
+  mapAt(far, 0, 4, 2).add_(10.0);
+  mapAt(far, 1, 12, 12).add_(10.0);
+  EXPECT_TRUE(torch::equal(m->predict(0, far, a).narrow(1, 0, 12), next.narrow(1, 0, 12)));
+  auto near = zk.clone();
+  mapAt(near, 1, 6, 13).add_(10.0);
+  EXPECT_GT((m->predict(0, near, a) - next).narrow(1, 0, 12).abs().max().item<float>(), 0.0f);
+  const auto back = ModelConfig::fromJson(c.toJson());
+  EXPECT_EQ(back.spatial_side, 16);
+  EXPECT_EQ(back.spatial_channels, 2);
+  EXPECT_EQ(m->costDims(), 12);  // the map is context: equal in every sample of a plan
+  // glimpse_obs: maze_cnn gives the obs part maze_cnn's trunk (obs0 3->8 5x5, obs1 8->16 3x3, fc 16*81->8) and the
+  // keypoint and map a trunk of width 4 (conv0 3->4 4x4, conv1 4->4 4x4, heat 4->1, map 4->2).
+  c.glimpse_obs = "maze_cnn";
+  auto m2 = makeWorldModel(c);
+  EXPECT_EQ(m2->encoderParameters(), (3 * 25 * 8 + 8) + (8 * 9 * 16 + 16) + (16 * 81 * 8 + 8) + 2 * 8 +
+                                         (3 * 16 * 4 + 4) + (4 * 16 * 4 + 4) + (4 + 1) + (4 * 2 + 2));
+  EXPECT_EQ(m2->encode(torch::rand({2, 3, 64, 64}) * 255, vel).sizes(), z.sizes());
+  EXPECT_EQ(ModelConfig::fromJson(c.toJson()).glimpse_obs, "maze_cnn");
+  // Bad input names the knob.
+  auto bad = ConfigNode::loadString("model: {encoder: maze_glimpse, predictor: glimpse, spatial_side: 4}\n", "m.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { ModelConfig::fromConfig(bad.child("model")); }).find("spatial_side"),
+            std::string::npos);
+  auto mismatch = ConfigNode::loadString("model: {encoder: maze_glimpse, predictor: mlp}\n", "m.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { ModelConfig::fromConfig(mismatch.child("model")); })
+                .find("maze_glimpse takes glimpse"),
+            std::string::npos);
 }
 
 TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
@@ -372,6 +437,37 @@ TEST(Losses, MazePropioAndSpatialIdm)
       EXPECT_NEAR(kv.second.item<double>(), 0.0, 1e-6);  // obs channels identical
     }
   }
+}
+
+TEST(Losses, PropioChannelsLimitThePropioTermToTheLeadingChannelsAfterTheVicregOnes)
+{
+  // Flat [obs 4 | velocity 2 | carried context 3]: predictions off by 1 in the velocity and by 10 in the context.
+  LossConfig cfg;
+  cfg.vicreg_channels = 4;
+  cfg.propio = 1.0;
+  cfg.idm = 0.0;
+  auto z = torch::randn({3, 5, 9});
+  auto zhat = z.unsqueeze(0).clone();
+  zhat.narrow(3, 4, 2).add_(1.0);
+  zhat.narrow(3, 6, 3).add_(10.0);
+  auto propioOf = [&](int channels) {
+    cfg.propio_channels = channels;
+    JepaLoss loss(cfg, std::vector<int64_t>{9}, 2);
+    for (const auto& kv : loss->forward(z, zhat, torch::zeros({2, 5, 2})).terms)
+      if (kv.first == "propio")
+        return kv.second.item<double>();
+    return -1.0;
+  };
+  EXPECT_NEAR(propioOf(2), 1.0, 1e-5);                     // the velocity only
+  EXPECT_NEAR(propioOf(-1), (2 * 1.0 + 3 * 100.0) / 5.0, 1e-3);  // the reference: everything after the VICReg part
+  cfg.propio_channels = 6;
+  EXPECT_NE(test::errorOf<ConfigError>([&] { JepaLoss bad(cfg, std::vector<int64_t>{9}, 2); }).find("propio_channels"),
+            std::string::npos);
+  auto zero = ConfigNode::loadString("loss: {propio_channels: 0}\n", "l.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { LossConfig::fromConfig(zero.child("loss")); }).find("propio_channels"),
+            std::string::npos);
+  // Left at -1 it is not written, so earlier configs keep their JSON.
+  EXPECT_FALSE(LossConfig().toJson().contains("propio_channels"));
 }
 
 TEST(Losses, IdmChannelsRestrictTheInverseDynamicsHeadToTheLeadingChannels)

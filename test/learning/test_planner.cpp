@@ -149,6 +149,48 @@ TEST(Planner, CostTermsByHand)
   EXPECT_NEAR(UncertaintyCost(0.9).stepCost(2, z, ctx)[0][0].item<double>(), 0.81, 1e-6);
   // sample 1: var (0,0) = 0, var (0,4) = 4 -> 4 * 0.81.
   EXPECT_NEAR(UncertaintyCost(0.9).stepCost(2, z, ctx)[0][1].item<double>(), 4 * 0.81, 1e-5);
+  // Saturation s = 2 (ours): s (1 - exp(-c / s)) per member, then the member mean. Sample 0: members 2 and 4.
+  const auto sat = GoalCost(false, HorizonReduction::kSum, 2.0).stepCost(1, z, ctx);
+  EXPECT_NEAR(sat[0][0].item<double>(), (2.0 * (1 - std::exp(-1.0)) + 2.0 * (1 - std::exp(-2.0))) / 2.0, 1e-6);
+  // Near the goal it is the plain cost (c << s), and it never exceeds s.
+  EXPECT_NEAR(GoalCost::saturate(torch::tensor({1e-4}), 2.0).item<double>(), 1e-4, 2e-7);  // float32 rounding
+  EXPECT_LT(GoalCost::saturate(torch::tensor({1e4}), 2.0).item<double>(), 2.0 + 1e-9);
+  EXPECT_TRUE(torch::equal(GoalCost::saturate(z, 0.0), z));
+}
+
+/// A 3-d latent (x, y, context) whose context the predictor carries unchanged and the costs skip (costDims 2).
+struct ContextEncoder : model::EncoderImpl
+{
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&) override { return obs.reshape({obs.size(0), 3}); }
+  std::vector<int64_t> latentShape() const override { return {3}; }
+  int64_t costDims() const override { return 2; }
+};
+struct ContextIntegrator : model::PredictorImpl
+{
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    return torch::cat({z.narrow(1, 0, 2) + a, z.narrow(1, 2, 1)}, 1);
+  }
+};
+
+TEST(Planner, CostsCompareOnlyTheLatentsLeadingCostDims)
+{
+  model::ModelConfig mc;
+  mc.latent_dim = 3;
+  model::WorldModel m(mc, std::make_shared<ContextEncoder>(),
+                      std::vector<std::shared_ptr<model::PredictorImpl>>{std::make_shared<ContextIntegrator>()});
+  EXPECT_EQ(m->costDims(), 2);
+  EXPECT_EQ(linearModel()->costDims(), 2);  // the default: every value
+  MppiPlanner p(m, data::Normalizer::identity(), linearConfig(3));
+  p.reset(1);
+  // The goal's context differs by 100 from the current one's; a cost that read it would be >= 100^2 / 3 per step.
+  p.setGoal(torch::tensor({{2.f, 0.f, 100.f}}));
+  Plan plan;
+  for (int i = 0; i < 5; ++i)
+    plan = p.plan(torch::zeros({1, 3}), 8);
+  EXPECT_LT(plan.cost[0].item<double>(), 8 * 4.0 / 2.0);
+  EXPECT_GT(plan.actions[0][0][0].item<double>(), 0.0);  // it heads for x = 2
+  EXPECT_THROW(p.setGoal(torch::zeros({1, 2})), std::invalid_argument);  // goals are whole latents
 }
 
 /// z' = z + a, except that a wall at x = 1 for |y| < 2 stops the point (a pocket in front of a goal behind it).
@@ -362,6 +404,9 @@ TEST(Planner, BadInputGetsClearErrors)
   EXPECT_THROW(MppiConfig::fromConfig(bad2.child("planner")), ConfigError);
   auto bad3 = ConfigNode::loadString("planner: {goal_reduction: mean}\n", "p.yaml");
   EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(bad3.child("planner")); }).find("goal_reduction"),
+            std::string::npos);
+  auto bad4 = ConfigNode::loadString("planner: {goal_saturation: -1}\n", "p.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(bad4.child("planner")); }).find("goal_saturation"),
             std::string::npos);
 }
 

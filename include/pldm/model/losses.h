@@ -39,6 +39,10 @@ struct LossConfig
   /// observation channels only, so that the action must be read from how the agent moved in the image and not
   /// from the change of the velocity planes alone (docs/point_maze.md).
   int idm_channels = -1;
+  /// Channels after the VICReg ones that the propio term compares (-1 = all of them, the reference). Ours for
+  /// maze_glimpse: the velocity only, so that its wall map, which the predictor carries unchanged, is not pulled
+  /// toward a constant.
+  int propio_channels = -1;
   int idm_hidden = 512;
 
   static LossConfig fromConfig(const ConfigNode& node);
@@ -79,6 +83,7 @@ private:
   std::vector<int64_t> latent_shape_;
   int64_t vicreg_channels_;
   int64_t idm_channels_;
+  int64_t propio_channels_;
   torch::nn::Sequential idm_{nullptr};
   bool spatial_ = false;
 };

@@ -25,6 +25,9 @@ public:
   virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& proprio) = 0;
   /// Shape of one latent, e.g. {512} or {18, 26, 26}.
   virtual std::vector<int64_t> latentShape() const = 0;
+  /// Leading values of a flattened latent that planning costs compare; the rest is context that the predictor
+  /// carries unchanged (maze_glimpse's wall map), equal in every sample, so it would only cost time. 0 = all.
+  virtual int64_t costDims() const { return 0; }
 };
 
 /// One step of the latent dynamics.
@@ -39,10 +42,11 @@ public:
 struct ModelConfig
 {
   /// impala (paper, Two-Rooms) | fast_cnn (ours, Two-Rooms) | menet6 (paper, maze) | maze_cnn (ours, maze) |
-  /// maze_spatial (ours, maze: one latent pixel per maze cell) | ant_mlp (paper, Ant)
+  /// maze_spatial (ours, maze: one latent pixel per maze cell) | maze_glimpse (ours, maze: flat latent + keypoint +
+  /// wall map) | ant_mlp (paper, Ant)
   std::string encoder = "impala";
   /// gru (paper, Two-Rooms) | mlp (ours) | conv (paper, maze) | cell_conv, cell_pool (ours, maze_spatial) |
-  /// ant_mlp (paper, Ant)
+  /// glimpse (ours, maze_glimpse: reads the wall map at the keypoint) | ant_mlp (paper, Ant)
   std::string predictor = "gru";
   int input_channels = 2;     ///< image channels
   int image_size = 65;        ///< square image side
@@ -53,11 +57,16 @@ struct ModelConfig
   bool tie_ln = true;         ///< the predictor's output LayerNorm is the encoder's final one (reference tie_backbone_ln)
   int hidden = 256;           ///< hidden width of MLP predictors / fast_cnn / cell_conv channels
   int fast_channels = 32;     ///< fast_cnn / maze_cnn / maze_spatial conv width
-  int spatial_channels = 4;   ///< maze_spatial: latent channels per cell (the velocity planes come on top)
-  int spatial_side = 6;       ///< maze_spatial: latent grid side (6 = the maze's 6 x 6 cells, border included)
+  int spatial_channels = 4;   ///< maze_spatial: latent channels per cell (the velocity planes come on top);
+                              ///< maze_glimpse: wall-map channels
+  int spatial_side = 6;       ///< maze_spatial: latent grid side (6 = the maze's 6 x 6 cells, border included);
+                              ///< maze_glimpse: keypoint and map grid side (16 for a 64 px frame)
   /// maze_spatial: avg (an average pool onto the grid, then a 1x1 conv) | s2d (an average pool onto a grid twice as
   /// fine, then a 2x2 stride-2 conv, which keeps where in its cell the agent is to half a cell)
   std::string spatial_pool = "avg";
+  /// maze_glimpse: shared (the obs part is pooled from the keypoint trunk's 16 x 16 features) | maze_cnn (the obs
+  /// part is maze_cnn's own trunk, as in fast_5maps, and the keypoint and map get a small trunk of their own)
+  std::string glimpse_obs = "shared";
   /// Actions one predictor call consumes (ours, mlp only): the predictor maps z_t and a_t..a_{t+c-1} to z_{t+c},
   /// so a plan of H steps needs H / c calls. 1 is the paper's one-step predictor.
   int action_chunk = 1;
@@ -79,6 +88,8 @@ public:
   const ModelConfig& config() const { return config_; }
   std::vector<int64_t> latentShape() const { return encoder_->latentShape(); }
   int64_t latentNumel() const;
+  /// Leading values of a flattened latent that planning costs compare (EncoderImpl::costDims; all when it is 0).
+  int64_t costDims() const;
   int ensembleSize() const { return static_cast<int>(predictors_.size()); }
   /// Actions per predictor call (ModelConfig::action_chunk).
   int actionChunk() const { return config_.action_chunk; }

@@ -56,8 +56,11 @@ public:
 class GoalCost : public CostTerm
 {
 public:
-  explicit GoalCost(bool l2 = false, HorizonReduction reduction = HorizonReduction::kSum)
-    : l2_(l2), reduction_(reduction)
+  /// `saturation` s > 0 (ours) replaces each step's cost c by s (1 - exp(-c / s)): equal to c near the goal, flat
+  /// at s far from it, so a sample is charged for how long it stays away rather than for how far (a distance that
+  /// grows straight through walls then no longer pins the agent behind one).
+  explicit GoalCost(bool l2 = false, HorizonReduction reduction = HorizonReduction::kSum, double saturation = 0.0)
+    : l2_(l2), reduction_(reduction), saturation_(saturation)
   {
   }
   std::string name() const override { return "goal"; }
@@ -65,9 +68,13 @@ public:
   torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
   bool active(const CostContext& ctx) const override { return ctx.goal.defined(); }
 
+  /// The saturating transform of a per-step cost (identity when s <= 0).
+  static torch::Tensor saturate(const torch::Tensor& c, double s) { return s > 0.0 ? s * (1.0 - torch::exp(-c / s)) : c; }
+
 private:
   bool l2_;
   HorizonReduction reduction_;
+  double saturation_;
 };
 
 /// Paper's ensemble-uncertainty cost: sum_t gamma^t sum_j Var_k(z_{k,t,j}) over the K predictors.
@@ -158,6 +165,9 @@ struct MppiConfig
   /// sum: the goal cost summed over the horizon (reference and paper); min: the horizon times its smallest step
   /// (ours, for the maze's reach-at-any-step task)
   std::string goal_reduction = "sum";
+  /// ours: > 0 saturates each step's goal cost c as s (1 - exp(-c / s)), in the cost's own units (the per-dim mean
+  /// squared latent error, or the L2 norm with goal_l2); 0 = off (reference and paper)
+  double goal_saturation = 0.0;
   double goal_weight = 1.0;
   double uncertainty_weight = 0.0;  ///< beta (paper: 1e-4 Two-Rooms, 1 Ant); 0 = off
   double uncertainty_gamma = 0.9;

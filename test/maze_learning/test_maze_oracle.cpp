@@ -1,0 +1,113 @@
+// The maze oracle (true-simulator MPPI): the geodesic field against hand-computed shortest paths, and the oracle
+// planner reaching a goal on an open layout and getting round a wall with the geodesic cost.
+
+#include "pldm/eval/maze_oracle.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace pldm
+{
+namespace
+{
+using eval::GeodesicField;
+
+// Interior row 1 is wall except its last column: from cell (1, 1) to cell (3, 1) the way leads round (2, 4).
+const char* kWallLayout = "OOOO/###O/OOOO/OOOO";
+
+TEST(MazeOracle, GeodesicFieldIsEuclideanInTheOpen)
+{
+  const auto layout = env::MazeLayout::parse("OOOO/OOOO/OOOO/OOOO");
+  const Eigen::Vector2d goal = env::cellCentre({4, 4});
+  const GeodesicField f(layout, goal, 0.1, 0.05);
+  for (const auto& c : {env::Cell{1, 1}, env::Cell{1, 4}, env::Cell{3, 2}, env::Cell{4, 4}})
+  {
+    const Eigen::Vector2d q = env::cellCentre(c);
+    // 8-neighbour grid paths are at most ~8 % longer than the straight line; 0.1 covers the snapping.
+    EXPECT_NEAR(f(q.x(), q.y()), (q - goal).norm(), 0.08 * (q - goal).norm() + 0.1) << c.i << "," << c.j;
+  }
+}
+
+TEST(MazeOracle, GeodesicFieldGoesRoundTheWall)
+{
+  const auto layout = env::MazeLayout::parse(kWallLayout);
+  const Eigen::Vector2d start = env::cellCentre({1, 1}), goal = env::cellCentre({3, 1});
+  const GeodesicField f(layout, goal, 0.1, 0.05);
+  // By hand: (0.8, 0.8) -> the wall's inner corner inflated by the radius (1.2, 3.4) -> (2.4, 3.4) -> (2.8, 0.8):
+  // 2 x sqrt(0.4^2 + 2.6^2) + 1.2 = 6.46, against a straight line of 2.0.
+  EXPECT_NEAR((start - goal).norm(), 2.0, 1e-9);
+  EXPECT_NEAR(f(start.x(), start.y()), 6.46, 0.35);
+  EXPECT_LT(f(goal.x(), goal.y()), 0.05);
+  // A centre a hair inside the inflated wall (a contact) reads its nearest free node's distance plus the way
+  // there; one deep inside a wall cell still reads a finite value.
+  EXPECT_NEAR(f(1.25, 1.8), f(1.2, 1.8), 0.1);
+  EXPECT_TRUE(std::isfinite(f(1.8, 1.8)));
+  EXPECT_EQ(test::errorOf<std::invalid_argument>([&] { GeodesicField(layout, goal, 0.1, 0.0); }).empty(), false);
+  EXPECT_NE(test::errorOf<std::invalid_argument>([&] { GeodesicField(layout, Eigen::Vector2d(1.8, 1.8), 0.1); })
+                .find("not in the free space"),
+            std::string::npos);
+}
+
+eval::MazeEvalConfig shortEval(int max_steps)
+{
+  eval::MazeEvalConfig e;
+  e.max_steps = max_steps;
+  e.replan_every = 4;
+  return e;
+}
+
+plan::MppiConfig smallPlanner(uint64_t seed)
+{
+  plan::MppiConfig p;
+  p.num_samples = 100;
+  p.noise_sigma = 5.0;
+  p.lambda = 0.0025;
+  p.max_horizon = 40;
+  p.max_step = 1.0;
+  p.seed = seed;
+  return p;
+}
+
+env::MazeTrial trial(const std::string& layout, env::Cell from, env::Cell to)
+{
+  env::MazeTrial t;
+  t.layout = env::MazeLayout::parse(layout).key();
+  t.start = env::cellCentre(from);
+  t.goal = env::cellCentre(to);
+  t.group = "test";
+  return t;
+}
+
+TEST(MazeOracle, ReachesAGoalInTheOpen)
+{
+  const auto t = trial("OOOO/OOOO/OOOO/OOOO", {1, 1}, {4, 4});
+  eval::MazeOracleConfig oc;
+  const auto r = eval::evaluateMazeOracle({t, t}, shortEval(80), smallPlanner(0), oc, {}, 2);
+  ASSERT_EQ(r.trials, 2);
+  EXPECT_EQ(r.successes, 2);
+  // Both trials use stream = their index, so they differ, but each reaches the goal in well under 80 steps
+  // (4.2 units at <= 0.2 per step is >= 21 steps).
+  for (const auto& rec : r.records)
+  {
+    EXPECT_GE(rec.steps_to_success, 15);
+    EXPECT_LT(rec.steps_to_success, 60);
+    EXPECT_EQ(rec.path.size(), static_cast<size_t>(rec.steps_to_success + 1));
+  }
+}
+
+TEST(MazeOracle, BadSettingsAreRejected)
+{
+  const auto t = trial("OOOO/OOOO/OOOO/OOOO", {1, 1}, {4, 4});
+  EXPECT_NE(test::errorOf<std::invalid_argument>([&] {
+              eval::evaluateMazeOracle({t}, shortEval(8), smallPlanner(0), {}, {}, 0);
+            }).find("threads"),
+            std::string::npos);
+  const auto node = ConfigNode::loadString("cost: manhattan\n", "oracle.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { eval::MazeOracleConfig::fromConfig(node); }).find("cost"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace pldm
