@@ -197,8 +197,11 @@ def cmd_maze(args):
         ax.set_title(f"{t['group']} (D_min {t['ood_distance']}): " + ("success" if t["success"] else "fail"), fontsize=7)
     for ax in list(axes.flat)[len(trials):]:
         ax.axis("off")
-    fig.suptitle(f"success {100 * rep['success_rate']:.1f} % ({rep['successes']}/{rep['trials']}), re-plan "
-                 f"{rep['single_env_replan_ms_median']:.0f} ms (1 env, {rep['threads']} thread)", fontsize=9)
+    if "oracle" in rep:  # pldm_maze_oracle: true-simulator rollouts, no latency figures
+        how = f"oracle MPPI, {rep['oracle']['cost']} cost"
+    else:
+        how = f"re-plan {rep['single_env_replan_ms_median']:.0f} ms (1 env, {rep['threads']} thread)"
+    fig.suptitle(f"success {100 * rep['success_rate']:.1f} % ({rep['successes']}/{rep['trials']}), {how}", fontsize=9)
     fig.tight_layout()
     fig.savefig(args.out)
     print(f"wrote {args.out}")

@@ -57,6 +57,12 @@ int main(int argc, char** argv)
     const auto r = pldm::eval::evaluateMazeOracle(trials, eval_cfg, planner_cfg, oracle_cfg, physics, threads,
                                                   std::ref(progress));
     nlohmann::json report = r.toJson();
+    // The oracle makes no planner calls through a world model: the latency fields would read as measured zeros.
+    for (const char* k : {"encode_ms_median", "replan_calls", "replan_ms_median", "replan_ms_p95",
+                          "replan_ms_per_env_median", "replan_ms_per_env_p95", "single_env_replan_ms",
+                          "single_env_replan_ms_median", "single_env_replan_ms_p95",
+                          "single_env_replan_cpu_ms_median", "single_env_replan_cpu_ms_p95"})
+      report.erase(k);
     report["oracle"] = oracle_cfg.toJson();
     report["min_block_distance"] = min_block;
     report["trials_source"] = set.source;
