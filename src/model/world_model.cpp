@@ -406,7 +406,7 @@ public:
     const int w = c.fast_channels;
     if (own_obs_)
     {
-      // The obs part is maze_cnn's (64 -> 20 -> 9, fc); the keypoint trunk is half as wide: 64 -> 32 -> 16.
+      // The obs part is maze_cnn's (64 -> 20 -> 9, fc); the keypoint trunk is a quarter as wide: 64 -> 32 -> 16.
       obs0_ = register_module("obs0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 5).stride(3)));
       obs1_ = register_module("obs1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 3).stride(2)));
       const int n = convOut(convOut(c.image_size, 5, 3, 0), 3, 2, 0);

@@ -69,7 +69,10 @@ public:
   bool active(const CostContext& ctx) const override { return ctx.goal.defined(); }
 
   /// The saturating transform of a per-step cost (identity when s <= 0).
-  static torch::Tensor saturate(const torch::Tensor& c, double s) { return s > 0.0 ? s * (1.0 - torch::exp(-c / s)) : c; }
+  static torch::Tensor saturate(const torch::Tensor& c, double s)
+  {
+    return s > 0.0 ? s * (1.0 - torch::exp(-c / s)) : c;
+  }
 
 private:
   bool l2_;
