@@ -172,7 +172,7 @@ MazeTrialRecord runTrial(const env::MazeTrial& trial, const MazeEvalConfig& cfg,
   Eigen::MatrixXd U;  // nominal [H, 2]
   Eigen::MatrixXd plan_actions;
   bool first = true;
-  std::vector<double> v(static_cast<size_t>(S) * 2), eps;
+  std::vector<double> eps;
   env::BatchMatrix acts(S, 2), init(S, 4);
   for (int t = 0; t < cfg.max_steps; ++t)
   {
