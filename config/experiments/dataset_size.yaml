@@ -3,7 +3,8 @@
 # CPU scale: the fast model, `max_steps` updates at every size (the reference trains more epochs on small sets),
 # 3 seeds x 100 medium episodes. Each point sets `transitions: 0` (= the generator file's own size): the base
 # fast.yaml fixes 300k, which would otherwise make every point the same dataset. The reference's 1269 and 1.5M sets
-# (../two_rooms/datasets/size_1269.yaml, size_1500k.yaml) are left out to keep the sweep within a CPU session.
+# (../two_rooms/datasets/size_1269.yaml, size_1500k.yaml) are left out: a point costs about 20-30 minutes on 2 CPU
+# cores (3 seeds x 4-7 min of training and 2-3 min of evaluation), so the sweep's 6 points take 2-3 hours.
 name: dataset_size
 knob: "transitions"
 log_x: true

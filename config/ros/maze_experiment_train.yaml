@@ -2,7 +2,7 @@
 # 2 minutes on 2 shared cores (the recipe of the maze rostest's model, test/ros/maze_test_train.yaml: 2500 steps of
 # batch 32 x 10 frames with std_t 8 and learning rate 0.008, so that the latent leaves the variance-over-time plateau
 # within this budget). It generates maze_5maps_cpu (100k transitions on the 5 training layouts) first. It reaches
-# easy goals, not the full protocol: for the model of docs/point_maze.md (83.8 % on held-out layouts) pass
+# easy goals, not the full protocol: for the model of docs/envs/point_maze.md (83.8 % on held-out layouts) pass
 # train_config:=$(rospack find pldm)/config/point_maze/train/fast_5maps.yaml (about 18 minutes).
 name: maze_ros_experiment
 env: point_maze

@@ -1,4 +1,4 @@
-# MppiConfig keys of the maze protocol that pldm_controller has no parameter for (pldm_reference.md 5.8; the same
+# MppiConfig keys of the maze protocol that pldm_controller has no parameter for (docs/reference_implementation.md section 5.8; the same
 # values as config/point_maze/eval/mpc_heldout.yaml). samples, horizon, lambda, noise, warm start and seed come from
 # the controller's parameters.
 planner:

@@ -1,5 +1,5 @@
 # point_maze_sim parameters (private, ~). The map frame is MuJoCo's world frame (metres): cell (i, j) of the layout
-# is centred at (i + 1, j + 1), and the agent's map position is qpos + 1.2 (d4rl's body offset, docs/point_maze.md).
+# is centred at (i + 1, j + 1), and the agent's map position is qpos + 1.2 (d4rl's body offset, docs/envs/point_maze.md).
 rate: 25.0              # agent steps per second; 25 is real time (one step = 4 physics steps of 0.01 s)
 command_timeout: 0.5    # watchdog, seconds: no cmd_accel for this long and the agent is braked to rest
 render_backend: fast    # fast (MuJoCo-rendered sprite + background, microseconds) | mujoco (OSMesa every frame)

@@ -1,5 +1,5 @@
 # Paper dataset: 10 training layouts x 1000 episodes x 100 steps = 1M transitions.
-# Reference: pldm_envs/diverse_maze data_generation/generate_data.py (UniformDataGenerator), pldm_reference.md 5.4.
+# Reference: pldm_envs/diverse_maze data_generation/generate_data.py (UniformDataGenerator), docs/reference_implementation.md section 5.4.
 name: maze_10maps
 layouts: ../layouts/train_10.yaml   # layout file, relative to this file
 num_layouts: 0               # first N layouts of the file (0 = all)

@@ -1,5 +1,5 @@
-# Held-out protocol on the reference's 40 evaluation layouts (pldm_reference.md 5.3 / 5.8). The reference's own
-# 80-trial file (40maps_eval/trials.pt) is not reproducible here; we draw 2 trials per layout with start = open-cell
+# Held-out protocol on the reference's 40 evaluation layouts (docs/reference_implementation.md sections 5.3, 5.8). The reference's
+# own 80-trial file (40maps_eval/trials.pt) cannot be regenerated; pldm draws 2 trials per layout with start = open-cell
 # centre and the goal >= 5 BFS cells away (the presaved file has block distances 5-7).
 mode: heldout
 train_layouts: ../layouts/train_5.yaml   # D_min of each trial is reported against this set

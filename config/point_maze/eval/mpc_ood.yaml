@@ -1,4 +1,5 @@
-# Reference maze MPC protocol (pldm_reference.md 5.8) on the OOD groups (5.9): 200 agent steps, re-plan every 4,
+# Reference maze MPC protocol (docs/reference_implementation.md section 5.8) on the OOD groups (section 5.9): 200
+# agent steps, re-plan every 4,
 # horizon min(200 - t, 100), MPPI variance 5 / 500 samples / lambda 0.0025, action-norm bound [0, 1].
 planner:
   num_samples: 500

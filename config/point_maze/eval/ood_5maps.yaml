@@ -1,4 +1,4 @@
-# OOD protocol (pldm_reference.md 5.9, reference generate_ood_trials.py): 1000 candidate layouts from the training
+# OOD protocol (docs/reference_implementation.md section 5.9, reference generate_ood_trials.py): 1000 candidate layouts from the training
 # generator, 5 layouts per D_min = 1..8 from the 5 training layouts, 4 trials each, plus 4 trials on each training layout.
 mode: ood
 train_layouts: ../layouts/train_5.yaml

@@ -1,6 +1,6 @@
 # Re-plan latency only (no success figure): one held-out trial planned once in the batched loop, then
 # `single_env_timing` single-environment re-plans at the full horizon of 100 steps with the reference planner
-# settings. Used for the faithful conv model, whose full evaluation does not fit this CPU (docs/point_maze.md).
+# settings. Used for the faithful conv model, whose full evaluation does not fit 2 CPU cores (docs/envs/point_maze.md).
 planner:
   num_samples: 500
   noise_sigma: 5.0

@@ -1,6 +1,6 @@
 # The 40 held-out evaluation layouts (generated with the 40 training layouts excluded: no overlap).
 # Compact interior rows (top -> bottom = layout rows i = 1..4, '#' wall, 'O' open); the 6x6 key adds the
-# wall border. Decoded from the reference's presaved map file (pldm_reference.md section 5.3), in index order.
+# wall border. Decoded from the reference's presaved map file (docs/reference_implementation.md section 5.3), in index order.
 name: eval_40
 source: vladisai/PLDM pldm_envs/diverse_maze/presaved_datasets/40maps_eval/train_maps.pt
 layouts:

@@ -1,6 +1,6 @@
 # The 20 training layouts (the first 20 of the 40-map list).
 # Compact interior rows (top -> bottom = layout rows i = 1..4, '#' wall, 'O' open); the 6x6 key adds the
-# wall border. Decoded from the reference's presaved map file (pldm_reference.md section 5.3), in index order.
+# wall border. Decoded from the reference's presaved map file (docs/reference_implementation.md section 5.3), in index order.
 name: train_20
 source: prefix of 40maps/train_maps.pt (generate_all_datasets_new.sh --map_path 40maps)
 layouts:

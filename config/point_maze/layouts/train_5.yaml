@@ -1,6 +1,6 @@
 # The 5 training layouts of the paper's 5-layout setting (a prefix of the 40-map list).
 # Compact interior rows (top -> bottom = layout rows i = 1..4, '#' wall, 'O' open); the 6x6 key adds the
-# wall border. Decoded from the reference's presaved map file (pldm_reference.md section 5.3), in index order.
+# wall border. Decoded from the reference's presaved map file (docs/reference_implementation.md section 5.3), in index order.
 name: train_5
 source: vladisai/PLDM pldm_envs/diverse_maze/presaved_datasets/5maps/train_maps.pt
 layouts:

@@ -1,7 +1,7 @@
-# The paper's Diverse-PointMaze model (pldm_reference.md 5.6, 5.7; reference config
+# The paper's Diverse-PointMaze model (docs/reference_implementation.md sections 5.6, 5.7; reference config
 # pldm/configs/diverse_maze/icml/small_diverse_5maps.yaml): MeNet6 encoder (33,296 parameters) with the velocity as 2
 # planes, the residual conv predictor (20,370 parameters), identity normalisation, the maze loss coefficients.
-# On this 2-core CPU one step costs seconds (docs/point_maze.md), so the full schedule (10 + 1 epochs of the 1M set,
+# On 2 CPU cores one step costs 6-9 s (docs/envs/point_maze.md), so the full schedule (10 + 1 epochs of the 1M set,
 # ~85k steps) is out of reach: run it with --max-steps for a reduced-scale run and say so beside its numbers.
 name: faithful_5maps
 env: point_maze

@@ -1,7 +1,7 @@
 # The CPU-fast Diverse-PointMaze model (ours): a 2-layer strided CNN on the raw RGB frame to a 32-d LayerNorm-ed
 # latent with the raw velocity appended (34-d), and a residual MLP predictor. A full re-plan (500 samples x 100 steps)
-# is a few tens of ms at 1 thread instead of ~10 s for the conv predictor (docs/point_maze.md has the measurements).
-# Loss terms are the reference's maze recipe (5.7); coefficients retuned for a flat LayerNorm-ed latent where noted.
+# is a few tens of ms at 1 thread instead of ~10 s for the conv predictor (docs/envs/point_maze.md has the measurements).
+# Loss terms are the reference's maze recipe (docs/reference_implementation.md section 5.7); coefficients retuned for a flat LayerNorm-ed latent where noted.
 name: fast_5maps
 env: point_maze
 data:

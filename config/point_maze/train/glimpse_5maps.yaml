@@ -1,11 +1,10 @@
 # The glimpse model (ours): fast_5maps' flat latent and trunk, plus a learnt keypoint (a spatial softmax over a small
 # second trunk's 16 x 16 features) and a 2-channel wall map of the same features. The predictor reads the map in a
 # 5 x 5 window around the keypoint, so that what it learns about a wall beside the agent does not depend on the
-# layout; the flat model must learn each training layout's walls as a whole (docs/point_maze.md: its failures on
+# layout; the flat model must learn each training layout's walls as a whole (docs/envs/point_maze.md: its failures on
 # held-out layouts are the model's, since the same planner with the true simulator solves all 80 held-out trials).
 # Latent: [obs 32 | keypoint 2 | velocity 2 | map 2 x 16 x 16]. Everything else as fast_5maps.yaml.
-# Measured here: 65.0 % held-out (52/80) against the flat model's 83.8 %; training 20 min 28 s wall at 1 thread;
-# re-plan ~85-93 ms of thread CPU. Not the shipped maze model.
+# Held-out: 65.0 % (52/80), the shipped fast_5maps 83.8 %; not the shipped maze model (docs/envs/point_maze.md).
 name: glimpse_5maps
 env: point_maze
 data:

@@ -2,7 +2,8 @@
 # velocity as 2 planes = 6 x 6 x 6), from a 3-conv encoder and an average pool onto the 6 x 6 cell grid, and a residual
 # 3x3-conv predictor (hidden 16) that sees each cell's walls locally, as the paper's MeNet6 + conv predictor do.
 # About 45 kMAC per sample-step against the conv predictor's 13.6 M, so a full re-plan (500 x 100) stays near the
-# flat model's. Loss terms: the reference maze recipe (5.7), which was made for a spatial latent.
+# flat model's. Loss terms: the reference maze recipe (docs/reference_implementation.md section 5.7), made for a spatial
+# latent. Held-out: 33.8 % (27/80), not the shipped maze model (docs/envs/point_maze.md).
 name: spatial_5maps
 env: point_maze
 data:

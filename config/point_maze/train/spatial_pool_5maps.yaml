@@ -1,5 +1,5 @@
-# The spatial maze model's second version (ours, docs/point_maze.md): spatial_5maps.yaml with three changes, none of
-# which got it to plan well (held-out 80 trials: measured in docs/point_maze.md).
+# The spatial maze model's second version (ours, docs/envs/point_maze.md): spatial_5maps.yaml with three changes, none of
+# which got it to plan well (held-out: 18.8 % (15/80), docs/envs/point_maze.md).
 # - spatial_pool: s2d, an average pool onto a 12 x 12 grid and a 2x2 stride-2 conv, so a cell's latent keeps where in
 #   the cell the agent is (to half a cell);
 # - predictor: cell_pool, whose velocity is one vector updated from the grid's features averaged over all cells (the
