@@ -53,8 +53,13 @@ add_library(pldm_core
   src/data/trajectory_dataset.cpp
   src/data/two_rooms_generator.cpp
   src/data/dataset_stats.cpp
+  src/data/normalizer.cpp
   src/data/window_loader.cpp
   src/data/stream_dataset.cpp
+  src/env/observation.cpp
+  src/envs/two_rooms/tasks.cpp
+  src/eval/report.cpp
+  src/eval/evaluator.cpp
 )
 target_include_directories(pldm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -83,6 +88,7 @@ add_library(pldm_learning
   src/eval/episode_tracker.cpp
   src/plan/mpc_controller.cpp
   src/plan/mpc_env.cpp
+  src/methods/pldm/pldm_agent.cpp
 )
 target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -156,6 +162,7 @@ add_library(pldm_mujoco
   src/env/point_maze_sim.cpp
   src/data/maze_generator.cpp
   src/data/maze_window_loader.cpp
+  src/envs/point_maze/tasks.cpp
 )
 target_include_directories(pldm_mujoco PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -176,9 +176,18 @@ def draw_maze(ax, key):
     ax.set_yticks([])
 
 
+def one_run(rep):
+    """The run of a report: pldm_eval keeps one per checkpoint under `runs`; the other tools write one at the top.
+    Reports written before the reports were unified call episodes `trials`."""
+    run = rep["runs"][0] if "runs" in rep else rep
+    run.setdefault("episode_results", run.get("trial_results", []))
+    run.setdefault("episodes", run.get("trials", len(run["episode_results"])))
+    return run
+
+
 def cmd_maze(args):
-    rep = json.load(open(args.report))
-    trials = [t for t in rep["trial_results"] if "path" in t]
+    rep = one_run(json.load(open(args.report)))
+    trials = [t for t in rep["episode_results"] if "path" in t]
     if not trials:
         sys.exit("the report holds no recorded paths (eval.record_paths = 0)")
     rng = np.random.default_rng(args.seed)
@@ -201,7 +210,7 @@ def cmd_maze(args):
         how = f"oracle MPPI, {rep['oracle']['cost']} cost"
     else:
         how = f"re-plan {rep['single_env_replan_ms_median']:.0f} ms (1 env, {rep['threads']} thread)"
-    fig.suptitle(f"success {100 * rep['success_rate']:.1f} % ({rep['successes']}/{rep['trials']}), {how}", fontsize=9)
+    fig.suptitle(f"success {100 * rep['success_rate']:.1f} % ({rep['successes']}/{rep['episodes']}), {how}", fontsize=9)
     fig.tight_layout()
     fig.savefig(args.out)
     print(f"wrote {args.out}")
@@ -210,11 +219,11 @@ def cmd_maze(args):
 def cmd_maze_dmin(args):
     fig, ax = plt.subplots(figsize=(5.2, 3.6), dpi=120)
     for path, label in zip(args.reports, args.labels or args.reports):
-        rep = json.load(open(path))
+        rep = one_run(json.load(open(path)))
         pts = []
         for name, g in rep["groups"].items():
             if name == "train" or name.startswith("dmin_"):
-                pts.append((0 if name == "train" else int(name.split("_")[1]), g["success_rate"], g["trials"]))
+                pts.append((0 if name == "train" else int(name.split("_")[1]), g["success_rate"], g.get("episodes", g.get("trials"))))
         if not pts:
             sys.exit(f"{path}: no train / dmin_N groups (evaluate with config/point_maze/eval/mpc_ood.yaml)")
         pts.sort()

@@ -14,57 +14,17 @@ namespace pldm
 {
 namespace data
 {
-void Normalizer::normalizeObservation(const uint8_t* obs, int64_t plane, float* out) const
-{
-  for (int c = 0; c < 2; ++c)
-  {
-    const uint8_t* src = obs + c * plane;
-    float* dst = out + c * plane;
-    float lo = 0.f, scale = 1.f;
-    if (min_max)
-    {
-      const auto mm = std::minmax_element(src, src + plane);
-      lo = *mm.first;
-      scale = 1.f / (static_cast<float>(*mm.second) - lo + 1e-6f);
-    }
-    const float mean = state_mean[c], inv_std = 1.f / (state_std[c] + 1e-6f);
-    for (int64_t i = 0; i < plane; ++i)
-      dst[i] = ((static_cast<float>(src[i]) - lo) * scale - mean) * inv_std;
-  }
-}
-
-nlohmann::json Normalizer::toJson() const
-{
-  return {{"min_max", min_max},           {"state_mean", state_mean},       {"state_std", state_std},
-          {"action_mean", action_mean},   {"action_std", action_std},       {"location_mean", location_mean},
-          {"location_std", location_std}};
-}
-
-Normalizer Normalizer::fromJson(const nlohmann::json& j)
-{
-  Normalizer n;
-  n.min_max = j.at("min_max").get<bool>();
-  n.state_mean = j.at("state_mean").get<std::array<float, 2>>();
-  n.state_std = j.at("state_std").get<std::array<float, 2>>();
-  n.action_mean = j.at("action_mean").get<std::array<float, 2>>();
-  n.action_std = j.at("action_std").get<std::array<float, 2>>();
-  n.location_mean = j.at("location_mean").get<std::array<float, 2>>();
-  n.location_std = j.at("location_std").get<std::array<float, 2>>();
-  return n;
-}
-
-Normalizer Normalizer::identity()
-{
-  Normalizer n;
-  n.min_max = false;
-  return n;
-}
-
 Normalizer fitNormalizer(const TrajectoryDataset& ds, const env::TwoRoomsGeometry& g, int64_t sample_frames,
                          uint64_t seed)
 {
   ds.validate("fitNormalizer");
   Normalizer n;
+  n.action_mean.assign(2, 0.f);
+  n.action_std.assign(2, 1.f);
+  n.location_mean.assign(2, 0.f);
+  n.location_std.assign(2, 1.f);
+  n.state_mean.assign(2, 0.f);
+  n.state_std.assign(2, 1.f);
   const int64_t rows = ds.rows();
   double s[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
   for (int64_t i = 0; i < rows; ++i)
@@ -101,7 +61,7 @@ Normalizer fitNormalizer(const TrajectoryDataset& ds, const env::TwoRoomsGeometr
   {
     const int64_t r = rng.uniformInt(0, rows - 1);
     env::renderDot(g, Eigen::Vector2d(ds.locations[2 * r], ds.locations[2 * r + 1]), obs.data());
-    raw.normalizeObservation(obs.data(), plane, mm.data());
+    raw.normalizeObservation(obs.data(), 2, plane, mm.data());
     for (int c = 0; c < 2; ++c)
     {
       const float* p = mm.data() + c * plane;
@@ -165,7 +125,7 @@ WindowLoader::WindowLoader(std::shared_ptr<const TrajectoryDataset> ds, const en
   std::memcpy(obs.data() + plane, walls.data(), static_cast<size_t>(plane));
   if (cfg_.normalize)
   {
-    normalizer_.normalizeObservation(obs.data(), plane, norm.data());
+    normalizer_.normalizeObservation(obs.data(), 2, plane, norm.data());
     wall_plane_.assign(norm.begin() + plane, norm.end());
   }
   else
@@ -247,7 +207,7 @@ void WindowLoader::fill(const std::vector<int64_t>& window_ids, WindowBatch& out
   const Normalizer& nz = normalizer_;
   // The dot channel is zero outside a small window, so each frame is a constant fill plus a few writes.
   std::vector<uint8_t> dot(static_cast<size_t>(plane));
-  const float inv_std0 = 1.f / (nz.state_std[0] + 1e-6f);
+  const float inv_std0 = 1.f / (nz.stateStd(0) + 1e-6f);
   for (int i = 0; i < b; ++i)
   {
     const int64_t wid = window_ids[static_cast<size_t>(i)];
@@ -280,7 +240,7 @@ void WindowLoader::fill(const std::vector<int64_t>& window_ids, WindowBatch& out
       }
       if (cfg_.normalize)
         for (int64_t p = 0; p < plane; ++p)
-          frame[p] = ((static_cast<float>(dot[static_cast<size_t>(p)]) - lo) * scale - nz.state_mean[0]) * inv_std0;
+          frame[p] = ((static_cast<float>(dot[static_cast<size_t>(p)]) - lo) * scale - nz.stateMean(0)) * inv_std0;
       else
         for (int64_t p = 0; p < plane; ++p)
           frame[p] = static_cast<float>(dot[static_cast<size_t>(p)]);

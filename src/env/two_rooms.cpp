@@ -460,5 +460,12 @@ void TwoRoomsEnv::render(uint8_t* out) const
   }
 }
 
+TwoRoomsGeometry trainedGeometry(const nlohmann::json& checkpoint_config)
+{
+  if (checkpoint_config.contains("geometry"))
+    return TwoRoomsGeometry::fromJson(checkpoint_config.at("geometry"));
+  return TwoRoomsGeometry();
+}
+
 }  // namespace env
 }  // namespace pldm

@@ -43,19 +43,8 @@ EvalReport summarizeEpisodes(std::vector<EpisodeRecord> records, std::vector<dou
 {
   EvalReport r;
   r.records = std::move(records);
-  r.episodes = static_cast<int>(r.records.size());
-  double steps = 0.0;
-  for (const auto& e : r.records)
-    if (e.success)
-    {
-      ++r.successes;
-      steps += e.steps_to_success;
-    }
-  r.success_rate = r.episodes ? static_cast<double>(r.successes) / r.episodes : 0.0;
-  r.mean_steps_to_success = r.successes ? steps / r.successes : 0.0;
+  r.tally();
   r.replan_ms = std::move(replan_ms);
-  r.replan_ms_median = percentile(r.replan_ms, 0.5);
-  r.replan_ms_p95 = percentile(r.replan_ms, 0.95);
   r.episode_seconds_mean = episode_seconds.empty()
                                ? 0.0
                                : std::accumulate(episode_seconds.begin(), episode_seconds.end(), 0.0) /

@@ -464,10 +464,10 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
         else
         {
           auto lm = train::loadModel((model_dir / "checkpoint.pt").string());
-          const auto geometry = train::checkpointGeometry(lm.meta);
-          std::unique_ptr<LocationProbe> probe;
+          const auto geometry = env::trainedGeometry(lm.meta.config);
+          std::unique_ptr<train::LocationProbe> probe;
           if (fs::exists(model_dir / "probe.pt"))
-            probe = std::make_unique<LocationProbe>((model_dir / "probe.pt").string());
+            probe = std::make_unique<train::LocationProbe>((model_dir / "probe.pt").string());
           log(fmt::format("point {} seed {}: evaluating {} episodes", p.label, seed, r.eval.episodes));
           // An evaluation can take many minutes (an ensemble's): report it as it goes, and let a stop request end it
           // now rather than at its end (nothing of it is kept; the same command evaluates again).
@@ -503,7 +503,7 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
           ej["config"] = resolved;
           writeJsonAtomic(eval_path, ej);
           log(fmt::format("point {} seed {}: success {:.1f} % ({}/{}), re-plan median {:.1f} ms", p.label, seed,
-                          100.0 * rep.success_rate, rep.successes, rep.episodes, rep.replan_ms_median));
+                          100.0 * rep.success_rate, rep.successes, rep.episodes, rep.replanMsMedian()));
         }
       }
       rates.push_back(ej.at("success_rate").get<double>());

@@ -1,5 +1,7 @@
 #include "pldm/eval/maze_oracle.h"
 
+#include "pldm/envs/point_maze/tasks.h"
+
 #include "pldm/common/rng.h"
 
 #include <fmt/format.h>
@@ -137,8 +139,8 @@ namespace
 // One trial with oracle MPPI. Mirrors MppiPlanner (reference math, section 4.2): white or AR(1) noise of variance
 // noise_sigma, norm bound, eps taken after bounding, S = cost + lambda sum U^T Sigma^-1 eps, softmax weights, one
 // update per iteration, the reference / shift / none warm starts.
-MazeTrialRecord runTrial(const env::MazeTrial& trial, const MazeEvalConfig& cfg, const plan::MppiConfig& pc,
-                         const MazeOracleConfig& oc, const env::PointMazePhysics& physics, uint64_t stream)
+EpisodeRecord runTrial(const env::MazeTrial& trial, const MazeEvalConfig& cfg, const plan::MppiConfig& pc,
+                       const MazeOracleConfig& oc, const env::PointMazePhysics& physics, uint64_t stream)
 {
   const auto layout = env::MazeLayout::parse(trial.layout);
   const int S = pc.num_samples;
@@ -164,8 +166,14 @@ MazeTrialRecord runTrial(const env::MazeTrial& trial, const MazeEvalConfig& cfg,
   env::BatchMatrix start(1, 4);
   start << trial.start.x(), trial.start.y(), 0.0, 0.0;
   agent.reset(start);
-  MazeTrialRecord rec;
-  rec.trial = trial;
+  EpisodeRecord rec;
+  {
+    const auto task = envs::mazeTask(trial);
+    rec.start = task.start;
+    rec.goal = task.goal;
+    rec.group = task.group;
+    rec.info = task.info;
+  }
   rec.min_distance = (agent.states().row(0).head<2>().transpose() - trial.goal).norm();
   rec.path.push_back({static_cast<float>(trial.start.x()), static_cast<float>(trial.start.y())});
 
@@ -303,17 +311,19 @@ MazeTrialRecord runTrial(const env::MazeTrial& trial, const MazeEvalConfig& cfg,
 }
 }  // namespace
 
-MazeEvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const MazeEvalConfig& cfg,
-                                  const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
-                                  const env::PointMazePhysics& physics, int threads,
-                                  const std::function<void(int, int)>& progress)
+EvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const MazeEvalConfig& cfg,
+                              const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
+                              const env::PointMazePhysics& physics, int threads,
+                              const std::function<void(int, int)>& progress)
 {
   if (threads < 1)
     throw std::invalid_argument(fmt::format("evaluateMazeOracle: threads = {} (need >= 1)", threads));
   const auto t0 = std::chrono::steady_clock::now();
   const int total = cfg.max_trials > 0 ? std::min<int>(cfg.max_trials, static_cast<int>(trials.size()))
                                        : static_cast<int>(trials.size());
-  MazeEvalReport report;
+  EvalReport report;
+  report.env = "point_maze";
+  report.method = "simulator_mppi";
   report.threads = threads;
   report.records.resize(static_cast<size_t>(total));
   std::atomic<int> next{0}, done{0};
@@ -352,7 +362,7 @@ MazeEvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, con
     std::rethrow_exception(error);
   for (int i = cfg.record_paths; i < total; ++i)
     report.records[static_cast<size_t>(i)].path.clear();
-  report.tallyRecords();
+  report.tally();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }

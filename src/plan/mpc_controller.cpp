@@ -2,7 +2,7 @@
 
 #include "pldm/common/config.h"
 #include "pldm/common/stopwatch.h"
-#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/train/probe.h"
 #include "pldm/plan/planner.h"
 #include "pldm/train/checkpoint.h"
 
@@ -98,7 +98,7 @@ struct MpcController::Session
 {
   std::string path;
   train::LoadedModel lm;
-  std::unique_ptr<eval::LocationProbe> probe;
+  std::unique_ptr<train::LocationProbe> probe;
   std::shared_ptr<const MpcEnv> env;
   env::TwoRoomsGeometry geometry;  // Two-Rooms only (default otherwise)
   std::string summary;
@@ -176,7 +176,7 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
     {
       try
       {
-        s->probe = std::make_unique<eval::LocationProbe>(probe_path.string());
+        s->probe = std::make_unique<train::LocationProbe>(probe_path.string());
         probe_note = "probe " + probe_path.string();
       }
       catch (const std::exception& e)
@@ -407,9 +407,9 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector
       out.replan_ms = msSince(t0);
     }
     const auto a = s->current.actions[0][s->since_plan];
-    out.action = {a[0].item<double>(), a[1].item<double>()};
-    const Eigen::Vector2d cmd = s->env->actionToCommand(out.action);
-    out.command = {cmd.x(), cmd.y()};
+    const auto a_cpu = a.to(torch::kDouble).contiguous();
+    out.action.assign(a_cpu.data_ptr<double>(), a_cpu.data_ptr<double>() + a_cpu.numel());
+    out.command = s->env->actionToCommand(out.action);
     ++s->since_plan;
     out.active = true;
     out.latent_distance = (z.flatten(1) - s->target_latent.flatten(1)).pow(2).mean().item<double>();

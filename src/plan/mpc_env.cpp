@@ -48,9 +48,11 @@ std::string TwoRoomsMpcEnv::checkPosition(const Eigen::Vector2d& m) const
   return env::TwoRoomsFrame{geometry_, units_.metres_per_pixel}.checkPosition(m);
 }
 
-Eigen::Vector2d TwoRoomsMpcEnv::actionToCommand(const std::array<double, 2>& a) const
+std::vector<double> TwoRoomsMpcEnv::actionToCommand(const std::vector<double>& a) const
 {
-  return env::TwoRoomsFrame{geometry_, units_.metres_per_pixel}.actionToVelocity({a[0], a[1]}, 1.0 / units_.sim_rate);
+  const Eigen::Vector2d v =
+      env::TwoRoomsFrame{geometry_, units_.metres_per_pixel}.actionToVelocity({a.at(0), a.at(1)}, 1.0 / units_.sim_rate);
+  return {v.x(), v.y()};
 }
 
 std::string TwoRoomsMpcEnv::checkTarget(const std::vector<uint8_t>& obs) const
@@ -70,7 +72,7 @@ std::vector<uint8_t> TwoRoomsMpcEnv::sampleObservation() const
 
 void TwoRoomsMpcEnv::modelInput(const uint8_t* obs, float* out) const
 {
-  normalizer_.normalizeObservation(obs, static_cast<int64_t>(geometry_.img_size) * geometry_.img_size, out);
+  normalizer_.normalizeObservation(obs, 2, static_cast<int64_t>(geometry_.img_size) * geometry_.img_size, out);
 }
 
 nlohmann::json TwoRoomsMpcEnv::summary() const
@@ -107,10 +109,10 @@ std::string PointMazeMpcEnv::checkPosition(const Eigen::Vector2d& m) const
   return "";
 }
 
-Eigen::Vector2d PointMazeMpcEnv::actionToCommand(const std::array<double, 2>& a) const
+std::vector<double> PointMazeMpcEnv::actionToCommand(const std::vector<double>& a) const
 {
   // The planner bounds the action norm by 1; the clip is what d4rl (and the simulator) would do anyway.
-  return Eigen::Vector2d(a[0], a[1]).cwiseMax(-1.0).cwiseMin(1.0);
+  return {std::clamp(a.at(0), -1.0, 1.0), std::clamp(a.at(1), -1.0, 1.0)};
 }
 
 std::string PointMazeMpcEnv::checkTarget(const std::vector<uint8_t>& obs) const
@@ -163,12 +165,12 @@ std::shared_ptr<const MpcEnv> makeMpcEnv(const std::string& env, const nlohmann:
   }
   else
     throw std::runtime_error(fmt::format("a checkpoint for env `{}`; the controller runs two_rooms and point_maze", env));
-  if (input_channels != e->channels() || image_size != e->imageSize() || action_dim != 2 ||
+  if (input_channels != e->channels() || image_size != e->imageSize() || action_dim != e->actionDim() ||
       proprio_dim != e->proprioDim())
     throw std::runtime_error(fmt::format("model takes {}x{}x{} observations, {} proprio inputs and {}-d actions; {} "
-                                         "needs {}x{}x{}, {} and 2-d", input_channels, image_size, image_size,
+                                         "needs {}x{}x{}, {} and {}-d", input_channels, image_size, image_size,
                                          proprio_dim, action_dim, env, e->channels(), e->imageSize(), e->imageSize(),
-                                         e->proprioDim()));
+                                         e->proprioDim(), e->actionDim()));
   return e;
 }
 

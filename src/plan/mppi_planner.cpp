@@ -29,7 +29,7 @@ torch::Tensor UncertaintyCost::stepCost(int t, const torch::Tensor& z, const Cos
   if (z.size(0) < 2)
     return torch::zeros({z.size(1), z.size(2)}, z.options());
   // Two passes by hand: torch's var over the leading (member) dim takes a slow generic reduction on CPU, which
-  // more than doubled a K = 5 re-plan (209 -> 474 ms, docs/point_maze.md); this costs ~K elementwise passes.
+  // more than doubled a K = 5 re-plan (209 -> 474 ms, docs/envs/point_maze.md); this costs ~K elementwise passes.
   const auto centred = z - z.mean(0, /*keepdim=*/true);
   return std::pow(gamma_, t) * centred.pow(2).mean(0).sum(-1);
 }
@@ -96,10 +96,11 @@ MppiPlanner::MppiPlanner(model::WorldModel model, const data::Normalizer& normal
   const int a = model_->config().action_dim;
   action_mean_ = torch::zeros({a});
   action_std_ = torch::ones({a});
-  for (int k = 0; k < std::min(a, 2); ++k)
+  normalizer.checkDims(-1, a, "MppiPlanner");
+  for (int k = 0; k < a; ++k)
   {
-    action_mean_[k] = normalizer.action_mean[k];
-    action_std_[k] = normalizer.action_std[k];
+    action_mean_[k] = normalizer.actionMean(k);
+    action_std_[k] = normalizer.actionStd(k);
   }
   auto goal = std::make_unique<GoalCost>(
       cfg_.goal_l2, cfg_.goal_reduction == "min" ? HorizonReduction::kMin : HorizonReduction::kSum,

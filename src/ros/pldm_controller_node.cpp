@@ -217,13 +217,13 @@ private:
 
     if (out.active)
     {
-      publishCommand(env->commandKind(), out.command[0], out.command[1]);
+      publishCommand(env->commandKind(), out.command);
       was_active_ = true;
       last_kind_ = env->commandKind();
     }
     else if (was_active_)
     {
-      publishCommand(last_kind_, 0.0, 0.0);  // one stop command when control ends
+      publishCommand(last_kind_, {});  // one stop command when control ends
       was_active_ = false;
     }
     if (out.goal_reached && !reported_reached_)
@@ -241,8 +241,10 @@ private:
     publishStatus(out, now);
   }
 
-  void publishCommand(pldm::plan::CommandKind kind, double x, double y)
+  /// `command` as MpcEnv::actionToCommand made it; empty = stop.
+  void publishCommand(pldm::plan::CommandKind kind, const std::vector<double>& command)
   {
+    const double x = command.size() > 0 ? command[0] : 0.0, y = command.size() > 1 ? command[1] : 0.0;
     if (kind == pldm::plan::CommandKind::kAcceleration)
     {
       geometry_msgs::Accel a;

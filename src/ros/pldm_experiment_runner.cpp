@@ -10,6 +10,7 @@
 #include "experiment_runner_util.h"
 
 #include "pldm/eval/episode_tracker.h"
+#include "pldm/eval/two_rooms_eval.h"
 #include "pldm/env/two_rooms_sim.h"
 
 #include <geometry_msgs/PoseStamped.h>
@@ -212,8 +213,8 @@ private:
                              {"seeds", 1},
                              {"episodes", r.episodes},
                              {"mean_steps_to_success", r.mean_steps_to_success},
-                             {"replan_ms_median", r.replan_ms_median},
-                             {"replan_ms_p95", r.replan_ms_p95},
+                             {"replan_ms_median", r.replanMsMedian()},
+                             {"replan_ms_p95", r.replanMsP95()},
                              {"threads", r.threads},
                              {"eval_seed", cfg_.seed},
                              {"config", {{"eval", cfg_.toJson()}, {"model", summary}}},

@@ -14,7 +14,8 @@
 
 #include "pldm/env/maze_trials.h"
 #include "pldm/env/point_maze_sim.h"
-#include "pldm/eval/maze_eval.h"
+#include "pldm/envs/point_maze/tasks.h"
+#include "pldm/eval/report.h"
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -75,15 +76,16 @@ public:
       return 1;
     }
     const auto t_start = std::chrono::steady_clock::now();
-    pldm::eval::MazeEvalReport report;
-    report.trials = static_cast<int>(trials_list_.size());
+    pldm::eval::EvalReport report;
+    report.env = "point_maze";
+    report.method = "pldm";
     report.threads = 1;
     for (size_t k = 0; k < trials_list_.size() && ros::ok(); ++k)
     {
       report.records.push_back(runTrial(trials_list_[k]));
       const auto& r = report.records.back();
       ROS_INFO("maze runner: trial %zu/%zu on %s: %s (min distance %.2f m, %d steps)", k + 1, trials_list_.size(),
-               pldm::env::MazeLayout::parse(r.trial.layout).compact().c_str(), r.success ? "success" : "failure",
+               pldm::env::MazeLayout::parse(r.info.at("layout").get<std::string>()).compact().c_str(), r.success ? "success" : "failure",
                r.min_distance, r.success ? r.steps_to_success : static_cast<int>(r.path.size()) - 1);
     }
     {
@@ -92,11 +94,11 @@ public:
     }
     report.single_env_replan_ms = report.replan_ms;  // one robot: every re-plan is a single-environment one
     report.replan_ms_per_env = report.replan_ms;
-    report.tallyRecords();
+    report.tally();
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     writeReport(report, ckpt, summary);
     ROS_INFO("maze runner: success %.1f %% (%d/%d); report %s", 100.0 * report.success_rate, report.successes,
-             report.trials, report_.c_str());
+             report.episodes, report_.c_str());
     return 0;
   }
 
@@ -128,10 +130,16 @@ private:
     return pldm::env::generateTrials({layout}, train, tc, "layout", rng);
   }
 
-  pldm::eval::MazeTrialRecord runTrial(const pldm::env::MazeTrial& trial)
+  pldm::eval::EpisodeRecord runTrial(const pldm::env::MazeTrial& trial)
   {
-    pldm::eval::MazeTrialRecord rec;
-    rec.trial = trial;
+    pldm::eval::EpisodeRecord rec;
+    {
+      const auto task = pldm::envs::mazeTask(trial);
+      rec.start = task.start;
+      rec.goal = task.goal;
+      rec.group = task.group;
+      rec.info = task.info;
+    }
     std_srvs::Trigger clear;
     waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
     pldm::LoadLayout ll;
@@ -230,7 +238,7 @@ private:
     last_replan_ = s.replan_ms;
   }
 
-  void writeReport(const pldm::eval::MazeEvalReport& r, const std::string& ckpt, const nlohmann::json& summary)
+  void writeReport(const pldm::eval::EvalReport& r, const std::string& ckpt, const nlohmann::json& summary)
   {
     nlohmann::json report = r.toJson();
     report["checkpoint"] = ckpt;

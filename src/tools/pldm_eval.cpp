@@ -43,11 +43,11 @@ int main(int argc, char** argv)
       auto lm = pldm::train::loadModel(ck);
       if (lm.meta.env != "two_rooms")
         throw std::runtime_error(fmt::format("{}: a checkpoint for env `{}`, not two_rooms", ck, lm.meta.env));
-      const pldm::env::TwoRoomsGeometry g = pldm::train::checkpointGeometry(lm.meta);  // the layout it was trained on
-      std::unique_ptr<pldm::eval::LocationProbe> probe;
+      const pldm::env::TwoRoomsGeometry g = pldm::env::trainedGeometry(lm.meta.config);  // the layout it was trained on
+      std::unique_ptr<pldm::train::LocationProbe> probe;
       const auto probe_path = std::filesystem::path(ck).parent_path() / "probe.pt";
       if (std::filesystem::exists(probe_path))
-        probe = std::make_unique<pldm::eval::LocationProbe>(probe_path.string());
+        probe = std::make_unique<pldm::train::LocationProbe>(probe_path.string());
       std::fprintf(stderr, "[pldm_eval] %s: %d episodes (%s), %d samples, re-plan every %d, %s\n", ck.c_str(),
                    eval_cfg.episodes, eval_cfg.level.c_str(), planner_cfg.num_samples, eval_cfg.replan_every,
                    pldm::runtime::describe(info).c_str());
@@ -63,7 +63,7 @@ int main(int argc, char** argv)
       latencies.insert(latencies.end(), r.replan_ms.begin(), r.replan_ms.end());
       geometry = g.toJson();
       std::fprintf(stderr, "[pldm_eval] %s: success %.1f %% (%d/%d), re-plan median %.1f ms, p95 %.1f ms\n", ck.c_str(),
-                   100.0 * r.success_rate, r.successes, r.episodes, r.replan_ms_median, r.replan_ms_p95);
+                   100.0 * r.success_rate, r.successes, r.episodes, r.replanMsMedian(), r.replanMsP95());
     }
     double mean = 0.0, var = 0.0;
     for (double v : rates)

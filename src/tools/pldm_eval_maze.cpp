@@ -88,14 +88,14 @@ int main(int argc, char** argv)
     std::ofstream(tmp) << report.dump(1) << "\n";
     fs::rename(tmp, output);
     nlohmann::json summary = report;
-    summary.erase("trial_results");
+    summary.erase("episode_results");
     summary.erase("config");
     summary.erase("single_env_replan_ms");
     summary.erase("training_layouts");
     std::printf("%s\n", summary.dump().c_str());
     std::fprintf(stderr, "[pldm_eval_maze] success %.1f %% (%d/%d); re-plan per env median %.1f ms; single-env "
                  "re-plan median %.1f ms p95 %.1f ms (thread CPU median %.1f ms)\n", 100.0 * r.success_rate,
-                 r.successes, r.trials, report["replan_ms_per_env_median"].get<double>(),
+                 r.successes, r.episodes, report["replan_ms_per_env_median"].get<double>(),
                  report["single_env_replan_ms_median"].get<double>(), report["single_env_replan_ms_p95"].get<double>(),
                  report["single_env_replan_cpu_ms_median"].get<double>());
     return 0;

@@ -23,7 +23,7 @@ int main(int argc, char** argv)
   return pldm::tools::runTool("pldm_latent_map", app, argc, argv, [&]() {
     pldm::runtime::initTorchRuntime({threads, true});
     auto lm = pldm::train::loadModel(checkpoint);
-    const pldm::env::TwoRoomsGeometry g = pldm::train::checkpointGeometry(lm.meta);
+    const pldm::env::TwoRoomsGeometry g = pldm::env::trainedGeometry(lm.meta.config);
     const int lo = static_cast<int>(g.borderLow()) + 1, hi = static_cast<int>(g.borderHigh()) - 1;
     if (goal[0] <= lo - 1 || goal[0] >= hi + 1 || goal[1] <= lo - 1 || goal[1] >= hi + 1)
       throw std::invalid_argument(fmt::format("--goal ({}, {}) is outside the free box ({}, {})", goal[0], goal[1],

@@ -77,9 +77,9 @@ int main(int argc, char** argv)
     std::ofstream(tmp) << report.dump() << "\n";
     fs::rename(tmp, output);
     std::fprintf(stderr, "[pldm_maze_oracle] success %.1f %% (%d/%d) in %.0f s\n", 100.0 * r.success_rate, r.successes,
-                 r.trials, r.seconds);
+                 r.episodes, r.seconds);
     std::printf("{\"success_rate\": %.6f, \"successes\": %d, \"trials\": %d, \"cost\": \"%s\", \"seconds\": %.1f}\n",
-                r.success_rate, r.successes, r.trials, oracle_cfg.cost.c_str(), r.seconds);
+                r.success_rate, r.successes, r.episodes, oracle_cfg.cost.c_str(), r.seconds);
     return 0;
   });
 }

@@ -146,13 +146,6 @@ void verifyChecksum(torch::nn::Module& m, const CheckpointMeta& meta, const std:
 }
 }  // namespace
 
-env::TwoRoomsGeometry checkpointGeometry(const CheckpointMeta& meta)
-{
-  if (meta.config.contains("geometry"))
-    return env::TwoRoomsGeometry::fromJson(meta.config.at("geometry"));
-  return env::TwoRoomsGeometry();
-}
-
 std::vector<std::string> jsonDifferences(const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix)
 {
   std::vector<std::string> out;

@@ -1,7 +1,10 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "pldm/train/trainer.h"
+#include "pldm/train/probe.h"
+#include "pldm/train/data_source.h"
+
+#include <filesystem>
 
 namespace pldm
 {
@@ -39,8 +42,8 @@ ProbeReport trainProbe(model::WorldModel& m, TrainingDataSource& loader, const P
   const int64_t D = m->latentNumel();
   nn::Sequential probe(nn::Linear(D, cfg.hidden), nn::Functional(torch::relu), nn::Linear(cfg.hidden, 2));
   torch::optim::Adam opt(probe->parameters(), torch::optim::AdamOptions(cfg.lr));
-  const auto loc_mean = torch::tensor({norm.location_mean[0], norm.location_mean[1]});
-  const auto loc_std = torch::tensor({norm.location_std[0], norm.location_std[1]}) + 1e-6f;
+  const auto loc_mean = torch::tensor({norm.locationMean(0), norm.locationMean(1)});
+  const auto loc_std = torch::tensor({norm.locationStd(0), norm.locationStd(1)}) + 1e-6f;
   TrainBatch b;
   int64_t epoch = 1000003;  // windows drawn in an order unrelated to training's
   loader.startEpoch(epoch);
@@ -96,6 +99,44 @@ ProbeReport trainProbe(model::WorldModel& m, TrainingDataSource& loader, const P
   ar.save_to(path);
   m->train();
   return r;
+}
+
+LocationProbe::LocationProbe(const std::string& path)
+{
+  if (!std::filesystem::exists(path))
+    throw std::runtime_error(fmt::format("{}: no such probe file", path));
+  torch::serialize::InputArchive ar;
+  try
+  {
+    ar.load_from(path);
+    torch::Tensor d, h;
+    ar.read("latent_numel", d);
+    ar.read("hidden", h);
+    net_ = torch::nn::Sequential(torch::nn::Linear(d.item<int64_t>(), h.item<int64_t>()),
+                                 torch::nn::Functional(torch::relu), torch::nn::Linear(h.item<int64_t>(), 2));
+    torch::NoGradGuard ng;
+    for (auto& p : net_->named_parameters())
+    {
+      torch::Tensor v;
+      ar.read(p.key(), v);
+      if (v.sizes() != p.value().sizes())
+        throw std::runtime_error(fmt::format("tensor {} has the wrong shape", p.key()));
+      p.value().copy_(v);
+    }
+    ar.read("location_mean", mean_);
+    ar.read("location_std", std_);
+  }
+  catch (const std::exception& e)
+  {
+    std::string what = e.what();
+    throw std::runtime_error(fmt::format("{}: not a readable probe: {}", path, what.substr(0, what.find('\n'))));
+  }
+}
+
+torch::Tensor LocationProbe::predict(const torch::Tensor& latents) const
+{
+  torch::NoGradGuard ng;
+  return net_->forward(latents.to(torch::kCPU).flatten(1)) * std_ + mean_;
 }
 
 }  // namespace train

@@ -74,8 +74,8 @@ TEST(Eval, TrainedModelPlansEasyEpisodesToSuccess)
   EXPECT_GT(r.mean_steps_to_success, 0.0);
   EXPECT_LE(r.mean_steps_to_success, 50.0);
   EXPECT_EQ(r.replan_ms.size(), 50u);  // one planner call per step, all envs batched
-  EXPECT_GT(r.replan_ms_median, 0.0);
-  EXPECT_GE(r.replan_ms_p95, r.replan_ms_median);
+  EXPECT_GT(r.replanMsMedian(), 0.0);
+  EXPECT_GE(r.replanMsP95(), r.replanMsMedian());
   ASSERT_EQ(r.records.size(), 10u);
   EXPECT_EQ(r.records[0].path.size(), 51u);  // recorded: start + 50 steps
   EXPECT_TRUE(r.records[5].path.empty());    // not recorded
@@ -169,7 +169,7 @@ TEST(Eval, BadEvalConfigNamesTheKey)
   EXPECT_THROW(EvalConfig::fromConfig(c.child("eval")), ConfigError);
   auto d = ConfigNode::loadString("eval: {level: hard}\n", "e.yaml");
   EXPECT_THROW(EvalConfig::fromConfig(d.child("eval")), ConfigError);
-  EXPECT_THROW(LocationProbe("/nonexistent/probe.pt"), std::runtime_error);
+  EXPECT_THROW(train::LocationProbe("/nonexistent/probe.pt"), std::runtime_error);
 }
 
 TEST(Eval, ObservationsAreEncodedWithTheTrainingNormaliser)
@@ -180,7 +180,7 @@ TEST(Eval, ObservationsAreEncodedWithTheTrainingNormaliser)
   auto model = m.model;
   const auto z = encodeObservations(model, m.meta.normalizer, obs.data(), 1, 65);
   std::vector<float> norm(2 * 65 * 65);
-  m.meta.normalizer.normalizeObservation(obs.data(), 65 * 65, norm.data());
+  m.meta.normalizer.normalizeObservation(obs.data(), 2, 65 * 65, norm.data());
   torch::NoGradGuard ng;
   const auto direct = model->encode(torch::from_blob(norm.data(), {1, 2, 65, 65}).contiguous(torch::MemoryFormat::ChannelsLast));
   EXPECT_TRUE(torch::allclose(z, direct, 1e-5, 1e-5));

@@ -83,7 +83,7 @@ TEST(Trainer, ShortRunLowersTheLossAndDoesNotCollapse)
   EXPECT_EQ(lm.meta.step, 240);
   EXPECT_EQ(lm.meta.config.at("model").at("latent_dim"), 16);
   EXPECT_GT(lm.meta.normalizer.state_std[1], 0.2f);
-  EXPECT_EQ(checkpointGeometry(lm.meta).toJson(), env::TwoRoomsGeometry().toJson());  // recorded for evaluators
+  EXPECT_EQ(env::trainedGeometry(lm.meta.config).toJson(), env::TwoRoomsGeometry().toJson());  // recorded for evaluators
   torch::manual_seed(3);
   const auto x = torch::randn({5, 2, 65, 65});
   const auto a = torch::randn({4, 5, 2});

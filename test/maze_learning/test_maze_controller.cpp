@@ -84,7 +84,7 @@ TEST(MazeMpcEnv, UnitsFrameAndCommands)
   EXPECT_TRUE(e.checkPosition({2.0, 4.0}).empty());
   EXPECT_NE(e.checkPosition({1.2, 4.0}).find("outside"), std::string::npos);
   EXPECT_NE(e.checkPosition({NAN, 4.0}).find("not finite"), std::string::npos);
-  EXPECT_TRUE(e.actionToCommand({0.3, -2.0}).isApprox(Eigen::Vector2d(0.3, -1.0)));
+  EXPECT_EQ(e.actionToCommand({0.3, -2.0}), (std::vector<double>{0.3, -1.0}));
   EXPECT_FALSE(e.checkTarget(std::vector<uint8_t>(3 * 64 * 64, 7)).empty()) << "a uniform image is no goal";
   std::vector<float> x(3 * 64 * 64);
   const auto obs = e.sampleObservation();

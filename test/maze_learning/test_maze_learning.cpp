@@ -426,7 +426,7 @@ TEST(MazeEval, ScriptedPlannerReachesAnEasyGoalAndStandingStillDoesNot)
   std::vector<std::pair<int, int>> progress;
   const auto r = eval::evaluateMaze(model, planner, trials, cfg, 100, {}, {},
                                     [&](int done, int total) { progress.emplace_back(done, total); });
-  ASSERT_EQ(r.trials, 2);
+  ASSERT_EQ(r.episodes, 2);
   ASSERT_EQ(progress.size(), 40u);  // one call per agent step of the (single) batch
   EXPECT_EQ(progress.front(), std::make_pair(2, 80));
   EXPECT_EQ(progress.back(), std::make_pair(80, 80));
@@ -445,37 +445,41 @@ TEST(MazeEval, ScriptedPlannerReachesAnEasyGoalAndStandingStillDoesNot)
   EXPECT_EQ(planner.horizons.back(), 4);
   EXPECT_EQ(r.replan_ms.size(), 10u);
   const auto j = r.toJson();
-  EXPECT_EQ(j["trial_results"].size(), 2u);
-  EXPECT_TRUE(j["trial_results"][0]["success"].get<bool>());
+  EXPECT_EQ(j["episode_results"].size(), 2u);
+  EXPECT_TRUE(j["episode_results"][0]["success"].get<bool>());
+  EXPECT_EQ(j["episode_results"][0]["group"], "easy");
+  EXPECT_EQ(j["env"], "point_maze");
+  EXPECT_EQ(j["method"], "pldm");
   EXPECT_TRUE(j.contains("replan_ms_per_env_median"));
 }
 
 TEST(MazeEval, TallyCountsGroupsFromTheRecordsAlone)
 {
-  eval::MazeEvalReport r;
-  EXPECT_NO_THROW(r.tallyRecords());  // no records: zeros, not a division by zero
-  EXPECT_EQ(r.trials, 0);
+  eval::EvalReport r;
+  EXPECT_NO_THROW(r.tally());  // no records: zeros, not a division by zero
+  EXPECT_EQ(r.episodes, 0);
   EXPECT_DOUBLE_EQ(r.success_rate, 0.0);
   const std::vector<std::tuple<std::string, int, bool>> recs = {
       {"dmin_1", 1, true}, {"dmin_1", 1, false}, {"dmin_3", 3, true}, {"dmin_3", 5, true}, {"train", 0, false}};
   for (const auto& [group, dmin, success] : recs)
   {
-    eval::MazeTrialRecord rec;
-    rec.trial.group = group;
-    rec.trial.ood_distance = dmin;
+    eval::EpisodeRecord rec;
+    rec.group = group;
+    rec.info["ood_distance"] = dmin;
     rec.success = success;
     r.records.push_back(rec);
   }
   r.successes = 99;  // stale values are recomputed, not added to
-  r.groups["stale"].trials = 7;
-  r.tallyRecords();
-  EXPECT_EQ(r.trials, 5);
+  r.groups["stale"].episodes = 7;
+  r.tally();
+  EXPECT_EQ(r.episodes, 5);
   EXPECT_EQ(r.successes, 3);
   EXPECT_DOUBLE_EQ(r.success_rate, 0.6);
   ASSERT_EQ(r.groups.size(), 3u);
   EXPECT_DOUBLE_EQ(r.groups.at("dmin_1").success_rate, 0.5);
   EXPECT_DOUBLE_EQ(r.groups.at("dmin_3").success_rate, 1.0);
-  EXPECT_DOUBLE_EQ(r.groups.at("dmin_3").mean_ood_distance, 4.0);
+  EXPECT_DOUBLE_EQ(r.groups.at("dmin_3").means.at("ood_distance"), 4.0);
+  EXPECT_EQ(r.toJson()["groups"]["dmin_3"]["mean_ood_distance"].get<double>(), 4.0);
   EXPECT_EQ(r.groups.at("train").successes, 0);
 }
 
@@ -523,8 +527,8 @@ TEST(MazeTools, TrainThenEvaluateEndToEnd)
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir.file("report.json"));
   const auto j = nlohmann::json::parse(in);
-  EXPECT_EQ(j["trials"].get<int>(), 3);
-  EXPECT_EQ(j["trial_results"].size(), 3u);
+  EXPECT_EQ(j["episodes"].get<int>(), 3);
+  EXPECT_EQ(j["episode_results"].size(), 3u);
   EXPECT_EQ(j["trials_mode"], "heldout");
   EXPECT_EQ(j["threads"].get<int>(), 1);
   EXPECT_EQ(j["replan_calls"].get<int>(), 2);

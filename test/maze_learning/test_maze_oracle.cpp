@@ -85,7 +85,7 @@ TEST(MazeOracle, ReachesAGoalInTheOpen)
   const auto t = trial("OOOO/OOOO/OOOO/OOOO", {1, 1}, {4, 4});
   eval::MazeOracleConfig oc;
   const auto r = eval::evaluateMazeOracle({t, t}, shortEval(80), smallPlanner(0), oc, {}, 2);
-  ASSERT_EQ(r.trials, 2);
+  ASSERT_EQ(r.episodes, 2);
   EXPECT_EQ(r.successes, 2);
   // Both trials use stream = their index, so they differ, but each reaches the goal in well under 80 steps
   // (4.2 units at <= 0.2 per step is >= 21 steps).

@@ -10,8 +10,8 @@ pldm_test_check_outputs
 python3 - "$out/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
-assert r["trials"] == 2, r["trials"]
-ts = r["trial_results"]
+assert r["episodes"] == 2, r["episodes"]
+ts = r["episode_results"]
 assert len(ts) == 2 and all(t["layout"] == ts[0]["layout"] and len(t["path"]) >= 2 for t in ts), ts
 assert ts[0]["layout"].split("\\")[1:5] == ["#OOOO#", "##O#O#", "##O#O#", "#OOOO#"], ts[0]["layout"]  # eval_40 #4
 assert 0.0 <= r["success_rate"] <= 1.0 and r["replan_calls"] > 0, r

@@ -56,7 +56,7 @@ TEST(BagTrainTest, ModelTrainedOnARandomWalkBagReachesEasyGoals)
   ec.max_steps = 50;
   ec.level = "easy";
   ec.batch_envs = 20;
-  const auto r = pldm::eval::evaluateTwoRooms(lm.model, lm.meta.normalizer, pldm::train::checkpointGeometry(lm.meta),
+  const auto r = pldm::eval::evaluateTwoRooms(lm.model, lm.meta.normalizer, pldm::env::trainedGeometry(lm.meta.config),
                                               planner, ec, nullptr);
   ROS_INFO("bag-trained model: %d/%d easy episodes reached", r.successes, r.episodes);
   // Untrained, this model reaches 0 of 20; trained on 10k generated transitions without the door-crossing

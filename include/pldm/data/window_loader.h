@@ -5,6 +5,7 @@
 
 #include "pldm/common/config.h"
 #include "pldm/common/rng.h"
+#include "pldm/data/normalizer.h"
 #include "pldm/data/trajectory_dataset.h"
 #include "pldm/env/two_rooms.h"
 
@@ -19,28 +20,6 @@ namespace pldm
 {
 namespace data
 {
-/// Normalisation statistics, estimated from training data and stored with a model checkpoint.
-/// States: per-frame per-channel min-max to [0, 1] ((x - min) / (max - min + 1e-6)), then per channel
-/// (x - mean) / (std + 1e-6). Actions and locations: per component (x - mean) / (std + 1e-6).
-struct Normalizer
-{
-  bool min_max = true;
-  std::array<float, 2> state_mean{0.f, 0.f}, state_std{1.f, 1.f};
-  std::array<float, 2> action_mean{0.f, 0.f}, action_std{1.f, 1.f};
-  std::array<float, 2> location_mean{0.f, 0.f}, location_std{1.f, 1.f};
-
-  float normalizeAction(float a, int k) const { return (a - action_mean[k]) / (action_std[k] + 1e-6f); }
-  float denormalizeAction(float a, int k) const { return a * action_std[k] + action_mean[k]; }
-  float normalizeLocation(float x, int k) const { return (x - location_mean[k]) / (location_std[k] + 1e-6f); }
-  /// Normalises one rendered 2-channel uint8 observation into `out` (2 * plane floats).
-  void normalizeObservation(const uint8_t* obs, int64_t plane, float* out) const;
-
-  nlohmann::json toJson() const;
-  static Normalizer fromJson(const nlohmann::json& j);
-  /// The identity normaliser (raw pixel values, raw actions), used by the maze in the reference.
-  static Normalizer identity();
-};
-
 /// Estimates a Normalizer from `ds`: action and location statistics over every row, pixel statistics over
 /// `sample_frames` rows drawn with `seed` (the reference uses 100 batches x 64 windows x 16 frames = 102,400).
 Normalizer fitNormalizer(const TrajectoryDataset& ds, const env::TwoRoomsGeometry& g, int64_t sample_frames = 102400,

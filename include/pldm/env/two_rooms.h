@@ -44,6 +44,10 @@ struct TwoRoomsGeometry
   void validate(const std::string& source = "two_rooms geometry") const;
 };
 
+/// The layout a Two-Rooms checkpoint was trained on, from its resolved config's `geometry` (the default layout for
+/// checkpoints that do not record one).
+TwoRoomsGeometry trainedGeometry(const nlohmann::json& checkpoint_config);
+
 /// How a move that hits a wall is resolved.
 enum class CollisionModel
 {

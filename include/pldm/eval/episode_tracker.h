@@ -4,7 +4,7 @@
 /// true position is ever within the success distance of the goal), for evaluations that do not own the loop, e.g.
 /// the ROS experiment runner, which watches a simulator node.
 
-#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/eval/report.h"
 
 #include <array>
 #include <vector>

@@ -54,10 +54,10 @@ struct MazeOracleConfig
 /// Runs `trials` as evaluateMaze does (start at rest, max_steps, re-plan every replan_every with horizon
 /// min(remaining, planner.max_horizon), success = within the success distance after any agent step), planning each
 /// trial with MPPI whose rollouts are num_samples copies of the true simulator. `threads` trials run at once.
-MazeEvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const MazeEvalConfig& config,
-                                  const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
-                                  const env::PointMazePhysics& physics, int threads = 1,
-                                  const std::function<void(int, int)>& progress = nullptr);
+EvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const MazeEvalConfig& config,
+                              const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
+                              const env::PointMazePhysics& physics, int threads = 1,
+                              const std::function<void(int, int)>& progress = nullptr);
 
 }  // namespace eval
 }  // namespace pldm

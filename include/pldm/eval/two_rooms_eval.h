@@ -1,23 +1,25 @@
 #pragma once
 /// @file two_rooms_eval.h
-/// The paper's Two-Rooms MPC evaluation (pldm_reference.md section 1.8): N seeded episodes of a level, at most
-/// `max_steps` steps each, re-planning every `replan_every` steps; an episode succeeds if at any step the agent is
-/// within `success_distance` px of the goal. Every environment of the evaluation is batched into one planner call.
-/// Ground truth (positions) is used here only to score episodes; the planner sees encoded observations.
+/// The paper's Two-Rooms MPC evaluation of a PLDM checkpoint (docs/reference_implementation.md): N seeded episodes
+/// of a level, at most `max_steps` steps each, re-planning every `replan_every` steps; an episode succeeds if at any
+/// step the agent is within `success_distance` px of the goal. Runs the one evaluator (evaluator.h) with the
+/// Two-Rooms tasks and the PLDM agent.
 
 #include "pldm/common/config.h"
-#include "pldm/data/window_loader.h"
+#include "pldm/data/normalizer.h"
 #include "pldm/env/two_rooms.h"
+#include "pldm/envs/two_rooms/tasks.h"
+#include "pldm/eval/evaluator.h"
+#include "pldm/eval/report.h"
 #include "pldm/model/world_model.h"
 #include "pldm/plan/planner.h"
+#include "pldm/train/probe.h"
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include <array>
 #include <functional>
 #include <string>
-#include <vector>
 
 namespace pldm
 {
@@ -42,52 +44,9 @@ struct EvalConfig
 
   static EvalConfig fromConfig(const ConfigNode& node);
   nlohmann::json toJson() const;
+  envs::TwoRoomsTaskConfig tasks() const;
+  EvalProtocol protocol() const;
 };
-
-/// A trained position probe (latent -> x, y in pixels), as saved by the trainer beside its checkpoint.
-class LocationProbe
-{
-public:
-  /// Loads probe.pt; throws std::runtime_error naming the file on any problem.
-  explicit LocationProbe(const std::string& path);
-  /// [N, D] latents -> [N, 2] pixel positions.
-  torch::Tensor predict(const torch::Tensor& latents) const;
-
-private:
-  mutable torch::nn::Sequential net_{nullptr};  // forward() is non-const in libtorch
-  torch::Tensor mean_, std_;
-};
-
-/// One episode's outcome.
-struct EpisodeRecord
-{
-  std::array<double, 2> start{}, goal{};
-  bool success = false;
-  int steps_to_success = -1;  ///< first step within the success distance, -1 if never
-  double min_distance = 0.0, final_distance = 0.0;
-  std::vector<std::array<float, 2>> path;          ///< true positions (recorded episodes only)
-  std::vector<std::array<float, 2>> planned_path;  ///< the first plan through the probe (recorded episodes only)
-};
-
-/// The evaluation's results.
-struct EvalReport
-{
-  double success_rate = 0.0;
-  int episodes = 0, successes = 0;
-  double mean_steps_to_success = 0.0;
-  std::vector<double> replan_ms;  ///< latency of each planner call (encode + plan) for a batch of `batch_envs`
-  std::vector<double> replan_ms_per_env;  ///< each call's latency divided by the environments it planned
-  std::vector<double> encode_ms;
-  double replan_ms_median = 0.0, replan_ms_p95 = 0.0;
-  double episode_seconds_mean = 0.0;  ///< wall time per episode (batch wall time / environments)
-  int threads = 0;
-  std::vector<EpisodeRecord> records;
-
-  nlohmann::json toJson(bool with_paths = true) const;
-};
-
-/// The q-quantile (0..1) of `v` with linear interpolation; 0 for an empty vector.
-double percentile(std::vector<double> v, double q);
 
 /// Encodes rendered uint8 observations [N, 2, H, W] with the reference normalisation.
 torch::Tensor encodeObservations(model::WorldModel& model, const data::Normalizer& normalizer, const uint8_t* obs,
@@ -97,7 +56,7 @@ torch::Tensor encodeObservations(model::WorldModel& model, const data::Normalize
 /// (succeeded, or their batch finished) and is called after every environment step.
 EvalReport evaluateTwoRooms(model::WorldModel model, const data::Normalizer& normalizer,
                             const env::TwoRoomsGeometry& geometry, const plan::MppiConfig& planner_config,
-                            const EvalConfig& config, const LocationProbe* probe,
+                            const EvalConfig& config, const train::LocationProbe* probe,
                             const std::function<void(int, int)>& progress = nullptr);
 
 }  // namespace eval

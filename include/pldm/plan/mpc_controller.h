@@ -67,8 +67,8 @@ struct MpcResult
 struct MpcOutput
 {
   bool active = false;                     ///< false: no model, idle or an error; the command is zero
-  std::array<double, 2> action{0.0, 0.0};  ///< the next step's action, env units (Two-Rooms px; maze control)
-  std::array<double, 2> command{0.0, 0.0}; ///< the same as the robot's command (MpcEnv::actionToCommand)
+  std::vector<double> action;   ///< the next step's action, env units (Two-Rooms px; maze control); empty if inactive
+  std::vector<double> command;  ///< the same as the robot's command (MpcEnv::actionToCommand); empty if inactive
   bool replanned = false;
   double replan_ms = 0.0;                  ///< encode + plan time of this tick's re-plan (0 if none)
   double latent_distance = std::numeric_limits<double>::quiet_NaN();  ///< mean squared latent error to the target

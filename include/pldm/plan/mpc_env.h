@@ -9,7 +9,7 @@
 /// map frame is metres (REP-103). Commands: Two-Rooms plans displacements per step and commands a velocity (m/s);
 /// the maze plans actuator controls in [-1, 1] and commands them as they are.
 
-#include "pldm/data/window_loader.h"
+#include "pldm/data/normalizer.h"
 #include "pldm/env/two_rooms.h"
 
 #include <Eigen/Core>
@@ -62,12 +62,16 @@ public:
   virtual double defaultGoalTolerance() const = 0;
   /// Empty if a target at this map position is acceptable as far as the controller can tell, else why not.
   virtual std::string checkPosition(const Eigen::Vector2d& map_xy) const = 0;
-  /// A planned action (environment units) -> the command to publish (see CommandKind).
-  virtual Eigen::Vector2d actionToCommand(const std::array<double, 2>& action) const = 0;
+  /// Components of one action (the model's action_dim).
+  virtual int actionDim() const = 0;
+  /// A planned action (actionDim() components, environment units) -> the command to publish (see CommandKind).
+  virtual std::vector<double> actionToCommand(const std::vector<double>& action) const = 0;
   /// Empty if `obs` (observationSize() bytes) can be a target, else why not (e.g. no robot in it).
   virtual std::string checkTarget(const std::vector<uint8_t>& obs) const = 0;
   /// An observation the model must encode to finite latents (the load-time dry run).
   virtual std::vector<uint8_t> sampleObservation() const = 0;
+  /// Whether a batch of model inputs is encoded in channels-last memory format (faster CPU convolutions).
+  virtual bool channelsLast() const { return false; }
   /// Fills the model's image input (observationSize() floats) from a channels-first uint8 observation.
   virtual void modelInput(const uint8_t* obs, float* out) const = 0;
   /// What to put in the checkpoint summary about the environment (geometry, layout conventions).
@@ -84,12 +88,14 @@ public:
   int channels() const override { return 2; }
   int imageSize() const override { return geometry_.img_size; }
   CommandKind commandKind() const override { return CommandKind::kVelocity; }
+  int actionDim() const override { return 2; }
+  bool channelsLast() const override { return true; }
   Eigen::Vector2d mapToEnv(const Eigen::Vector2d& map_xy) const override;
   Eigen::Vector2d envToMap(const Eigen::Vector2d& env_xy) const override;
   double metresPerUnit() const override { return units_.metres_per_pixel; }
   double defaultGoalTolerance() const override;
   std::string checkPosition(const Eigen::Vector2d& map_xy) const override;
-  Eigen::Vector2d actionToCommand(const std::array<double, 2>& action) const override;
+  std::vector<double> actionToCommand(const std::vector<double>& action) const override;
   std::string checkTarget(const std::vector<uint8_t>& obs) const override;
   std::vector<uint8_t> sampleObservation() const override;
   void modelInput(const uint8_t* obs, float* out) const override;
@@ -115,12 +121,13 @@ public:
   int imageSize() const override { return image_size_; }
   int proprioDim() const override { return 2; }
   CommandKind commandKind() const override { return CommandKind::kAcceleration; }
+  int actionDim() const override { return 2; }
   Eigen::Vector2d mapToEnv(const Eigen::Vector2d& map_xy) const override;
   Eigen::Vector2d envToMap(const Eigen::Vector2d& env_xy) const override;
   double metresPerUnit() const override { return 1.0; }
   double defaultGoalTolerance() const override { return success_distance_; }
   std::string checkPosition(const Eigen::Vector2d& map_xy) const override;
-  Eigen::Vector2d actionToCommand(const std::array<double, 2>& action) const override;
+  std::vector<double> actionToCommand(const std::vector<double>& action) const override;
   std::string checkTarget(const std::vector<uint8_t>& obs) const override;
   std::vector<uint8_t> sampleObservation() const override;
   void modelInput(const uint8_t* obs, float* out) const override;

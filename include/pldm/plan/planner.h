@@ -6,12 +6,13 @@
 /// and mujoco_mpc (an abstract Planner that keeps its own timing).
 
 #include "pldm/common/config.h"
-#include "pldm/data/window_loader.h"
+#include "pldm/data/normalizer.h"
 #include "pldm/model/world_model.h"
 
 #include <torch/torch.h>
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -143,6 +144,15 @@ public:
   /// Latents to avoid [N, latent...] (chase task); undefined clears them.
   virtual void setAvoid(const torch::Tensor& avoid) = 0;
   virtual const PlannerTiming& lastTiming() const = 0;
+  /// Seeds environment i's random stream with ids[i] (episode numbers), so that an episode's plans do not depend
+  /// on which episodes share its batch. A planner without randomness ignores it.
+  virtual void seedStreams(const std::vector<uint64_t>& ids) {}
+  /// Keeps only the environments `envs` (indices into the current ones, in that order), with their warm starts
+  /// and targets.
+  virtual void retain(const std::vector<int64_t>& envs)
+  {
+    throw std::logic_error("this planner cannot drop environments from its batch");
+  }
 };
 
 /// MPPI settings (`planner:`). Defaults are the paper's Two-Rooms values; the reference YAML uses 12 / 2000.
@@ -198,10 +208,10 @@ public:
   const torch::Tensor& nominal() const { return nominal_; }
   /// Seeds environment i's random stream with (seed, ids[i]); reset() uses ids 0..N-1. An evaluation passes
   /// episode numbers, so that an episode's plans do not depend on which episodes share its batch.
-  void seedStreams(const std::vector<uint64_t>& ids);
+  void seedStreams(const std::vector<uint64_t>& ids) override;
   /// Keeps only the environments `envs` (indices into the current ones, in that order), with their warm starts
   /// and goals; an evaluation drops episodes whose outcome is decided.
-  void retain(const std::vector<int64_t>& envs);
+  void retain(const std::vector<int64_t>& envs) override;
   /// Sampling noise [N, s, h, A] (one slice per environment, from its stream): N(0, noise_sigma) per step,
   /// AR(1)-correlated over h with noise_correlation.
   torch::Tensor sampleNoise(int s, int h);

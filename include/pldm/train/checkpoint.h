@@ -4,8 +4,7 @@
 /// format version in one file, written atomically, and validated on load (a truncated or corrupt file, another
 /// format version, or a different architecture each fail with a message that names the problem).
 
-#include "pldm/data/window_loader.h"
-#include "pldm/env/two_rooms.h"
+#include "pldm/data/normalizer.h"
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
 
@@ -63,9 +62,6 @@ LoadedModel loadModel(const std::string& path);
 /// `expected_model` differs from the checkpoint's architecture, naming the differing keys.
 CheckpointMeta restoreTraining(const std::string& path, const model::ModelConfig& expected_model,
                                model::WorldModel& model, model::JepaLoss& loss, torch::optim::Optimizer& optimizer);
-
-/// The Two-Rooms layout a checkpoint was trained on (the default layout for checkpoints that do not record one).
-env::TwoRoomsGeometry checkpointGeometry(const CheckpointMeta& meta);
 
 /// Keys whose values differ between two JSON objects (dotted paths), for error messages.
 std::vector<std::string> jsonDifferences(const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix = "");

@@ -5,7 +5,7 @@
 /// environment (Two-Rooms here; the maze's in maze_data_source.h, which needs MuJoCo), so that trainer.cpp has no
 /// environment-specific branches.
 
-#include "pldm/data/window_loader.h"
+#include "pldm/data/normalizer.h"
 #include "pldm/model/world_model.h"
 
 #include <nlohmann/json.hpp>

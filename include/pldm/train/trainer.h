@@ -10,6 +10,7 @@
 #include "pldm/model/world_model.h"
 #include "pldm/train/checkpoint.h"
 #include "pldm/train/data_source.h"
+#include "pldm/train/probe.h"
 
 #include <atomic>
 #include <functional>
@@ -43,17 +44,6 @@ struct RunConfig
   double collapse_std = 0.05;  ///< warn when the mean per-dim std of z_0 over the batch falls below this
   bool channels_last = true;
   int64_t normalizer_frames = 102400;
-};
-
-/// Probe settings (`probe:`): an MLP from latent to (x, y) on the frozen model (reference Prober).
-struct ProbeConfig
-{
-  bool enabled = true;
-  int epochs = 4;
-  int batches_per_epoch = 156;
-  int eval_batches = 16;
-  double lr = 2e-4;
-  int hidden = 512;
 };
 
 /// A whole training config file (config/two_rooms/train/*.yaml).
@@ -116,16 +106,6 @@ private:
   struct State;
   std::unique_ptr<State> s_;
 };
-
-/// Per-step probe RMSE in the env's position units (Two-Rooms: pixels; maze: qpos) (index 0 = the encoded z_0,
-/// then predictions; with model.action_chunk = c, index i is the prediction after i * c actions).
-struct ProbeReport
-{
-  std::vector<double> rmse_px;
-};
-/// Trains a probe (latent -> x, y) on the frozen `model` with batches of `data` and saves it to `path`.
-ProbeReport trainProbe(model::WorldModel& model, TrainingDataSource& data, const ProbeConfig& cfg, bool channels_last,
-                       const std::string& path);
 
 }  // namespace train
 }  // namespace pldm

@@ -1,0 +1,64 @@
+#pragma once
+/// @file task_suite.h
+/// An environment's evaluation tasks, as the one evaluator (eval/evaluator.h) runs them for any agent: where each
+/// episode starts, what it must reach, the observations an agent sees and the distance that scores it. One
+/// implementation per environment; nothing here knows about methods. Torch-free.
+
+#include "pldm/env/env.h"
+#include "pldm/env/observation.h"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <memory>
+#include <string>
+
+namespace pldm
+{
+namespace env
+{
+/// One evaluation task. Positions are in the environment's units.
+struct Task
+{
+  std::array<double, 2> start{}, goal{};
+  std::string group;  ///< tallied separately (maze: "heldout", "dmin_3"); empty: none
+  nlohmann::json info = nlohmann::json::object();  ///< the environment's description (maze: layout, distances)
+};
+
+/// N tasks being run, one environment each.
+class EpisodeBatch
+{
+public:
+  virtual ~EpisodeBatch() = default;
+  virtual int size() const = 0;
+  /// Every episode's goal observation (the agent rendered at its goal, at rest).
+  virtual void goals(ObservationBatch& out) = 0;
+  /// Every episode's current observation.
+  virtual void observe(ObservationBatch& out) = 0;
+  /// Applies one action per episode (size() x action dim, env units). Throws on a non-finite action.
+  virtual void step(const BatchMatrix& actions) = 0;
+  /// The agent's true position (env units).
+  virtual std::array<double, 2> position(int i) const = 0;
+  /// The true distance to the goal that scores the episode (env units).
+  virtual double goalDistance(int i) const = 0;
+};
+
+/// An environment's task set.
+class TaskSuite
+{
+public:
+  virtual ~TaskSuite() = default;
+  virtual std::string env() const = 0;
+  virtual int numTasks() const = 0;
+  virtual const Task& task(int k) const = 0;
+  virtual int actionDim() const = 0;
+  /// Starts tasks first .. first + n - 1 (each batch is a function of its tasks and `first` alone).
+  virtual std::unique_ptr<EpisodeBatch> start(int first, int n) const = 0;
+  /// An episode succeeds when goalDistance() falls below this.
+  virtual double successDistance() const = 0;
+  /// Whether the start itself may count as success (Two-Rooms: yes; the maze: only after a step, as d4rl).
+  virtual bool successAtStart() const = 0;
+};
+
+}  // namespace env
+}  // namespace pldm
