@@ -38,7 +38,7 @@ include(cmake/ros_interfaces.cmake)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES pldm_core pldm_runtime pldm_learning pldm_mujoco pldm_maze_learning
+  LIBRARIES pldm_core pldm_runtime pldm_learning pldm_mujoco pldm_maze_learning pldm_builtins
   CATKIN_DEPENDS ${PLDM_ROS_CATKIN_DEPENDS}
 )
 
@@ -60,6 +60,8 @@ add_library(pldm_core
   src/envs/two_rooms/tasks.cpp
   src/eval/report.cpp
   src/eval/evaluator.cpp
+  src/envs/registry.cpp
+  src/methods/registry.cpp
 )
 target_include_directories(pldm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -80,7 +82,6 @@ add_library(pldm_learning
   src/model/losses.cpp
   src/train/checkpoint.cpp
   src/train/trainer.cpp
-  src/train/two_rooms_data_source.cpp
   src/train/probe.cpp
   src/plan/mppi_planner.cpp
   src/eval/two_rooms_eval.cpp
@@ -89,6 +90,10 @@ add_library(pldm_learning
   src/plan/mpc_controller.cpp
   src/plan/mpc_env.cpp
   src/methods/pldm/pldm_agent.cpp
+  src/eval/checkpoint_eval.cpp
+  src/envs/two_rooms/data_source.cpp
+  src/envs/two_rooms/io.cpp
+  src/envs/two_rooms/entry.cpp
 )
 target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -151,7 +156,7 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # ---------------------------------------------------------------------------------------------------------------
-# Diverse PointMaze (issue #6). Layouts, trials and the fast renderer are plain C++ and join pldm_core; MuJoCo
+# Diverse PointMaze. Layouts, trials and the fast renderer are plain C++ and join pldm_core; MuJoCo
 # physics and its OSMesa renderer live in pldm_mujoco so that pldm_core (and everything built on it) stays free of
 # MuJoCo and OpenGL. libOSMesa is dlopen'ed at run time (a clear error if missing), so it is not linked here.
 target_sources(pldm_core PRIVATE src/env/maze_layout.cpp src/env/maze_trials.cpp src/env/maze_render.cpp
@@ -194,31 +199,38 @@ install(TARGETS pldm_mujoco pldm_generate_maze pldm_maze_trials
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # Maze world-model training data and MPC evaluation (libtorch + MuJoCo). pldm_train links it for env point_maze.
 add_library(pldm_maze_learning
-  src/train/maze_data_source.cpp
   src/eval/maze_eval.cpp
   src/eval/maze_oracle.cpp
+  src/envs/point_maze/data_source.cpp
+  src/envs/point_maze/io.cpp
+  src/envs/point_maze/entry.cpp
 )
 target_include_directories(pldm_maze_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(pldm_maze_learning PUBLIC pldm_learning pldm_mujoco PRIVATE spdlog::spdlog)
-target_link_libraries(pldm_train PRIVATE pldm_maze_learning)
-add_executable(pldm_eval_maze src/tools/pldm_eval_maze.cpp)
-target_link_libraries(pldm_eval_maze PRIVATE pldm_maze_learning CLI11::CLI11)
-set_target_properties(pldm_eval_maze PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+# Every shipped environment and method, registered by pldm::registerBuiltins() (tools and nodes call it first).
+add_library(pldm_builtins src/builtins.cpp)
+target_include_directories(pldm_builtins PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(pldm_builtins PUBLIC pldm_maze_learning)
+foreach(tool pldm_train pldm_eval pldm_latent_map pldm_experiment)
+  target_link_libraries(${tool} PRIVATE pldm_builtins)
+endforeach()
 add_executable(pldm_maze_oracle src/tools/pldm_maze_oracle.cpp)
 target_link_libraries(pldm_maze_oracle PRIVATE pldm_maze_learning CLI11::CLI11)
 set_target_properties(pldm_maze_oracle PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   file(GLOB MAZE_LEARNING_TESTS CONFIGURE_DEPENDS test/maze_learning/*.cpp)
   catkin_add_gtest(test_maze_learning ${MAZE_LEARNING_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_maze_learning pldm_maze_learning gtest_main)
+  target_link_libraries(test_maze_learning pldm_builtins gtest_main)
   target_include_directories(test_maze_learning PRIVATE test/core)
   target_compile_definitions(test_maze_learning PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
-  add_dependencies(test_maze_learning pldm_train pldm_eval_maze pldm_generate_maze)
+  add_dependencies(test_maze_learning pldm_train pldm_eval pldm_generate_maze)
 endif()
-install(TARGETS pldm_maze_learning pldm_eval_maze pldm_maze_oracle
+install(TARGETS pldm_maze_learning pldm_builtins pldm_maze_oracle
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

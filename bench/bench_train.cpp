@@ -2,6 +2,7 @@
 // (CNN + MLP) Two-Rooms models, at 1 and 2 threads. Machine-readable: pldm_bench_train --benchmark_format=json
 
 #include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/registry.h"
 #include "pldm/data/window_loader.h"
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
@@ -15,6 +16,7 @@
 
 namespace
 {
+const bool kRegistered = (pldm::envs::registerTwoRooms(), true);  // before any config is parsed
 using namespace pldm;
 
 model::ModelConfig configFor(int which)

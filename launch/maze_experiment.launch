@@ -4,7 +4,7 @@
        world_model_trainer (train_config into train_output; a small CPU config, a few minutes), then runs `episodes`
        goal trials on held-out layouts through set_goal (the first trials of `trials`, or, with `layout` set, trials
        on that layout alone: a layout string or SET:INDEX such as eval_40:4), scores them from the simulator's
-       odometry and writes `report` (JSON, as pldm_eval_maze) and a .png beside it. The launch ends when the runner
+       odometry and writes `report` (JSON, as pldm_eval) and a .png beside it. The launch ends when the runner
        is done (it is required), which also closes the bag. -->
   <arg name="output" default="$(env HOME)/.ros/pldm_maze_experiment"/>
   <arg name="checkpoint" default=""/>

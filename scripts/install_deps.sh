@@ -2,7 +2,7 @@
 # Installs every Debian 12 package pldm needs. Idempotent: re-running only installs what is missing.
 # Usage: sudo scripts/install_deps.sh [--rviz]   (or as root)
 #   --rviz, or PLDM_INSTALL_RVIZ=1: also install rviz (optional, off by default and in CI: nothing builds or tests
-#   against it; it is only for watching the sim and the controller, see the README's ROS section).
+#   against it; it is only for watching the sim and the controller, see docs/ros.md).
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 # ROS 1's Python tools exist only for Debian's interpreter; pyenv shims must not shadow it.

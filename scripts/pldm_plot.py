@@ -3,7 +3,7 @@
 `eval` draws an evaluation report's episodes (start, goal, actual path, planned path through the probe);
 `latent` draws latent goal-cost maps written by pldm_latent_map; `sweep` draws a pldm_experiment results.json in the
 paper's style (success against the knob, mean and standard error over training seeds, seeds as dots); `maze` draws
-a pldm_eval_maze report's trials over their layouts; `maze_dmin` plots success against D_min (the paper's OOD
+a pldm_eval report's trials over their layouts; `maze_dmin` plots success against D_min (the paper's OOD
 figure) from one or more OOD reports.
 
 Datasets are read with numpy alone (the documented format), so this doubles as the Python read example:
@@ -265,13 +265,13 @@ def main():
     w.add_argument("results")
     w.add_argument("--out", required=True, help="output PNG")
     w.set_defaults(fn=cmd_sweep)
-    z = sub.add_parser("maze", help="trials of a pldm_eval_maze report over their layouts")
+    z = sub.add_parser("maze", help="trials of a pldm_eval report over their layouts")
     z.add_argument("report")
     z.add_argument("--out", required=True, help="output PNG")
     z.add_argument("-n", type=int, default=12, help="trials to draw (a seeded sample)")
     z.add_argument("--seed", type=int, default=0)
     z.set_defaults(fn=cmd_maze)
-    q = sub.add_parser("maze_dmin", help="success against D_min from pldm_eval_maze OOD reports")
+    q = sub.add_parser("maze_dmin", help="success against D_min from pldm_eval OOD reports")
     q.add_argument("reports", nargs="+")
     q.add_argument("--labels", nargs="*")
     q.add_argument("--out", required=True, help="output PNG")

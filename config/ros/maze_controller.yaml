@@ -8,7 +8,7 @@ lambda: 0.0025          # MPPI temperature (reference)
 noise_sigma: 5.0        # sampling noise variance (reference)
 replan_every: 4         # agent steps between re-plans (reference)
 uncertainty_weight: 0.0
-warm_start: reference   # the reference's warm start (no shift), as pldm_eval_maze
+warm_start: reference   # the reference's warm start (no shift), as pldm_eval
 goal_tolerance: 0.5     # metres: the maze's success distance, checked through the probe
 latent_tolerance: 0.05
 stop_when_reached: false

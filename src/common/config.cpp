@@ -220,7 +220,7 @@ void ConfigNode::checkNoUnknownKeys() const
   std::vector<std::string> unknown;
   collectUnknown(state_->root, "", state_->read, unknown);
   if (!unknown.empty())
-    throw ConfigError(fmt::format("{}: unknown config key(s): {} (check the spelling; see the README's config reference)",
+    throw ConfigError(fmt::format("{}: unknown config key(s): {} (check the spelling; see the config files' comments and docs/)",
                                   state_->source, fmt::join(unknown, ", ")));
 }
 

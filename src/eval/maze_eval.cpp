@@ -3,7 +3,7 @@
 #include "pldm/common/stopwatch.h"
 #include "pldm/envs/point_maze/tasks.h"
 #include "pldm/methods/pldm/pldm_agent.h"
-#include "pldm/plan/mpc_env.h"
+#include "pldm/envs/point_maze/entry.h"
 
 #include <ATen/Parallel.h>
 #include <fmt/format.h>
@@ -88,7 +88,7 @@ EvalReport evaluateMaze(model::WorldModel model, plan::Planner& planner, const s
   if (mc.input_channels != 3 || mc.image_size != S)
     throw std::invalid_argument(fmt::format("evaluateMaze: the model takes {}x{}x{} observations, the maze renders "
                                             "3x{}x{}", mc.input_channels, mc.image_size, mc.image_size, S, S));
-  auto io = std::make_shared<plan::PointMazeMpcEnv>(S, physics.success_distance);
+  auto io = std::make_shared<envs::PointMazeMpcEnv>(S, physics.success_distance);
   // The caller owns the planner: a non-owning handle.
   std::shared_ptr<plan::Planner> handle(&planner, [](plan::Planner*) {});
   methods::PldmAgentOptions opts;

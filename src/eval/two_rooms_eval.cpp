@@ -3,7 +3,7 @@
 #include <ATen/Parallel.h>
 #include "pldm/common/stopwatch.h"
 #include "pldm/methods/pldm/pldm_agent.h"
-#include "pldm/plan/mpc_env.h"
+#include "pldm/envs/two_rooms/entry.h"
 
 #include <fmt/format.h>
 
@@ -88,11 +88,11 @@ EvalReport evaluateTwoRooms(model::WorldModel model, const data::Normalizer& nor
                             const std::function<void(int, int)>& progress)
 {
   torch::NoGradGuard ng;
-  auto io = std::make_shared<plan::TwoRoomsMpcEnv>(geometry, normalizer, plan::MpcUnits{});
+  auto io = std::make_shared<envs::TwoRoomsMpcEnv>(geometry, normalizer, plan::MpcUnits{});
   auto planner = std::make_shared<plan::MppiPlanner>(model, normalizer, planner_config);
   methods::PldmAgentOptions opts;
   opts.replan_every = cfg.replan_every;
-  opts.probe = probe;
+  opts.probe = std::shared_ptr<const train::LocationProbe>(probe, [](const train::LocationProbe*) {});  // caller's
   opts.planner_json = planner_config.toJson();
   methods::PldmAgent agent(model, io, planner, opts);
   const envs::TwoRoomsTasks tasks(geometry, cfg.tasks());

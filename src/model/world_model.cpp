@@ -184,7 +184,7 @@ private:
 // ---------------------------------------------------------------------------------------------------------------
 // Diverse PointMaze, ours: a small strided CNN on the raw RGB frame to a low-dimensional LayerNorm-ed latent, with
 // the raw velocity appended (the reference gives velocity to the model separately, as planes; a flat latent takes
-// it as 2 values). Planning cost is then a [500 x 100]-step MLP rollout instead of conv maps (docs/point_maze.md).
+// it as 2 values). Planning cost is then a [500 x 100]-step MLP rollout instead of conv maps (docs/envs/point_maze.md).
 class MazeCnnEncoder : public EncoderImpl
 {
 public:
@@ -289,7 +289,7 @@ private:
 // ---------------------------------------------------------------------------------------------------------------
 // Diverse PointMaze, ours: a small spatial latent with one pixel per maze cell (the crop shows the 6 x 6 grid
 // exactly), so that a 3x3 conv predictor sees each cell's walls locally, as MeNet6 + conv do, at a planning cost
-// close to the flat MLP's instead of ~400x it (docs/point_maze.md).
+// close to the flat MLP's instead of ~400x it (docs/envs/point_maze.md).
 class MazeSpatialEncoder : public EncoderImpl
 {
 public:

@@ -2,6 +2,7 @@
 
 #include "pldm/common/config.h"
 #include "pldm/common/stopwatch.h"
+#include "pldm/envs/registry.h"
 #include "pldm/train/probe.h"
 #include "pldm/plan/planner.h"
 #include "pldm/train/checkpoint.h"
@@ -100,7 +101,6 @@ struct MpcController::Session
   train::LoadedModel lm;
   std::unique_ptr<train::LocationProbe> probe;
   std::shared_ptr<const MpcEnv> env;
-  env::TwoRoomsGeometry geometry;  // Two-Rooms only (default otherwise)
   std::string summary;
 
   std::mutex mutex;  // serialises ticks on this session
@@ -165,11 +165,11 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
     s->path = path;
     s->lm = train::loadModel(path);
     const auto& mc = s->lm.model->config();
-    s->env = makeMpcEnv(s->lm.meta.env, s->lm.meta.config, s->lm.meta.normalizer, static_cast<int>(mc.input_channels),
-                        static_cast<int>(mc.image_size), static_cast<int>(mc.action_dim),
-                        static_cast<int>(mc.proprio_dim), settings().units);
-    if (const auto* tr = dynamic_cast<const TwoRoomsMpcEnv*>(s->env.get()))
-      s->geometry = tr->geometry();
+    s->env = envs::registry().at(s->lm.meta.env).io(s->lm.meta.config, s->lm.meta.normalizer, settings().units);
+    const std::string fits = checkModelFits(*s->env, static_cast<int>(mc.input_channels), static_cast<int>(mc.image_size),
+                                            static_cast<int>(mc.action_dim), static_cast<int>(mc.proprio_dim));
+    if (!fits.empty())
+      throw std::runtime_error(fits);
     s->lm.model->eval();
     const auto probe_path = std::filesystem::path(path).parent_path() / "probe.pt";
     if (std::filesystem::exists(probe_path))
@@ -205,8 +205,6 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
                             {"environment", s->env->summary()},
                             {"probe", static_cast<bool>(s->probe)},
                             {"losses", s->lm.meta.losses}};
-  if (s->env->name() == "two_rooms")
-    summary["geometry"] = s->geometry.toJson();  // the experiment runner reads it
   if (s->lm.meta.config.contains("name"))
     summary["name"] = s->lm.meta.config["name"];
   s->summary = summary.dump();
@@ -501,12 +499,6 @@ std::shared_ptr<const MpcEnv> MpcController::env() const
 {
   std::lock_guard<std::mutex> lock(mutex_);
   return session_ ? session_->env : nullptr;
-}
-
-env::TwoRoomsGeometry MpcController::geometry() const
-{
-  std::lock_guard<std::mutex> lock(mutex_);
-  return session_ ? session_->geometry : env::TwoRoomsGeometry();
 }
 
 int64_t MpcController::observationSize() const

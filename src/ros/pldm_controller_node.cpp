@@ -17,6 +17,7 @@
 
 #include "conversions.h"
 
+#include "pldm/builtins.h"
 #include "pldm/plan/mpc_controller.h"
 #include "pldm/runtime/torch_runtime.h"
 
@@ -489,6 +490,7 @@ int main(int argc, char** argv)
   try
   {
     pldm::runtime::initTorchRuntime({std::max(1, threads), true});
+    pldm::registerBuiltins();
     pldm_ros::ControllerNode node(nh, pnh);
     ros::AsyncSpinner spinner(2);  // services and subscriptions; the control timer has its own thread
     spinner.start();

@@ -70,7 +70,7 @@ public:
     nlohmann::json summary;
     if (!loadIntoController(controller_, ckpt, kLogName, kWaitS, &summary))
       return 1;
-    frame_.geometry = pldm::env::TwoRoomsGeometry::fromJson(summary.at("geometry"));
+    frame_.geometry = pldm::env::TwoRoomsGeometry::fromJson(summary.at("environment").at("geometry"));
 
     pldm::Rng rng(cfg_.seed);
     std::vector<pldm::eval::EpisodeRecord> records;

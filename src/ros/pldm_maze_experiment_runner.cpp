@@ -1,8 +1,8 @@
 // pldm_maze_experiment_runner: runs a Diverse-PointMaze goal-reaching experiment through the ROS interfaces: trains a
 // model through the world_model_trainer action if no checkpoint exists, loads it into pldm_controller, then for each
 // of N trials on held-out layouts loads the layout into point_maze_sim, teleports the agent to the start, calls
-// set_goal, and scores the trial from the simulator's odometry (ground truth). Writes the report pldm_eval_maze
-// writes (eval::MazeEvalReport's JSON, so `pldm_plot maze` draws it), and its PNG, then shuts down.
+// set_goal, and scores the trial from the simulator's odometry (ground truth). Writes one run of pldm_eval's report
+// (eval::EvalReport's JSON, so `pldm_plot maze` draws it), and its PNG, then shuts down.
 //
 // Trials: the first ~episodes of ~trials (a trial config or trials JSON; default the 80 held-out trials of
 // config/point_maze/eval/heldout_40.yaml), or, with ~layout set (a layout string, or SET:INDEX such as eval_40:4),
@@ -167,7 +167,7 @@ private:
       rec.min_distance = rec.path.empty() ? d : std::min(rec.min_distance, d);
       rec.final_distance = d;
       rec.path.push_back({static_cast<float>(p.x() - pldm::env::kBodyOffset),
-                          static_cast<float>(p.y() - pldm::env::kBodyOffset)});  // qpos, as pldm_eval_maze
+                          static_cast<float>(p.y() - pldm::env::kBodyOffset)});  // qpos, as pldm_eval
       if (step > 0 && d < success_distance_ && !rec.success)
       {
         rec.success = true;

@@ -8,7 +8,7 @@
 
 #include "bag_stream.h"
 
-#include "pldm/train/maze_data_source.h"
+#include "pldm/builtins.h"
 #include "pldm/train/trainer.h"
 
 #include <actionlib/server/simple_action_server.h>
@@ -69,7 +69,7 @@ private:
       auto cfg = pldm::train::TrainConfig::fromFile(goal->config);
       if (goal->max_steps > 0)
         cfg.optim.max_steps = goal->max_steps;
-      if ((!goal->dataset_files.empty() || !goal->bag_files.empty()) && cfg.env != "two_rooms")
+      if ((!goal->dataset_files.empty() || !goal->bag_files.empty()) && cfg.env != pldm::data::TrajectoryDataset::kEnv)
         throw std::runtime_error(fmt::format("dataset_files and bag_files are Two-Rooms data; config {} is for env {} "
                                              "(its data: section names the data)", goal->config, cfg.env));
       if (!goal->dataset_files.empty() || !goal->bag_files.empty())
@@ -101,7 +101,7 @@ private:
                  static_cast<long>(all.numTrajectories()), static_cast<long>(all.rows()), goal->dataset_files.size(),
                  goal->bag_files.size());
       }
-      pldm::train::Trainer trainer(cfg, goal->output_dir, goal->resume, pldm::train::makeAnyDataSource);
+      pldm::train::Trainer trainer(cfg, goal->output_dir, goal->resume);
       const auto r = trainer.run(&stop_, [this](const pldm::train::TrainProgress& p) {
         pldm::TrainWorldModelFeedback fb;
         fb.step = p.step;
@@ -156,6 +156,7 @@ int main(int argc, char** argv)
   ros::NodeHandle pnh("~");
   try
   {
+    pldm::registerBuiltins();
     pldm_ros::TrainerNode node(pnh);
     ros::spin();
   }

@@ -1,7 +1,10 @@
-// pldm_eval: the paper's Two-Rooms MPC evaluation of one or more checkpoints (one per training seed).
-// Writes a JSON report (success rate, standard error over seeds, re-plan latency, resolved config, hashes).
+// pldm_eval: evaluates checkpoints (one per training seed) of any registered method on the tasks of the
+// environment they were trained on: the Two-Rooms episodes, the maze's held-out or D_min trials. Writes one JSON
+// report: the success rate over seeds with its standard error, the re-plan latency, the resolved config, and one run
+// per checkpoint (every episode, hashes of the checkpoint and the tasks).
 
-#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/builtins.h"
+#include "pldm/eval/checkpoint_eval.h"
 #include "pldm/runtime/torch_runtime.h"
 #include "pldm/train/checkpoint.h"
 #include "tool_common.h"
@@ -11,89 +14,106 @@
 #include <filesystem>
 #include <fstream>
 
+namespace
+{
+/// Mean, standard error and per-seed rates over the runs (and the median of their re-plan latency medians), beside
+/// the runs themselves.
+nlohmann::json aggregate(const nlohmann::json& runs, const std::string& config_path, int threads)
+{
+  std::vector<double> rates, medians, p95s;
+  for (const auto& r : runs)
+  {
+    rates.push_back(r.at("success_rate").get<double>());
+    medians.push_back(r.at("replan_ms_median").get<double>());
+    p95s.push_back(r.at("replan_ms_p95").get<double>());
+  }
+  double mean = 0.0, var = 0.0;
+  for (double v : rates)
+    mean += v / rates.size();
+  for (double v : rates)
+    var += (v - mean) * (v - mean) / std::max<size_t>(1, rates.size() - 1);
+  const auto& first = runs.at(0);
+  nlohmann::json report = {{"env", first.at("env")},
+                           {"method", first.at("method")},
+                           {"success_rate", mean},
+                           {"success_rate_stderr", rates.size() > 1 ? std::sqrt(var / rates.size()) : 0.0},
+                           {"success_rates", rates},
+                           {"seeds", rates.size()},
+                           {"episodes", first.at("episodes")},
+                           {"mean_steps_to_success", first.at("mean_steps_to_success")},
+                           {"replan_ms_median", pldm::eval::percentile(medians, 0.5)},
+                           {"replan_ms_p95", pldm::eval::percentile(p95s, 0.5)},
+                           {"threads", threads},
+                           {"config", {{"planner", first.at("agent").value("planner", nlohmann::json())},
+                                       {"eval", first.at("eval")}}},
+                           {"config_file", config_path},
+                           {"runs", runs}};
+  // The tasks' provenance (eval seed and geometry, trial file and mode), shared by every run.
+  for (const char* k : {"eval_seed", "geometry", "trials_source", "trials_mode", "trials_seed", "trials_hash"})
+    if (first.contains(k))
+      report[k] = first.at(k);
+  return report;
+}
+}  // namespace
+
 int main(int argc, char** argv)
 {
-  CLI::App app{"Evaluate PLDM checkpoints with latent MPPI on the Two-Rooms protocol."};
+  CLI::App app{"Evaluate checkpoints on the tasks of the environment they were trained on (the env and the method "
+               "come from the checkpoint)."};
   std::vector<std::string> checkpoints;
   std::string config_path, output;
-  int episodes = 0, threads = 1, replan_every = 0;
+  int threads = 1;
+  pldm::eval::EvalOverrides o;
   app.add_option("--checkpoint", checkpoints, "checkpoint.pt (repeat for several training seeds)")->required()->check(CLI::ExistingFile);
-  app.add_option("--config", config_path, "eval config YAML with planner: and eval: sections (default: paper settings)")
+  app.add_option("--config", config_path, "eval config YAML with planner: and eval: sections (default: the environment's "
+                 "defaults), e.g. config/two_rooms/eval/fast.yaml, config/point_maze/eval/mpc_heldout.yaml")
       ->check(CLI::ExistingFile);
   app.add_option("--output", output, "report JSON path")->required();
-  app.add_option("--episodes", episodes, "override eval.episodes")->check(CLI::PositiveNumber);
-  app.add_option("--replan-every", replan_every, "override eval.replan_every")->check(CLI::PositiveNumber);
+  app.add_option("--episodes,--max-trials", o.max_episodes, "only the first N tasks")->check(CLI::PositiveNumber);
+  app.add_option("--replan-every", o.replan_every, "override eval.replan_every")->check(CLI::PositiveNumber);
+  app.add_option("--batch-envs", o.batch_envs, "override eval.batch_envs")->check(CLI::PositiveNumber);
+  app.add_option("--samples", o.samples, "override planner.num_samples (reduced runs)")->check(CLI::PositiveNumber);
+  app.add_option("--trials", o.trials, "override eval.trials (a trials JSON or a trial config YAML; the maze)")
+      ->check(CLI::ExistingFile);
   app.add_option("--threads", threads, "torch threads")->check(CLI::PositiveNumber);
   return pldm::tools::runTool("pldm_eval", app, argc, argv, [&]() {
+    namespace fs = std::filesystem;
+    pldm::registerBuiltins();
     const auto info = pldm::runtime::initTorchRuntime({threads, true});
-    pldm::ConfigNode root =
-        config_path.empty() ? pldm::ConfigNode::empty("<paper defaults>") : pldm::ConfigNode::loadFile(config_path);
-    auto planner_cfg = pldm::plan::MppiConfig::fromConfig(root.child("planner"));
-    auto eval_cfg = pldm::eval::EvalConfig::fromConfig(root.child("eval"));
-    root.checkNoUnknownKeys();
-    if (episodes > 0)
-      eval_cfg.episodes = episodes;
-    if (replan_every > 0)
-      eval_cfg.replan_every = replan_every;
+    const auto root = pldm::eval::loadEvalConfig(config_path, o);
+    const std::string base_dir = config_path.empty() ? "." : fs::path(config_path).parent_path().string();
     nlohmann::json runs = nlohmann::json::array();
-    std::vector<double> rates, latencies;
-    nlohmann::json geometry;
+    std::string env;
     for (const auto& ck : checkpoints)
     {
-      auto lm = pldm::train::loadModel(ck);
-      if (lm.meta.env != "two_rooms")
-        throw std::runtime_error(fmt::format("{}: a checkpoint for env `{}`, not two_rooms", ck, lm.meta.env));
-      const pldm::env::TwoRoomsGeometry g = pldm::env::trainedGeometry(lm.meta.config);  // the layout it was trained on
-      std::unique_ptr<pldm::train::LocationProbe> probe;
-      const auto probe_path = std::filesystem::path(ck).parent_path() / "probe.pt";
-      if (std::filesystem::exists(probe_path))
-        probe = std::make_unique<pldm::train::LocationProbe>(probe_path.string());
-      std::fprintf(stderr, "[pldm_eval] %s: %d episodes (%s), %d samples, re-plan every %d, %s\n", ck.c_str(),
-                   eval_cfg.episodes, eval_cfg.level.c_str(), planner_cfg.num_samples, eval_cfg.replan_every,
+      const auto meta = pldm::train::readCheckpointMeta(ck);
+      if (!env.empty() && meta.env != env)
+        throw std::runtime_error(fmt::format("{}: a checkpoint for env `{}`; the first was for `{}`", ck, meta.env, env));
+      env = meta.env;
+      std::fprintf(stderr, "[pldm_eval] %s: %s on %s, %s\n", ck.c_str(), meta.method.c_str(), meta.env.c_str(),
                    pldm::runtime::describe(info).c_str());
-      pldm::tools::ProgressLine progress("pldm_eval", "episodes decided", 10.0);
-      const auto r = pldm::eval::evaluateTwoRooms(lm.model, lm.meta.normalizer, g, planner_cfg, eval_cfg, probe.get(),
-                                                  std::ref(progress));
-      nlohmann::json j = r.toJson();
-      j["checkpoint"] = ck;
-      j["checkpoint_hash"] = pldm::tools::fileHash(ck);
-      j["training_step"] = lm.meta.step;
-      runs.push_back(j);
-      rates.push_back(r.success_rate);
-      latencies.insert(latencies.end(), r.replan_ms.begin(), r.replan_ms.end());
-      geometry = g.toJson();
-      std::fprintf(stderr, "[pldm_eval] %s: success %.1f %% (%d/%d), re-plan median %.1f ms, p95 %.1f ms\n", ck.c_str(),
-                   100.0 * r.success_rate, r.successes, r.episodes, r.replanMsMedian(), r.replanMsP95());
+      pldm::tools::ProgressLine progress("pldm_eval", "episode-steps", 10.0);
+      auto run = pldm::eval::evaluateCheckpoint(ck, root, base_dir, o, [&](const pldm::eval::EvalProgress& p) {
+        progress(static_cast<int>(p.steps), static_cast<int>(p.total_steps));
+      });
+      run["runtime"] = pldm::runtime::describe(info);
+      std::fprintf(stderr, "[pldm_eval] %s: success %.1f %% (%d/%d), re-plan median %.1f ms (per env %.2f ms), "
+                   "single-env median %.1f ms\n", ck.c_str(), 100.0 * run["success_rate"].get<double>(),
+                   run["successes"].get<int>(), run["episodes"].get<int>(), run["replan_ms_median"].get<double>(),
+                   run["replan_ms_per_env_median"].get<double>(), run["single_env_replan_ms_median"].get<double>());
+      runs.push_back(std::move(run));
     }
-    double mean = 0.0, var = 0.0;
-    for (double v : rates)
-      mean += v / rates.size();
-    for (double v : rates)
-      var += (v - mean) * (v - mean) / std::max<size_t>(1, rates.size() - 1);
-    nlohmann::json report = {
-        {"success_rate", mean},
-        {"success_rate_stderr", rates.size() > 1 ? std::sqrt(var / rates.size()) : 0.0},
-        {"success_rates", rates},
-        {"seeds", rates.size()},
-        {"episodes", eval_cfg.episodes},
-        {"mean_steps_to_success", runs[0]["mean_steps_to_success"]},
-        {"replan_ms_median", pldm::eval::percentile(latencies, 0.5)},
-        {"replan_ms_p95", pldm::eval::percentile(latencies, 0.95)},
-        {"threads", info.threads},
-        {"eval_seed", eval_cfg.seed},
-        {"config", {{"planner", planner_cfg.toJson()}, {"eval", eval_cfg.toJson()}}},
-        {"config_file", config_path},
-        {"geometry", geometry},
-        {"runs", runs}};
-    const auto parent = std::filesystem::path(output).parent_path();
+    const auto report = aggregate(runs, config_path, info.threads);
+    const auto parent = fs::path(output).parent_path();
     if (!parent.empty())
-      std::filesystem::create_directories(parent);
+      fs::create_directories(parent);
     const std::string tmp = output + ".tmp";
     std::ofstream(tmp) << report.dump(1) << "\n";
-    std::filesystem::rename(tmp, output);
+    fs::rename(tmp, output);
     nlohmann::json summary = report;
     summary.erase("runs");
     summary.erase("config");
+    summary.erase("geometry");
     std::printf("%s\n", summary.dump().c_str());
     return 0;
   });

@@ -2,6 +2,7 @@
 // one model per training seed, the MPC evaluation of each; then results.json, results.md and a plot.
 // Interrupting (SIGINT / SIGTERM) saves the running training's checkpoint; running again resumes the sweep.
 
+#include "pldm/builtins.h"
 #include "pldm/eval/experiment.h"
 #include "pldm/runtime/torch_runtime.h"
 #include "tool_common.h"
@@ -34,6 +35,7 @@ int main(int argc, char** argv)
                  "again (repeatable)")
       ->check(CLI::ExistingDirectory);
   return pldm::tools::runTool("pldm_experiment", app, argc, argv, [&]() {
+    pldm::registerBuiltins();
     namespace fs = std::filesystem;
     const auto cfg = pldm::eval::ExperimentConfig::fromFile(config_path);
     if (output.empty())

@@ -2,6 +2,7 @@
 // mean_d (h(obs(p)) - h(obs(goal)))_d^2, the per-step goal cost MPPI minimises, as a CSV grid; `pldm_plot latent`
 // draws it. A usable latent geometry has a basin that reaches across the map; a flat plateau means no signal.
 
+#include "pldm/builtins.h"
 #include "pldm/eval/two_rooms_eval.h"
 #include "pldm/runtime/torch_runtime.h"
 #include "pldm/train/checkpoint.h"
@@ -21,6 +22,7 @@ int main(int argc, char** argv)
   app.add_option("--output", output, "CSV path: one row per y, one column per x, over the free box")->required();
   app.add_option("--threads", threads, "torch threads")->check(CLI::PositiveNumber);
   return pldm::tools::runTool("pldm_latent_map", app, argc, argv, [&]() {
+    pldm::registerBuiltins();
     pldm::runtime::initTorchRuntime({threads, true});
     auto lm = pldm::train::loadModel(checkpoint);
     const pldm::env::TwoRoomsGeometry g = pldm::env::trainedGeometry(lm.meta.config);

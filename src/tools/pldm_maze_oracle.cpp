@@ -1,5 +1,5 @@
 // pldm_maze_oracle: the maze evaluation's planner with a perfect world model. The same MPPI (samples, bound,
-// temperature, warm start, re-planning) as pldm_eval_maze, but every sample is rolled out in the true simulator and
+// temperature, warm start, re-planning) as pldm_eval, but every sample is rolled out in the true simulator and
 // scored on the true state, by squared Euclidean or squared geodesic distance to the goal. It bounds what a learned
 // model can get from this planner, and tells planner failures from model failures. Writes the same report JSON.
 

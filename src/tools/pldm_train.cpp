@@ -1,8 +1,8 @@
 // pldm_train: trains a world model from a config (config/two_rooms/train/*.yaml) into an output folder.
 // SIGINT / SIGTERM save a checkpoint and exit; --resume continues from it (also after SIGKILL).
 
+#include "pldm/builtins.h"
 #include "pldm/runtime/torch_runtime.h"
-#include "pldm/train/maze_data_source.h"
 #include "pldm/train/trainer.h"
 #include "tool_common.h"
 
@@ -23,6 +23,7 @@ int main(int argc, char** argv)
   app.add_option("--threads", threads, "override run.threads")->check(CLI::PositiveNumber);
   app.add_option("--max-steps", max_steps, "override optim.max_steps (a reduced-scale run)")->check(CLI::PositiveNumber);
   return pldm::tools::runTool("pldm_train", app, argc, argv, [&]() {
+    pldm::registerBuiltins();
     auto cfg = pldm::train::TrainConfig::fromFile(config_path);
     if (threads > 0)
       cfg.run.threads = threads;
@@ -31,7 +32,7 @@ int main(int argc, char** argv)
     const auto info = pldm::runtime::initTorchRuntime({cfg.run.threads, true});
     std::fprintf(stderr, "[pldm_train] %s\n", pldm::runtime::describe(info).c_str());
     const auto* stop = pldm::tools::stopOnSignals();
-    pldm::train::Trainer trainer(cfg, output, resume, pldm::train::makeAnyDataSource);
+    pldm::train::Trainer trainer(cfg, output, resume);
     const auto r = trainer.run(stop);
     nlohmann::json j = {{"checkpoint", r.checkpoint}, {"steps", r.steps},  {"interrupted", r.interrupted},
                         {"seconds", r.seconds},       {"final_losses", r.final_losses}, {"threads", info.threads}};

@@ -41,21 +41,7 @@ inline int runTool(const std::string& name, CLI::App& app, int argc, char** argv
   }
 }
 
-/// "fnv1a64:<hex>" of a file's bytes, recorded in reports so that a number can be traced to its checkpoint.
-inline std::string fileHash(const std::string& path)
-{
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw std::runtime_error(fmt::format("cannot read {} to hash it", path));
-  uint64_t h = kFnv1aOffset;
-  char buf[1 << 16];
-  while (in)
-  {
-    in.read(buf, sizeof buf);
-    h = fnv1a(h, buf, static_cast<size_t>(in.gcount()));
-  }
-  return fmt::format("fnv1a64:{:016x}", h);
-}
+using pldm::fileHash;
 
 /// A flag that SIGINT and SIGTERM raise, for tools that save their work and exit cleanly when asked to stop.
 inline const std::atomic<bool>* stopOnSignals()

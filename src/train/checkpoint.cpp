@@ -129,7 +129,8 @@ CheckpointMeta parseMeta(torch::serialize::InputArchive& ar, const std::string& 
     m.config = j.at("config");
     m.normalizer = data::Normalizer::fromJson(j.at("normalizer"));
     m.losses = j.value("losses", nlohmann::json::object());
-    m.env = j.value("env", "two_rooms");
+    m.env = j.value("env", "two_rooms");        // checkpoints from before there were other environments
+    m.method = j.value("method", "pldm");       // and other methods
     m.weights_checksum = j.at("weights_checksum").get<std::string>();
   }
   catch (const std::exception& e)
@@ -184,6 +185,7 @@ void saveCheckpoint(const std::string& path, model::WorldModel& model, model::Je
                       {"normalizer", meta.normalizer.toJson()},
                       {"losses", meta.losses},
                       {"env", meta.env},
+                      {"method", meta.method},
                       {"weights_checksum", std::to_string(checksum(tensors))}};
   torch::serialize::OutputArchive ar;
   ar.write("format_version", torch::tensor(static_cast<int64_t>(kCheckpointFormatVersion)));
@@ -243,6 +245,9 @@ LoadedModel loadModel(const std::string& path)
   auto ar = openArchive(path);
   LoadedModel out;
   out.meta = parseMeta(ar, path);
+  if (out.meta.method != "pldm")
+    throw CheckpointError(fmt::format("{}: a checkpoint of method `{}`; this loader reads PLDM world models (load it "
+                                      "through its method's registry entry)", path, out.meta.method));
   model::ModelConfig mc;
   try
   {

@@ -1,5 +1,6 @@
 #include "pldm/train/trainer.h"
 
+#include "pldm/envs/registry.h"
 #include "pldm/runtime/torch_runtime.h"
 
 #include <fmt/format.h>
@@ -62,7 +63,7 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
 {
   TrainConfig c;
   c.name = root.getString("name", c.name);
-  c.env = root.getEnum("env", c.env, {"two_rooms", "point_maze"});
+  c.env = root.getString("env", c.env);
   const ConfigNode d = root.child("data");
   c.dataset = resolvePath(d.getString("dataset", ""), base_dir);
   c.generate = resolvePath(d.getString("generate", ""), base_dir);
@@ -111,18 +112,13 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
     root.child("model").fail("action_chunk", fmt::format("= {} does not divide the {} actions of a training window "
                                                          "(loader.window - 1 = {})", c.model.action_chunk,
                                                          c.loader.window - 1, c.loader.window - 1));
-  if (c.env == "two_rooms" && c.model.encoder != "impala" && c.model.encoder != "fast_cnn")
-    root.child("model").fail("encoder", fmt::format("= {} is not a Two-Rooms encoder (impala or fast_cnn)", c.model.encoder));
-  if (c.env == "point_maze")
-  {
-    if (c.model.encoder != "menet6" && c.model.encoder != "maze_cnn" && c.model.encoder != "maze_spatial" &&
-        c.model.encoder != "maze_glimpse")
-      root.child("model").fail("encoder", fmt::format("= {} is not a PointMaze encoder (menet6, maze_cnn, maze_spatial "
-                                                      "or maze_glimpse)", c.model.encoder));
-    if (c.loader.normalize)
-      root.child("loader").fail("normalize", "= true: the maze uses the identity normaliser (pldm_reference.md 9.13); "
-                                             "set it to false");
-  }
+  // The environment's own checks (which encoders can read its observations, which loader settings fit its data).
+  const envs::EnvEntry* e = envs::registry().find(c.env);
+  if (!e)
+    root.fail("env", fmt::format("= {} is not a registered environment (registered: {})", c.env,
+                                 fmt::join(envs::registry().names(), ", ")));
+  if (e->check_training)
+    e->check_training(c, root);
   return c;
 }
 
@@ -194,7 +190,8 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const 
   if (resume && prior.env != s.cfg.env)
     throw CheckpointError(fmt::format("{}: a checkpoint for env `{}`, but the config trains env `{}`", ckpt, prior.env,
                                       s.cfg.env));
-  s.data = (data ? data : DataSourceFactory(makeDefaultDataSource))(s.cfg, s.out_dir, resume ? &prior : nullptr);
+  s.data = (data ? data : DataSourceFactory(envs::registry().at(s.cfg.env).data_source))(
+      s.cfg, s.out_dir, resume ? &prior : nullptr);
   s.data->checkModel(s.cfg.model);
 
   torch::manual_seed(s.cfg.run.seed);

@@ -3,6 +3,8 @@
 // a swap between a Two-Rooms and a maze checkpoint. Planning quality is the rostest's business (a trained model).
 
 #include "pldm/env/point_maze_sim.h"
+#include "pldm/env/two_rooms.h"
+#include "pldm/envs/point_maze/entry.h"
 #include "pldm/plan/mpc_controller.h"
 #include "pldm/train/checkpoint.h"
 #include "test_util.h"
@@ -74,7 +76,7 @@ plan::MpcSettings mazeSettings()
 
 TEST(MazeMpcEnv, UnitsFrameAndCommands)
 {
-  const plan::PointMazeMpcEnv e(64, 0.5);
+  const envs::PointMazeMpcEnv e(64, 0.5);
   EXPECT_EQ(e.observationSize(), 3 * 64 * 64);
   EXPECT_EQ(e.proprioDim(), 2);
   EXPECT_EQ(e.commandKind(), plan::CommandKind::kAcceleration);

@@ -7,7 +7,7 @@
 #include "pldm/data/maze_window_loader.h"
 #include "pldm/eval/maze_eval.h"
 #include "pldm/train/checkpoint.h"
-#include "pldm/train/maze_data_source.h"
+#include "pldm/envs/registry.h"
 #include "pldm/train/trainer.h"
 #include "test_util.h"
 
@@ -189,7 +189,7 @@ TEST(MazeTrainer, TrainsAFewStepsRoundTripsItsCheckpointAndResumes)
   test::TempDir dir;
   const std::string out = dir.file("run");
   {
-    train::Trainer t(configFromYaml(tinyTrainYaml(3)), out, false, train::makeAnyDataSource);
+    train::Trainer t(configFromYaml(tinyTrainYaml(3)), out, false);
     const auto r = t.run();
     EXPECT_EQ(r.steps, 3);
     ASSERT_TRUE(r.final_losses.count("propio"));
@@ -217,7 +217,7 @@ TEST(MazeTrainer, TrainsAFewStepsRoundTripsItsCheckpointAndResumes)
   EXPECT_TRUE(torch::equal(z, eval::encodeMazeObservations(m2, frame.data(), vel, 1, 64)));
   // Resume to 5 steps (the cached dataset is reused).
   {
-    train::Trainer t(configFromYaml(tinyTrainYaml(5)), out, true, train::makeAnyDataSource);
+    train::Trainer t(configFromYaml(tinyTrainYaml(5)), out, true);
     EXPECT_EQ(t.run().steps, 5);
   }
   EXPECT_EQ(train::readCheckpointMeta(out + "/checkpoint.pt").step, 5);
@@ -232,7 +232,7 @@ train::TrainResult trainTiny(train::TrainConfig c, int steps, const test::TempDi
   c.loader.batch_size = 4;
   c.optim.max_steps = steps;
   c.probe.enabled = false;
-  train::Trainer t(c, dir.file("run"), false, train::makeAnyDataSource);
+  train::Trainer t(c, dir.file("run"), false);
   return t.run();
 }
 
@@ -245,7 +245,7 @@ TEST(MazeTrainer, FaithfulConfigParsesAndItsModelTrainsOneStep)
   auto fast = train::TrainConfig::fromFile(test::source("config/point_maze/train/fast_5maps.yaml"));
   EXPECT_EQ(fast.model.encoder, "maze_cnn");
   {
-    // The parameter counts docs/point_maze.md states for the fast model.
+    // The parameter counts docs/envs/point_maze.md states for the fast model.
     auto m = model::makeWorldModel(fast.model);
     EXPECT_EQ(m->encoderParameters(), 88896);
     EXPECT_EQ(m->totalParameters(), 114530);
@@ -266,7 +266,7 @@ TEST(MazeTrainer, SpatialConfigParsesAndItsModelTrainsAndReloads)
   EXPECT_EQ(c.model.encoder, "maze_spatial");
   EXPECT_EQ(c.loss.vicreg_channels, 4);
   {
-    // The parameter counts docs/point_maze.md states for the spatial model.
+    // The parameter counts docs/envs/point_maze.md states for the spatial model.
     auto m = model::makeWorldModel(c.model);
     EXPECT_EQ(m->encoderParameters(), 4844);
     EXPECT_EQ(m->totalParameters(), 4844 + 1270);
@@ -288,7 +288,7 @@ TEST(MazeTrainer, SpatialPoolConfigParsesAndItsModelTrainsAndReloads)
   EXPECT_EQ(c.model.spatial_pool, "s2d");
   EXPECT_DOUBLE_EQ(c.loss.std_t, 60.0);
   {
-    // The parameter counts docs/point_maze.md states for spatial v2.
+    // The parameter counts docs/envs/point_maze.md states for spatial v2.
     auto m = model::makeWorldModel(c.model);
     EXPECT_EQ(m->encoderParameters(), 5036);
     EXPECT_EQ(m->totalParameters(), 5036 + 1974);
@@ -319,13 +319,13 @@ TEST(MazeTrainer, BadConfigsAndMismatchedCheckpointsFailClearly)
   test::TempDir dir;
   // Wrong observation size for the maze's 3 x 64 x 64 frames.
   const auto bad_size = errorOf([&] {
-    train::Trainer(configFromYaml(tinyTrainYaml(1, "image_size: 64", "image_size: 65")), dir.file("a"), false,
-                   train::makeAnyDataSource);
+    train::Trainer(configFromYaml(tinyTrainYaml(1, "image_size: 64", "image_size: 65")), dir.file("a"), false);
   });
   EXPECT_NE(bad_size.find("image_size = 65"), std::string::npos) << bad_size;
-  // The Two-Rooms-only default factory names the one to use.
-  const auto no_factory = errorOf([&] { train::Trainer(configFromYaml(tinyTrainYaml(1)), dir.file("b"), false); });
-  EXPECT_NE(no_factory.find("makeAnyDataSource"), std::string::npos) << no_factory;
+  // An environment nobody registered is named, with the ones that are.
+  const auto unknown = cfgError(tinyTrainYaml(1, "env: point_maze", "env: moon_base"));
+  EXPECT_NE(unknown.find("env = moon_base is not a registered environment"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("point_maze"), std::string::npos) << unknown;
   // Resuming a maze config from a Two-Rooms checkpoint.
   model::ModelConfig mc;
   mc.encoder = "fast_cnn";
@@ -340,14 +340,15 @@ TEST(MazeTrainer, BadConfigsAndMismatchedCheckpointsFailClearly)
   std::filesystem::create_directories(dir.file("c"));
   train::saveCheckpoint(dir.file("c/checkpoint.pt"), m, nullptr, nullptr, meta);
   const auto wrong_env = errorOf([&] {
-    train::Trainer(configFromYaml(tinyTrainYaml(1)), dir.file("c"), true, train::makeAnyDataSource);
+    train::Trainer(configFromYaml(tinyTrainYaml(1)), dir.file("c"), true);
   });
   EXPECT_NE(wrong_env.find("two_rooms"), std::string::npos) << wrong_env;
-  // pldm_eval_maze refuses it too.
-  const auto r = test::run(test::bin("pldm_eval_maze") + " --checkpoint " + dir.file("c/checkpoint.pt") + " --config " +
+  // pldm_eval refuses it too.
+  const auto r = test::run(test::bin("pldm_eval") + " --checkpoint " + dir.file("c/checkpoint.pt") + " --config " +
                            test::source("config/point_maze/eval/mpc_heldout.yaml") + " --output " + dir.file("r.json"));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find("not point_maze"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("is a two_rooms checkpoint"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("trials"), std::string::npos) << r.output;  // the maze key Two-Rooms does not read
   // A model that does not take 64 x 64 RGB frames.
   EXPECT_THROW(eval::encodeMazeObservations(m, std::vector<uint8_t>(3 * 64 * 64).data(), nullptr, 1, 64),
                std::invalid_argument);
@@ -522,18 +523,27 @@ TEST(MazeTools, TrainThenEvaluateEndToEnd)
   std::ofstream(ecfg) << "planner: {num_samples: 8, noise_sigma: 5.0, lambda: 0.0025, max_horizon: 12, max_step: 1.0}\n"
                       << "eval: {trials: " << test::source("config/point_maze/eval/heldout_40.yaml")
                       << ", max_trials: 3, max_steps: 8, replan_every: 4, batch_envs: 3, single_env_timing: 1}\n";
-  r = test::run(test::bin("pldm_eval_maze") + " --checkpoint " + dir.file("run/checkpoint.pt") + " --config " + ecfg +
+  // The same tool as for Two-Rooms: the environment and the method come from the checkpoint.
+  r = test::run(test::bin("pldm_eval") + " --checkpoint " + dir.file("run/checkpoint.pt") + " --config " + ecfg +
                 " --output " + dir.file("report.json"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir.file("report.json"));
   const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["env"], "point_maze");
+  EXPECT_EQ(j["method"], "pldm");
   EXPECT_EQ(j["episodes"].get<int>(), 3);
-  EXPECT_EQ(j["episode_results"].size(), 3u);
   EXPECT_EQ(j["trials_mode"], "heldout");
   EXPECT_EQ(j["threads"].get<int>(), 1);
-  EXPECT_EQ(j["replan_calls"].get<int>(), 2);
-  EXPECT_TRUE(j["checkpoint_hash"].get<std::string>().rfind("fnv1a64:", 0) == 0);
   EXPECT_EQ(j["config"]["planner"]["num_samples"].get<int>(), 8);
+  ASSERT_EQ(j["runs"].size(), 1u);
+  const auto& run = j["runs"][0];
+  EXPECT_EQ(run["episode_results"].size(), 3u);
+  EXPECT_EQ(run["episode_results"][0]["group"], "heldout");
+  EXPECT_TRUE(run["episode_results"][0].contains("layout"));
+  EXPECT_EQ(run["replan_calls"].get<int>(), 2);
+  EXPECT_EQ(run["single_env_replan_ms"].size(), 1u);
+  EXPECT_TRUE(run["checkpoint_hash"].get<std::string>().rfind("fnv1a64:", 0) == 0);
+  EXPECT_TRUE(run["trials_hash"].get<std::string>().rfind("fnv1a64:", 0) == 0);
   // The report plots (trajectories over the layouts, and success against D_min by group).
   r = test::run("/usr/bin/python3 " + test::source("scripts/pldm_plot.py") + " maze " + dir.file("report.json") +
                 " --out " + dir.file("maze.png"));
@@ -544,12 +554,18 @@ TEST(MazeTools, TrainThenEvaluateEndToEnd)
                 " --out " + dir.file("dmin.png"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("no train / dmin_N groups"), std::string::npos) << r.output;
-  // A bad knob in the eval config is named.
-  std::ofstream(ecfg) << "planner: {num_samples: 8}\neval: {replan_evry: 4, trials: x.json}\n";
-  r = test::run(test::bin("pldm_eval_maze") + " --checkpoint " + dir.file("run/checkpoint.pt") + " --config " + ecfg +
+  // A bad knob in the eval config is named, and so is a trials file that does not exist.
+  std::ofstream(ecfg) << "planner: {num_samples: 8}\neval: {replan_evry: 4, max_trials: 1, trials: "
+                      << test::source("config/point_maze/eval/heldout_40.yaml") << "}\n";
+  r = test::run(test::bin("pldm_eval") + " --checkpoint " + dir.file("run/checkpoint.pt") + " --config " + ecfg +
                 " --output " + dir.file("report2.json"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("replan_evry"), std::string::npos) << r.output;
+  std::ofstream(ecfg) << "planner: {num_samples: 8}\neval: {trials: x.json}\n";
+  r = test::run(test::bin("pldm_eval") + " --checkpoint " + dir.file("run/checkpoint.pt") + " --config " + ecfg +
+                " --output " + dir.file("report2.json"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("x.json: no such trials file"), std::string::npos) << r.output;
 }
 
 }  // namespace

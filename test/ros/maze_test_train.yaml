@@ -3,7 +3,7 @@
 # of batch 32 x 10 frames (the fast config: 6000 of 64 x 15). At this length the latent does not leave the
 # variance-over-time plateau with the fast config's std_t 2.92 (measured: std_t loss 0.98 after 2500 steps); a
 # larger std_t (8) and learning rate (0.008) make it move within the first few hundred steps. Measured on easy goals
-# of the held-out layout eval_40 #4 (56 trials 2-3 cells apart, pldm_eval_maze, 300 samples, horizon 40): 64 %
+# of the held-out layout eval_40 #4 (56 trials 2-3 cells apart, pldm_eval, 300 samples, horizon 40): 64 %
 # reached; the same run after 1 step: 40 %.
 name: maze_ros_test
 env: point_maze

@@ -257,8 +257,8 @@ TEST_F(MazeTest, ReachesEasyGoalsOnAHeldOutLayout)
 
   // Three goals 2-3 cells away along straight corridors of the layout (map = cell (i, j) at (i + 1, j + 1)). Within
   // the maze protocol's 200-step budget a model of the fixture's recipe reached each of them in 17-27 steps in
-  // pldm_eval_maze, and here 3/3 and 2/3 in two runs (12-71 steps); the same recipe stopped after 1 training step
-  // reached none, here or in pldm_eval_maze (closest approaches 1.8-3.0 m), so this test fails without planning.
+  // pldm_eval, and here 3/3 and 2/3 in two runs (12-71 steps); the same recipe stopped after 1 training step
+  // reached none, here or in pldm_eval (closest approaches 1.8-3.0 m), so this test fails without planning.
   struct Trial
   {
     Eigen::Vector2d start, goal;

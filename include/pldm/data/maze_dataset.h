@@ -1,6 +1,6 @@
 #pragma once
 /// @file maze_dataset.h
-/// An offline Diverse-PointMaze dataset (pldm_reference.md 5.4): per episode L actions and L + 1 states
+/// An offline Diverse-PointMaze dataset (docs/reference_implementation.md section 5.4): per episode L actions and L + 1 states
 /// (qpos_x, qpos_y, qvel_x, qvel_y) on one of the dataset's layouts. Images are optional: paper-scale sets store only
 /// states and are re-rendered deterministically (FastMazeRenderer, microseconds per frame) when loaded, because
 /// 1.01M frames of 3x64x64 uint8 would be 12.4 GB; small CPU-scale sets may store them (CHW uint8).

@@ -1,6 +1,6 @@
 #pragma once
 /// @file maze_generator.h
-/// Diverse-PointMaze offline data (pldm_reference.md 5.4, reference `UniformDataGenerator`): per episode a uniformly
+/// Diverse-PointMaze offline data (docs/reference_implementation.md section 5.4, reference `UniformDataGenerator`): per episode a uniformly
 /// random open cell with jitter, a random initial velocity (norm ~ U[0, max_start_speed], uniform angle) and a fresh
 /// uniform-random action every agent step (norm ~ U[0, max_action_norm], uniform angle), held for action_repeat
 /// physics steps. Every episode draws from its own stream Rng::derive(seed, episode), so the data does not depend

@@ -1,6 +1,6 @@
 #pragma once
 /// @file maze_window_loader.h
-/// Batches of T-frame windows from a Diverse-PointMaze dataset (pldm_reference.md 5.4, 5.7). Frames are rendered on
+/// Batches of T-frame windows from a Diverse-PointMaze dataset (docs/reference_implementation.md sections 5.4, 5.7). Frames are rendered on
 /// the fly from the stored states with the fast renderer (MazeFrameRenderer), so memory is bounded by the states
 /// and one batch, whatever the dataset's size. The maze uses the identity normaliser (section 9.13): raw 0..255
 /// pixels, raw velocities, raw actions. Needs MuJoCo for the renderer's assets (pldm_mujoco).

@@ -36,7 +36,8 @@ struct Normalizer
   /// Normalises one channels-first uint8 observation of `channels` planes of `plane` pixels into `out`.
   void normalizeObservation(const uint8_t* obs, int channels, int64_t plane, float* out) const;
 
-  /// Throws std::invalid_argument if a non-empty statistic does not have the given size (`what` names the user).
+  /// Throws std::invalid_argument if a non-empty statistic does not have the given size (a negative size is not
+  /// checked); `what` names the caller.
   void checkDims(int state_channels, int action_dim, const std::string& what) const;
 
   nlohmann::json toJson() const;

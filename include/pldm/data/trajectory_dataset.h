@@ -1,6 +1,6 @@
 #pragma once
 /// @file trajectory_dataset.h
-/// An offline dataset of trajectories in the reference's flat NPZ layout (pldm_reference.md section 2.1):
+/// An offline dataset of trajectories in the reference's flat NPZ layout (docs/reference_implementation.md section 2.1):
 /// rows are (location_t, action_t) pairs, `terminals` marks each trajectory's last row, and images are not
 /// stored: they are rendered from `locations` on load. Row t's action leads to row t+1's location; the action of a
 /// trajectory's last row leads to a state that is not stored (the reference drops the final generated state).
@@ -20,6 +20,8 @@ namespace data
 /// Trajectories stored row-major and concatenated.
 struct TrajectoryDataset
 {
+  /// The environment whose trajectories this format holds (what a training config's `env` must name).
+  static constexpr const char* kEnv = "two_rooms";
   std::vector<float> locations;  ///< rows x 2, pixels
   std::vector<float> actions;    ///< rows x 2, pixels per step
   std::vector<int64_t> starts{0};  ///< first row of each trajectory, then the total row count

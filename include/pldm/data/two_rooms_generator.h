@@ -1,6 +1,6 @@
 #pragma once
 /// @file two_rooms_generator.h
-/// Offline Two-Rooms dataset generation with every dataset knob of the paper (pldm_reference.md sections 1.4-1.7).
+/// Offline Two-Rooms dataset generation with every dataset knob of the paper (docs/reference_implementation.md sections 1.4-1.7).
 
 #include "pldm/common/config.h"
 #include "pldm/data/trajectory_dataset.h"

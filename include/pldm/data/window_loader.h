@@ -1,7 +1,7 @@
 #pragma once
 /// @file window_loader.h
 /// Batches of T-frame windows from a trajectory dataset, with observations rendered on the fly (so memory stays
-/// bounded by the locations and actions) and the reference's normalisation (pldm_reference.md section 2.4).
+/// bounded by the locations and actions) and the reference's normalisation (docs/reference_implementation.md section 2.4).
 
 #include "pldm/common/config.h"
 #include "pldm/common/rng.h"

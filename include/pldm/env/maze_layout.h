@@ -1,6 +1,6 @@
 #pragma once
 /// @file maze_layout.h
-/// Diverse-PointMaze layouts (pldm_reference.md sections 5.2, 5.3, 5.9): parsing, validation, the reference's random
+/// Diverse-PointMaze layouts (docs/reference_implementation.md sections 5.2, 5.3, 5.9): parsing, validation, the reference's random
 /// generator, the D_min edit distance and the OOD / held-out trial generators. Pure C++ (no MuJoCo), so that tools
 /// and tests can use layouts without a simulator.
 ///
@@ -113,7 +113,7 @@ std::vector<MazeLayout> loadLayoutFile(const std::string& path);
 
 // ------------------------------------------------------------------------------------------------------------
 // Coordinates. The d4rl point mass has its body at world (1.2, 1.2) while wall cell (i, j) is centred at world
-// (i + 1, j + 1) (pldm_reference.md 5.1 / 9.18). The state is qpos = world - 1.2, so cell (i, j) spans qpos
+// (i + 1, j + 1) (docs/reference_implementation.md sections 5.1, 9.18). The state is qpos = world - 1.2, so cell (i, j) spans qpos
 // [i - 0.7, i + 0.3] x [j - 0.7, j + 0.3] with its true centre at (i - 0.2, j - 0.2). d4rl's reset places the agent
 // at qpos = (i, j) + U(-0.1, 0.1), i.e. 0.2 off the true centre; we keep that faithfully.
 

@@ -1,6 +1,6 @@
 #pragma once
 /// @file maze_render.h
-/// PointMaze observation rendering without a GL context (pldm_reference.md 5.5): the reference camera's projection,
+/// PointMaze observation rendering without a GL context (docs/reference_implementation.md section 5.5): the reference camera's projection,
 /// a PIL-exact bilinear resampler (crop 346 px -> 64 px), and the fast renderer that composites a MuJoCo-rendered
 /// agent sprite onto a MuJoCo-rendered per-layout background. The assets themselves come from MuJoCo
 /// (point_maze.h: buildMazeSprite / buildMazeBackground); this header needs neither MuJoCo nor OpenGL.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file point_maze.h
-/// Diverse PointMaze on MuJoCo 2.2 (pldm_reference.md section 5): the d4rl point-maze MJCF generated from a layout,
+/// Diverse PointMaze on MuJoCo 2.2 (docs/reference_implementation.md section 5): the d4rl point-maze MJCF generated from a layout,
 /// the batched environment, and MuJoCo's own renderer in a headless OSMesa context. Lives in the `pldm_mujoco`
 /// library so that `pldm_core` stays free of MuJoCo and OpenGL.
 ///

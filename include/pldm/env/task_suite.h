@@ -43,6 +43,20 @@ public:
   virtual double goalDistance(int i) const = 0;
 };
 
+/// How tasks are run, whatever the environment and the agent (`eval:` of an eval config).
+struct EvalProtocol
+{
+  int max_steps = 200;      ///< agent steps per episode
+  int replan_every = 1;     ///< the agent's re-planning period; decided episodes are dropped only at its multiples
+  int batch_envs = 100;     ///< episodes run together
+  int record_paths = 8;     ///< episodes whose true paths go into the report
+  int max_episodes = 0;     ///< > 0: only the first N tasks
+  /// Drop an episode once it has succeeded (success and steps to success are unchanged; the final distance is the
+  /// one at which it stopped). The reference runs every step (false).
+  bool stop_on_success = false;
+  int single_env_timing = 0;  ///< extra single-environment calls timed at the full horizon (control-rate figure)
+};
+
 /// An environment's task set.
 class TaskSuite
 {

@@ -1,6 +1,6 @@
 #pragma once
 /// @file two_rooms.h
-/// Two-Rooms: a point mass in a 65x65 px world split by a wall with one door (pldm_reference.md section 1).
+/// Two-Rooms: a point mass in a 65x65 px world split by a wall with one door (docs/reference_implementation.md section 1).
 /// Coordinates are pixels: x = image column, y = image row (y grows downward), pixel centres at integers.
 
 #include "pldm/common/config.h"

@@ -1,6 +1,6 @@
 #pragma once
 /// @file maze_eval.h
-/// The reference's Diverse-PointMaze MPC evaluation (docs/reference_implementation.md): each trial starts at rest, at most
+/// The reference's Diverse-PointMaze MPC evaluation (docs/reference_implementation.md section 5.8): each trial starts at rest, at most
 /// `max_steps` agent steps, re-planning every `replan_every` steps with horizon min(remaining, max_horizon); a trial
 /// succeeds if after any agent step ||qpos - goal|| < success_distance (the physics' 0.5). Every trial of a batch
 /// (each on its own layout) is planned together: one predictor call per horizon step for all environments and

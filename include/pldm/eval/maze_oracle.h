@@ -1,7 +1,7 @@
 #pragma once
 /// @file maze_oracle.h
 /// A planner-only bound for the maze evaluation: the reference MPPI (the same samples, bound, temperature, warm start
-/// and re-planning as evaluateMaze) with the true simulator as its model and a cost on the true state. It answers "how
+/// and re-planning as the maze evaluation) with the true simulator as its model and a cost on the true state. It answers "how
 /// well would this planner do with a perfect world model and a latent distance of this shape", which separates the
 /// planner's failures from the model's. Nothing here is learned; the learned evaluation never uses it.
 
@@ -51,7 +51,7 @@ struct MazeOracleConfig
   nlohmann::json toJson() const;
 };
 
-/// Runs `trials` as evaluateMaze does (start at rest, max_steps, re-plan every replan_every with horizon
+/// Runs `trials` as the maze evaluation does (start at rest, max_steps, re-plan every replan_every with horizon
 /// min(remaining, planner.max_horizon), success = within the success distance after any agent step), planning each
 /// trial with MPPI whose rollouts are num_samples copies of the true simulator. `threads` trials run at once.
 EvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const MazeEvalConfig& config,

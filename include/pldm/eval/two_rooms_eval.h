@@ -1,6 +1,6 @@
 #pragma once
 /// @file two_rooms_eval.h
-/// The paper's Two-Rooms MPC evaluation of a PLDM checkpoint (docs/reference_implementation.md): N seeded episodes
+/// The paper's Two-Rooms MPC evaluation of a PLDM checkpoint (docs/reference_implementation.md section 1.8): N seeded episodes
 /// of a level, at most `max_steps` steps each, re-planning every `replan_every` steps; an episode succeeds if at any
 /// step the agent is within `success_distance` px of the goal. Runs the one evaluator (evaluator.h) with the
 /// Two-Rooms tasks and the PLDM agent.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file losses.h
-/// The PLDM training objective (pldm_reference.md section 3.3): prediction similarity, VICReg variance and
+/// The PLDM training objective (docs/reference_implementation.md section 3.3): prediction similarity, VICReg variance and
 /// covariance, per-trajectory variance over time, time-similarity, inverse dynamics and (maze) proprioception.
 
 #include "pldm/common/config.h"
@@ -37,7 +37,7 @@ struct LossConfig
   int vicreg_channels = -1;
   /// Leading latent channels the inverse-dynamics head sees (-1 = all, the reference). Ours for the maze: the
   /// observation channels only, so that the action must be read from how the agent moved in the image and not
-  /// from the change of the velocity planes alone (docs/point_maze.md).
+  /// from the change of the velocity planes alone (docs/envs/point_maze.md).
   int idm_channels = -1;
   /// Channels after the VICReg ones that the propio term compares (-1 = all of them, the reference). Ours for
   /// maze_glimpse: the velocity only, so that its wall map, which the predictor carries unchanged, is not pulled

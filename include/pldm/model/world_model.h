@@ -2,7 +2,7 @@
 /// @file world_model.h
 /// The JEPA world model: an encoder h(s) -> z and K predictors f_k(z_t, a_t) -> z_{t+1} sharing it (K > 1 is an
 /// ensemble, for the planner's uncertainty cost). Predictions are rolled out open loop from z_0
-/// (pldm_reference.md sections 3, 5.6 and 6).
+/// (docs/reference_implementation.md sections 3, 5.6 and 6).
 
 #include "pldm/common/config.h"
 

@@ -10,7 +10,6 @@
 /// old model and the next one uses the new one; the goal carries over (it is re-encoded by the new model). The
 /// header is deliberately torch-free, so adapters that include it compile quickly.
 
-#include "pldm/env/two_rooms.h"
 #include "pldm/plan/mpc_env.h"
 
 #include <array>
@@ -118,8 +117,6 @@ public:
   MpcMode mode() const;
   /// The loaded checkpoint's environment conventions (null if none is loaded).
   std::shared_ptr<const MpcEnv> env() const;
-  /// The Two-Rooms layout the loaded model was trained on (the default layout if none, or a maze, is loaded).
-  env::TwoRoomsGeometry geometry() const;
   /// Bytes of one observation for the loaded model (0 if none).
   int64_t observationSize() const;
 

@@ -2,15 +2,14 @@
 /// @file mpc_env.h
 /// The environment-specific part of the MPC controller, one small class per environment: what an observation is,
 /// how it becomes the model's input, which units positions and actions have, and what command a planned action
-/// becomes. MpcController picks one from the checkpoint's `env` at load time, so neither the controller nor the
-/// `pldm_controller` node branches on the environment. Torch-free (adapters include it).
+/// becomes. Each environment implements it in its own folder (envs/<name>/) and hands it out through the registry
+/// (envs/registry.h), so neither the controller, the agents nor the `pldm_controller` node branch on the environment.
+/// Torch-free (adapters include it).
 ///
 /// Positions: the controller works in the environment's own units (Two-Rooms pixels with y down, maze qpos); the
 /// map frame is metres (REP-103). Commands: Two-Rooms plans displacements per step and commands a velocity (m/s);
 /// the maze plans actuator controls in [-1, 1] and commands them as they are.
 
-#include "pldm/data/normalizer.h"
-#include "pldm/env/two_rooms.h"
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -70,6 +69,12 @@ public:
   virtual std::string checkTarget(const std::vector<uint8_t>& obs) const = 0;
   /// An observation the model must encode to finite latents (the load-time dry run).
   virtual std::vector<uint8_t> sampleObservation() const = 0;
+  /// True when an observation is a state vector alone (proprioDim() floats, no image): the model encodes it as its
+  /// observation input (e.g. the Ant's 29-d state).
+  virtual bool stateObservation() const { return false; }
+  /// Empty if a model of this input, proprio and action size can run here, else why not. The default compares them
+  /// with channels(), imageSize(), proprioDim() and actionDim().
+  virtual std::string checkModel(int input_channels, int image_size, int action_dim, int proprio_dim) const;
   /// Whether a batch of model inputs is encoded in channels-last memory format (faster CPU convolutions).
   virtual bool channelsLast() const { return false; }
   /// Fills the model's image input (observationSize() floats) from a channels-first uint8 observation.
@@ -78,72 +83,8 @@ public:
   virtual nlohmann::json summary() const = 0;
 };
 
-/// Two-Rooms: 2-channel 65 px observations normalised by the checkpoint's normaliser, pixel positions, velocity
-/// commands.
-class TwoRoomsMpcEnv : public MpcEnv
-{
-public:
-  TwoRoomsMpcEnv(const env::TwoRoomsGeometry& geometry, const data::Normalizer& normalizer, const MpcUnits& units);
-  std::string name() const override { return "two_rooms"; }
-  int channels() const override { return 2; }
-  int imageSize() const override { return geometry_.img_size; }
-  CommandKind commandKind() const override { return CommandKind::kVelocity; }
-  int actionDim() const override { return 2; }
-  bool channelsLast() const override { return true; }
-  Eigen::Vector2d mapToEnv(const Eigen::Vector2d& map_xy) const override;
-  Eigen::Vector2d envToMap(const Eigen::Vector2d& env_xy) const override;
-  double metresPerUnit() const override { return units_.metres_per_pixel; }
-  double defaultGoalTolerance() const override;
-  std::string checkPosition(const Eigen::Vector2d& map_xy) const override;
-  std::vector<double> actionToCommand(const std::vector<double>& action) const override;
-  std::string checkTarget(const std::vector<uint8_t>& obs) const override;
-  std::vector<uint8_t> sampleObservation() const override;
-  void modelInput(const uint8_t* obs, float* out) const override;
-  nlohmann::json summary() const override;
-  const env::TwoRoomsGeometry& geometry() const { return geometry_; }
-
-private:
-  env::TwoRoomsGeometry geometry_;
-  data::Normalizer normalizer_;
-  MpcUnits units_;
-};
-
-/// Diverse PointMaze: 3 x 64 x 64 RGB frames (raw pixels: the maze's identity normaliser) plus the velocity,
-/// qpos positions (map = qpos + 1.2 m), actuator-control commands. The layout is the simulator's business: the
-/// controller only checks that a target lies inside the 6 x 6 grid's interior (the render service checks the rest).
-class PointMazeMpcEnv : public MpcEnv
-{
-public:
-  /// `image_size` is the model's; `success_distance` the physics' (0.5).
-  PointMazeMpcEnv(int image_size, double success_distance);
-  std::string name() const override { return "point_maze"; }
-  int channels() const override { return 3; }
-  int imageSize() const override { return image_size_; }
-  int proprioDim() const override { return 2; }
-  CommandKind commandKind() const override { return CommandKind::kAcceleration; }
-  int actionDim() const override { return 2; }
-  Eigen::Vector2d mapToEnv(const Eigen::Vector2d& map_xy) const override;
-  Eigen::Vector2d envToMap(const Eigen::Vector2d& env_xy) const override;
-  double metresPerUnit() const override { return 1.0; }
-  double defaultGoalTolerance() const override { return success_distance_; }
-  std::string checkPosition(const Eigen::Vector2d& map_xy) const override;
-  std::vector<double> actionToCommand(const std::vector<double>& action) const override;
-  std::string checkTarget(const std::vector<uint8_t>& obs) const override;
-  std::vector<uint8_t> sampleObservation() const override;
-  void modelInput(const uint8_t* obs, float* out) const override;
-  nlohmann::json summary() const override;
-
-private:
-  int image_size_;
-  double success_distance_;
-};
-
-/// Builds the environment of a checkpoint from its `env` and resolved config (checkpoint metadata), checking that
-/// the model's input and action sizes fit it. Throws std::runtime_error naming the problem (unknown env, a config
-/// without the env's section, a model of another shape).
-std::shared_ptr<const MpcEnv> makeMpcEnv(const std::string& env, const nlohmann::json& config,
-                                         const data::Normalizer& normalizer, int input_channels, int image_size,
-                                         int action_dim, int proprio_dim, const MpcUnits& units);
+/// env.checkModel(...) (kept as a free function for callers that hold a model config).
+std::string checkModelFits(const MpcEnv& env, int input_channels, int image_size, int action_dim, int proprio_dim);
 
 }  // namespace plan
 }  // namespace pldm

@@ -36,7 +36,8 @@ struct CheckpointMeta
   nlohmann::json config;        ///< fully resolved training config (model, loss, optim, data, ...)
   data::Normalizer normalizer;  ///< statistics the model was trained with
   nlohmann::json losses;        ///< last logged loss terms
-  std::string env = "two_rooms";
+  std::string env = "two_rooms";  ///< the registered environment it was trained on (envs/registry.h)
+  std::string method = "pldm";    ///< the registered method that wrote it (methods/registry.h)
   std::string weights_checksum;  ///< FNV-1a of every weight, checked on load
 };
 

@@ -2,8 +2,8 @@
 /// @file data_source.h
 /// What the trainer needs from an environment's data: batches of T-frame windows as tensors, the normaliser, a
 /// model-compatibility check and the facts an evaluator needs (stored in the checkpoint). One implementation per
-/// environment (Two-Rooms here; the maze's in maze_data_source.h, which needs MuJoCo), so that trainer.cpp has no
-/// environment-specific branches.
+/// environment, in its folder (src/envs/<name>/data_source.cpp), handed out by the registry (envs/registry.h), so
+/// that trainer.cpp has no environment-specific branches.
 
 #include "pldm/data/normalizer.h"
 #include "pldm/model/world_model.h"
@@ -55,18 +55,9 @@ public:
 };
 
 /// Builds the data source of a training config; it may generate the dataset into `out_dir` (dataset.npz, reused on
-/// the next run). `prior` is the checkpoint being resumed (its normaliser is kept), or null.
+/// the next run). `prior` is the checkpoint being resumed (its normaliser is kept), or null. EnvEntry::data_source.
 using DataSourceFactory = std::function<std::unique_ptr<TrainingDataSource>(
     const TrainConfig& cfg, const std::string& out_dir, const CheckpointMeta* prior)>;
-
-/// Two-Rooms: the .npz dataset (or one generated from its config), the reference normaliser, rendered windows.
-std::unique_ptr<TrainingDataSource> makeTwoRoomsDataSource(const TrainConfig& cfg, const std::string& out_dir,
-                                                           const CheckpointMeta* prior);
-
-/// The factory Trainer uses by default: Two-Rooms only (this library has no MuJoCo); other envs get a ConfigError
-/// naming the factory to use (pldm::train::makeAnyDataSource in maze_data_source.h).
-std::unique_ptr<TrainingDataSource> makeDefaultDataSource(const TrainConfig& cfg, const std::string& out_dir,
-                                                          const CheckpointMeta* prior);
 
 }  // namespace train
 }  // namespace pldm

@@ -1,10 +1,9 @@
 #pragma once
 /// @file trainer.h
-/// Trains a world model on an offline dataset (pldm_reference.md sections 3.4, 3.5): Adam with coupled weight
+/// Trains a world model on an offline dataset (docs/reference_implementation.md sections 3.4, 3.5): Adam with coupled weight
 /// decay, LR scaled by batch/256 with a linear warm-up and a cosine decay, fixed seeds, progress lines, a CSV
 /// loss log, atomic periodic checkpoints and exact resume after a kill.
 
-#include "pldm/data/two_rooms_generator.h"
 #include "pldm/data/window_loader.h"
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
@@ -50,7 +49,7 @@ struct RunConfig
 struct TrainConfig
 {
   std::string name = "pldm";
-  std::string env = "two_rooms";  ///< two_rooms | point_maze (the latter needs makeAnyDataSource)
+  std::string env = "two_rooms";  ///< a registered environment (envs/registry.h)
   std::string dataset;            ///< an .npz to train on; if empty, one is generated from `generate`
   std::string generate;           ///< dataset config to generate from (relative to this config's folder or cwd)
   int64_t generate_transitions = 0;  ///< > 0 overrides the dataset config's size
@@ -92,7 +91,7 @@ class Trainer
 {
 public:
   /// With `resume`, continues from output_dir/checkpoint.pt; without it, refuses to overwrite an existing one.
-  /// `data` builds the environment's data source (default: Two-Rooms only; the maze's is makeAnyDataSource).
+  /// `data` builds the data source (default: the registered environment's, EnvEntry::data_source).
   Trainer(TrainConfig config, std::string output_dir, bool resume, const DataSourceFactory& data = nullptr);
   ~Trainer();
 

@@ -1,10 +1,13 @@
 #include "pldm/methods/pldm/pldm_agent.h"
 
+#include "pldm/common/config.h"
 #include "pldm/common/stopwatch.h"
+#include "pldm/train/checkpoint.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 
 namespace pldm
@@ -34,7 +37,16 @@ void PldmAgent::reset(const std::vector<uint64_t>& episode_ids)
 
 torch::Tensor PldmAgent::encode(const agent::ObservationBatch& obs)
 {
-  const int n = obs.n, c = io_->channels(), s = io_->imageSize();
+  torch::NoGradGuard ng;
+  const int n = obs.n;
+  if (io_->stateObservation())  // the state vector is the model's observation
+  {
+    if (obs.proprio_dim != io_->proprioDim())
+      throw std::invalid_argument(fmt::format("PldmAgent: {}-d states, {} has {}", obs.proprio_dim, io_->name(),
+                                              io_->proprioDim()));
+    return model_->encode(torch::from_blob(const_cast<float*>(obs.proprio.data()), {n, obs.proprio_dim}).clone());
+  }
+  const int c = io_->channels(), s = io_->imageSize();
   if (obs.image.size() != io_->observationSize())
     throw std::invalid_argument(fmt::format("PldmAgent: observations of {}x{}x{}, the model takes {}x{}x{}",
                                             obs.image.channels, obs.image.height, obs.image.width, c, s, s));
@@ -53,7 +65,6 @@ torch::Tensor PldmAgent::encode(const agent::ObservationBatch& obs)
                                               pd, obs.proprio_dim));
     p = torch::from_blob(const_cast<float*>(obs.proprio.data()), {n, pd}).clone();
   }
-  torch::NoGradGuard ng;
   return model_->encode(x, p);
 }
 
@@ -117,6 +128,36 @@ nlohmann::json PldmAgent::describe() const
   return {{"method", "pldm"}, {"replan_every", opts_.replan_every}, {"max_horizon", opts_.max_horizon},
           {"planner", opts_.planner_json},
           {"model", model_->config().toJson()}};
+}
+
+std::unique_ptr<agent::Agent> makePldmAgent(const AgentRequest& r)
+{
+  auto lm = train::loadModel(r.checkpoint);
+  const auto planner_cfg =
+      plan::MppiConfig::fromConfig(r.config ? r.config->child("planner") : ConfigNode::empty("<defaults>"));
+  const auto& mc = lm.model->config();
+  const std::string fits = plan::checkModelFits(*r.io, static_cast<int>(mc.input_channels),
+                                                static_cast<int>(mc.image_size), static_cast<int>(mc.action_dim),
+                                                static_cast<int>(mc.proprio_dim));
+  if (!fits.empty())
+    throw std::invalid_argument(fmt::format("{}: {}", r.checkpoint, fits));
+  PldmAgentOptions opts;
+  opts.replan_every = r.replan_every;
+  opts.planner_json = planner_cfg.toJson();
+  const auto probe_path = std::filesystem::path(r.checkpoint).parent_path() / "probe.pt";
+  if (std::filesystem::exists(probe_path))
+    opts.probe = std::make_shared<train::LocationProbe>(probe_path.string());
+  auto planner = std::make_shared<plan::MppiPlanner>(lm.model, lm.meta.normalizer, planner_cfg);
+  return std::make_unique<PldmAgent>(lm.model, r.io, planner, opts);
+}
+
+void registerPldm()
+{
+  MethodEntry e;
+  e.name = "pldm";
+  e.summary = "PLDM: a JEPA world model planned through with latent MPPI (the paper's method)";
+  e.make_agent = makePldmAgent;
+  registry().add(e);
 }
 
 }  // namespace methods

@@ -4,6 +4,7 @@
 /// current observations and plans toward the encoded goals; in between it executes the plan blind.
 
 #include "pldm/agent/agent.h"
+#include "pldm/methods/registry.h"
 #include "pldm/model/world_model.h"
 #include "pldm/plan/mpc_env.h"
 #include "pldm/plan/planner.h"
@@ -22,7 +23,7 @@ struct PldmAgentOptions
 {
   int replan_every = 1;   ///< agent steps between re-plans
   int max_horizon = 0;    ///< > 0 caps the planning horizon (the planner caps it at its own max_horizon anyway)
-  const train::LocationProbe* probe = nullptr;  ///< draws the first plan of each episode (may be null)
+  std::shared_ptr<const train::LocationProbe> probe;  ///< draws the first plan of each episode (may be null)
   nlohmann::json planner_json;                  ///< the planner's settings, for describe()
 };
 
@@ -60,6 +61,10 @@ private:
   int plan_step_ = 0;  // agent step of the current plan
   agent::ActTiming timing_;
 };
+
+/// The registry entry's factory: the checkpoint's world model, an MPPI planner from the eval config's `planner:`
+/// section and the probe beside the checkpoint, if any.
+std::unique_ptr<agent::Agent> makePldmAgent(const AgentRequest& request);
 
 }  // namespace methods
 }  // namespace pldm

@@ -1,4 +1,8 @@
-#include "pldm/train/maze_data_source.h"
+// The Diverse-PointMaze training data (docs/reference_implementation.md sections 5.4, 5.7): a maze .npz, or one
+// generated from a maze dataset config into the run folder, windows rendered on the fly with the fast renderer, the
+// identity normaliser.
+
+#include "pldm/envs/point_maze/entry.h"
 
 #include "pldm/data/maze_generator.h"
 #include "pldm/data/maze_window_loader.h"
@@ -116,21 +120,18 @@ private:
 };
 }  // namespace
 
-std::unique_ptr<TrainingDataSource> makeMazeDataSource(const TrainConfig& cfg, const std::string& out_dir,
-                                                       const CheckpointMeta* prior)
+}  // namespace train
+
+namespace envs
+{
+std::unique_ptr<train::TrainingDataSource> makePointMazeDataSource(const train::TrainConfig& cfg,
+                                                                   const std::string& out_dir,
+                                                                   const train::CheckpointMeta* prior)
 {
   if (prior && prior->env != "point_maze")
-    throw CheckpointError(fmt::format("resume: the checkpoint is for env `{}`, not point_maze", prior->env));
-  return std::make_unique<MazeDataSource>(cfg, out_dir);
+    throw train::CheckpointError(fmt::format("resume: the checkpoint is for env `{}`, not point_maze", prior->env));
+  return std::make_unique<train::MazeDataSource>(cfg, out_dir);
 }
 
-std::unique_ptr<TrainingDataSource> makeAnyDataSource(const TrainConfig& cfg, const std::string& out_dir,
-                                                      const CheckpointMeta* prior)
-{
-  if (cfg.env == "point_maze")
-    return makeMazeDataSource(cfg, out_dir, prior);
-  return makeDefaultDataSource(cfg, out_dir, prior);
-}
-
-}  // namespace train
+}  // namespace envs
 }  // namespace pldm

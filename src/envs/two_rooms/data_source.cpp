@@ -1,5 +1,7 @@
-// The Two-Rooms training data (what trainer.cpp did inline before the maze): dataset file, cached or generated
-// dataset, the reference normaliser, rendered windows.
+// The Two-Rooms training data: a dataset file, or one generated from a dataset config into the run folder, the
+// reference normaliser, windows rendered on the fly.
+
+#include "pldm/envs/two_rooms/entry.h"
 
 #include "pldm/data/two_rooms_generator.h"
 #include "pldm/train/checkpoint.h"
@@ -91,22 +93,16 @@ private:
   int action_dim_ = 2;
 };
 }  // namespace
-
-std::unique_ptr<TrainingDataSource> makeTwoRoomsDataSource(const TrainConfig& cfg, const std::string& out_dir,
-                                                           const CheckpointMeta* prior)
-{
-  return std::make_unique<TwoRoomsDataSource>(cfg, out_dir, prior);
-}
-
-std::unique_ptr<TrainingDataSource> makeDefaultDataSource(const TrainConfig& cfg, const std::string& out_dir,
-                                                          const CheckpointMeta* prior)
-{
-  if (cfg.env == "two_rooms")
-    return makeTwoRoomsDataSource(cfg, out_dir, prior);
-  throw ConfigError(fmt::format("env = {}: this Trainer was built without its data source; construct it with "
-                                "pldm::train::makeAnyDataSource (maze_data_source.h, library pldm_maze_learning)",
-                                cfg.env));
-}
-
 }  // namespace train
+
+namespace envs
+{
+std::unique_ptr<train::TrainingDataSource> makeTwoRoomsDataSource(const train::TrainConfig& cfg,
+                                                                  const std::string& out_dir,
+                                                                  const train::CheckpointMeta* prior)
+{
+  return std::make_unique<train::TwoRoomsDataSource>(cfg, out_dir, prior);
+}
+
+}  // namespace envs
 }  // namespace pldm

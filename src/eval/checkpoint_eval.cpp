@@ -1,0 +1,105 @@
+#include "pldm/eval/checkpoint_eval.h"
+
+#include "pldm/agent/agent.h"
+#include "pldm/common/hash.h"
+#include "pldm/env/task_suite.h"
+#include "pldm/envs/registry.h"
+#include "pldm/methods/registry.h"
+#include "pldm/plan/mpc_env.h"
+#include "pldm/train/checkpoint.h"
+
+#include <ATen/Parallel.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace pldm
+{
+namespace eval
+{
+ConfigNode loadEvalConfig(const std::string& path, const EvalOverrides& o)
+{
+  if (path.empty() && o.samples <= 0 && o.trials.empty())
+    return ConfigNode::empty("<defaults>");
+  YAML::Node y;
+  if (!path.empty())
+  {
+    std::ifstream in(path);
+    if (!in)
+      throw ConfigError(fmt::format("{}: cannot read the eval config", path));
+    std::stringstream text;
+    text << in.rdbuf();
+    try
+    {
+      y = YAML::Load(text.str());
+    }
+    catch (const YAML::Exception& e)
+    {
+      throw ConfigError(fmt::format("{}: YAML syntax error: {}", path, e.what()));
+    }
+  }
+  if (!y || y.IsNull())
+    y = YAML::Node(YAML::NodeType::Map);
+  if (o.samples > 0)
+    y["planner"]["num_samples"] = o.samples;
+  if (!o.trials.empty())
+    y["eval"]["trials"] = o.trials;
+  YAML::Emitter out;
+  out << y;
+  return ConfigNode::loadString(out.c_str(), path.empty() ? "<defaults + overrides>" : path);
+}
+
+nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNode& root, const std::string& base_dir,
+                                  const EvalOverrides& o, const std::function<void(const EvalProgress&)>& progress)
+{
+  const auto meta = train::readCheckpointMeta(checkpoint);
+  const auto& environment = envs::registry().at(meta.env);
+  const auto& method = methods::registry().at(meta.method);
+
+  // The environment's tasks and protocol, then the method's agent; every key is read before anything runs. A
+  // config error names the checkpoint's environment, since a config for another one fails here.
+  EvalProtocol protocol;
+  nlohmann::json provenance = nlohmann::json::object();
+  std::unique_ptr<env::TaskSuite> tasks;
+  std::unique_ptr<agent::Agent> agent;
+  try
+  {
+    tasks = environment.tasks(root.child("eval"), base_dir, meta.config, protocol, provenance);
+    if (o.max_episodes > 0)
+      protocol.max_episodes = o.max_episodes;
+    if (o.replan_every > 0)
+      protocol.replan_every = o.replan_every;
+    if (o.batch_envs > 0)
+      protocol.batch_envs = o.batch_envs;
+    methods::AgentRequest request;
+    request.checkpoint = checkpoint;
+    request.config = &root;
+    request.io = environment.io(meta.config, meta.normalizer, plan::MpcUnits{});
+    request.replan_every = protocol.replan_every;
+    agent = method.make_agent(request);
+    root.checkNoUnknownKeys();
+  }
+  catch (const ConfigError& e)
+  {
+    throw ConfigError(fmt::format("{} is a {} checkpoint of {}: {}", checkpoint, meta.env, meta.method, e.what()));
+  }
+
+  EvalReport report = evaluate(*agent, *tasks, protocol, progress);
+  report.threads = at::get_num_threads();
+  nlohmann::json j = report.toJson();
+  for (auto it = provenance.begin(); it != provenance.end(); ++it)
+    j[it.key()] = it.value();
+  j["checkpoint"] = checkpoint;
+  j["checkpoint_hash"] = fileHash(checkpoint);
+  j["training_step"] = meta.step;
+  j["agent"] = agent->describe();
+  if (meta.config.contains("model"))
+    j["model"] = meta.config.at("model");
+  if (!provenance.value("trials_source", std::string()).empty())
+    j["trials_hash"] = fileHash(provenance.at("trials_source").get<std::string>());
+  return j;
+}
+
+}  // namespace eval
+}  // namespace pldm
