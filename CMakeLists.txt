@@ -47,21 +47,23 @@ catkin_package(
 add_library(pldm_core
   src/common/config.cpp
   src/common/rng.cpp
-  src/env/two_rooms.cpp
-  src/env/two_rooms_sim.cpp
   src/data/npz.cpp
-  src/data/trajectory_dataset.cpp
-  src/data/two_rooms_generator.cpp
-  src/data/dataset_stats.cpp
   src/data/normalizer.cpp
-  src/data/window_loader.cpp
-  src/data/stream_dataset.cpp
+  src/data/loader_config.cpp
   src/env/observation.cpp
-  src/envs/two_rooms/tasks.cpp
   src/eval/report.cpp
   src/eval/evaluator.cpp
   src/envs/registry.cpp
   src/methods/registry.cpp
+  # Two-Rooms (envs/two_rooms/): simulator, datasets, loader, tasks
+  src/envs/two_rooms/env.cpp
+  src/envs/two_rooms/sim.cpp
+  src/envs/two_rooms/dataset.cpp
+  src/envs/two_rooms/generator.cpp
+  src/envs/two_rooms/dataset_stats.cpp
+  src/envs/two_rooms/loader.cpp
+  src/envs/two_rooms/stream_dataset.cpp
+  src/envs/two_rooms/tasks.cpp
 )
 target_include_directories(pldm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -80,20 +82,21 @@ target_link_libraries(pldm_runtime PUBLIC ${TORCH_LIBRARIES} fmt::fmt PRIVATE ${
 add_library(pldm_learning
   src/model/world_model.cpp
   src/model/losses.cpp
+  src/plan/mppi_planner.cpp
+  src/plan/mpc_env.cpp
+  src/plan/mpc_controller.cpp
   src/train/checkpoint.cpp
   src/train/trainer.cpp
   src/train/probe.cpp
-  src/plan/mppi_planner.cpp
-  src/eval/two_rooms_eval.cpp
-  src/eval/experiment.cpp
   src/eval/episode_tracker.cpp
-  src/plan/mpc_controller.cpp
-  src/plan/mpc_env.cpp
-  src/methods/pldm/pldm_agent.cpp
   src/eval/checkpoint_eval.cpp
+  src/eval/experiment.cpp
+  src/methods/pldm/pldm_agent.cpp
+  # Two-Rooms' registry entry, training data, controller conventions and PLDM evaluation
+  src/envs/two_rooms/entry.cpp
   src/envs/two_rooms/data_source.cpp
   src/envs/two_rooms/io.cpp
-  src/envs/two_rooms/entry.cpp
+  src/envs/two_rooms/eval.cpp
 )
 target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -159,14 +162,14 @@ endif()
 # Diverse PointMaze. Layouts, trials and the fast renderer are plain C++ and join pldm_core; MuJoCo
 # physics and its OSMesa renderer live in pldm_mujoco so that pldm_core (and everything built on it) stays free of
 # MuJoCo and OpenGL. libOSMesa is dlopen'ed at run time (a clear error if missing), so it is not linked here.
-target_sources(pldm_core PRIVATE src/env/maze_layout.cpp src/env/maze_trials.cpp src/env/maze_render.cpp
-  src/data/maze_dataset.cpp)
+target_sources(pldm_core PRIVATE src/envs/point_maze/layout.cpp src/envs/point_maze/trials.cpp
+  src/envs/point_maze/render.cpp src/envs/point_maze/dataset.cpp)
 find_package(mujoco REQUIRED)
 add_library(pldm_mujoco
-  src/env/point_maze.cpp
-  src/env/point_maze_sim.cpp
-  src/data/maze_generator.cpp
-  src/data/maze_window_loader.cpp
+  src/envs/point_maze/env.cpp
+  src/envs/point_maze/sim.cpp
+  src/envs/point_maze/generator.cpp
+  src/envs/point_maze/loader.cpp
   src/envs/point_maze/tasks.cpp
 )
 target_include_directories(pldm_mujoco PUBLIC
@@ -197,10 +200,11 @@ install(TARGETS pldm_mujoco pldm_generate_maze pldm_maze_trials
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-# Maze world-model training data and MPC evaluation (libtorch + MuJoCo). pldm_train links it for env point_maze.
+# The maze's registry entry, training data, controller conventions, PLDM evaluation and simulator oracle (libtorch +
+# MuJoCo).
 add_library(pldm_maze_learning
-  src/eval/maze_eval.cpp
-  src/eval/maze_oracle.cpp
+  src/envs/point_maze/eval.cpp
+  src/envs/point_maze/oracle.cpp
   src/envs/point_maze/data_source.cpp
   src/envs/point_maze/io.cpp
   src/envs/point_maze/entry.cpp

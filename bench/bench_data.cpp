@@ -1,8 +1,8 @@
 // Data-pipeline benchmarks: generation throughput (transitions/s) and loader throughput (windows/s).
 // Machine-readable: pldm_bench_data --benchmark_format=json
 
-#include "pldm/data/two_rooms_generator.h"
-#include "pldm/data/window_loader.h"
+#include "pldm/envs/two_rooms/generator.h"
+#include "pldm/envs/two_rooms/loader.h"
 
 #include <benchmark/benchmark.h>
 

@@ -2,8 +2,8 @@
 // the fast renderer, physics stepping and dataset generation.
 // Machine-readable: pldm_bench_maze --benchmark_format=json
 
-#include "pldm/data/maze_generator.h"
-#include "pldm/env/point_maze.h"
+#include "pldm/envs/point_maze/generator.h"
+#include "pldm/envs/point_maze/env.h"
 
 #include <benchmark/benchmark.h>
 

@@ -1,9 +1,9 @@
 // Training-step benchmarks: ms per optimizer step and windows/s for the faithful (IMPALA + GRU) and the fast
 // (CNN + MLP) Two-Rooms models, at 1 and 2 threads. Machine-readable: pldm_bench_train --benchmark_format=json
 
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/generator.h"
 #include "pldm/envs/registry.h"
-#include "pldm/data/window_loader.h"
+#include "pldm/envs/two_rooms/loader.h"
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
 #include "pldm/plan/planner.h"

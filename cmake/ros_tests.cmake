@@ -38,7 +38,7 @@ pldm_rostest(sim DEPENDS two_rooms_sim)
 pldm_rostest(controller NEEDS_MODEL DEPENDS two_rooms_sim pldm_controller)
 pldm_rostest(bag DEPENDS two_rooms_sim pldm_bag_to_dataset)
 pldm_rostest(trainer LIBS pldm_learning DEPENDS world_model_trainer)
-pldm_rostest(bag_train LIBS pldm_learning DEPENDS two_rooms_sim pldm_random_teleop)
+pldm_rostest(bag_train LIBS pldm_builtins DEPENDS two_rooms_sim pldm_random_teleop)
 pldm_rostest(maze_controller NEEDS_MAZE_MODEL DEPENDS point_maze_sim pldm_controller)
 
 # Every launch file parses and names existing packages, nodes and files (roslaunch-check).

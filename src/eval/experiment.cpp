@@ -2,8 +2,8 @@
 
 #include "pldm/common/hash.h"
 #include "pldm/common/stopwatch.h"
-#include "pldm/data/trajectory_dataset.h"
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/dataset.h"
+#include "pldm/envs/two_rooms/generator.h"
 #include "pldm/train/checkpoint.h"
 
 #include <fmt/format.h>

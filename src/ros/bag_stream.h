@@ -2,8 +2,8 @@
 // Reads the state and applied-action streams that two_rooms_sim publishes out of a rosbag, for
 // pldm::data::datasetFromStream (the bag half of pldm_bag_to_dataset and of world_model_trainer).
 
-#include "pldm/data/stream_dataset.h"
-#include "pldm/env/two_rooms_sim.h"
+#include "pldm/envs/two_rooms/stream_dataset.h"
+#include "pldm/envs/two_rooms/sim.h"
 
 #include <string>
 #include <vector>

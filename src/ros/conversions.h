@@ -1,7 +1,7 @@
 #pragma once
 // Message <-> core-type conversions shared by the pldm ROS nodes (the only place ROS types meet core types).
 
-#include "pldm/env/two_rooms_sim.h"
+#include "pldm/envs/two_rooms/sim.h"
 
 #include <geometry_msgs/PoseStamped.h>
 #include <sensor_msgs/Image.h>

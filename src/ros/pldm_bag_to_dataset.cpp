@@ -5,8 +5,8 @@
 #include "bag_stream.h"
 
 #include "../tools/tool_common.h"
-#include "pldm/data/dataset_stats.h"
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/dataset_stats.h"
+#include "pldm/envs/two_rooms/generator.h"
 
 #include <cstdio>
 

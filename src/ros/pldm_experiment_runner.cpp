@@ -10,8 +10,8 @@
 #include "experiment_runner_util.h"
 
 #include "pldm/eval/episode_tracker.h"
-#include "pldm/eval/two_rooms_eval.h"
-#include "pldm/env/two_rooms_sim.h"
+#include "pldm/envs/two_rooms/eval.h"
+#include "pldm/envs/two_rooms/sim.h"
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>

@@ -12,8 +12,8 @@
 
 #include "experiment_runner_util.h"
 
-#include "pldm/env/maze_trials.h"
-#include "pldm/env/point_maze_sim.h"
+#include "pldm/envs/point_maze/trials.h"
+#include "pldm/envs/point_maze/sim.h"
 #include "pldm/envs/point_maze/tasks.h"
 #include "pldm/eval/report.h"
 

@@ -9,7 +9,7 @@
 
 #include "conversions.h"
 
-#include "pldm/env/two_rooms_sim.h"
+#include "pldm/envs/two_rooms/sim.h"
 
 #include <geometry_msgs/Twist.h>
 #include <pldm/Teleport.h>

@@ -1,5 +1,5 @@
 // point_maze_sim: the Diverse-PointMaze agent as a ROS node. A thin adapter over pldm::env::PointMazeSim, which holds
-// the layout, frame conversion, command clipping, watchdog and rendering (include/pldm/env/point_maze_sim.h).
+// the layout, frame conversion, command clipping, watchdog and rendering (include/pldm/envs/point_maze/sim.h).
 //
 // Publishes (each agent step, at ~rate Hz): observation (sensor_msgs/Image rgb8, the 64 x 64 top-down frame the model
 // sees), odom (nav_msgs/Odometry: position and velocity qvel in m/s), applied_cmd (geometry_msgs/AccelStamped: the
@@ -11,7 +11,7 @@
 #include "conversions.h"
 #include "sim_node_util.h"
 
-#include "pldm/env/point_maze_sim.h"
+#include "pldm/envs/point_maze/sim.h"
 
 #include <geometry_msgs/Accel.h>
 #include <geometry_msgs/AccelStamped.h>

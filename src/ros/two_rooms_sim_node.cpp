@@ -1,5 +1,5 @@
 // two_rooms_sim: the Two-Rooms robot as a ROS node. A thin adapter over pldm::env::TwoRoomsSim, which holds the
-// frame conversion, command clamping, watchdog and rendering (see include/pldm/env/two_rooms_sim.h).
+// frame conversion, command clamping, watchdog and rendering (see include/pldm/envs/two_rooms/sim.h).
 //
 // Publishes (each step, at ~rate Hz): observation (sensor_msgs/Image 8UC2, the exact 2x65x65 model input),
 // image (rgb8, for people), odom (nav_msgs/Odometry), applied_cmd (geometry_msgs/TwistStamped: the velocity
@@ -12,7 +12,7 @@
 #include "conversions.h"
 #include "sim_node_util.h"
 
-#include "pldm/env/two_rooms_sim.h"
+#include "pldm/envs/two_rooms/sim.h"
 
 #include <geometry_msgs/Twist.h>
 #include <geometry_msgs/TwistStamped.h>

@@ -1,7 +1,7 @@
 // pldm_dataset_stats: summary statistics of a dataset file; the last stdout line is one JSON object.
 
-#include "pldm/data/dataset_stats.h"
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/dataset_stats.h"
+#include "pldm/envs/two_rooms/generator.h"
 #include "tool_common.h"
 
 #include <cstdio>

@@ -1,7 +1,7 @@
 // pldm_generate: writes an offline Two-Rooms dataset described by a config file (config/two_rooms/datasets/).
 
-#include "pldm/data/dataset_stats.h"
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/dataset_stats.h"
+#include "pldm/envs/two_rooms/generator.h"
 #include "tool_common.h"
 
 #include <chrono>

@@ -1,7 +1,7 @@
 // pldm_generate_maze: writes an offline Diverse-PointMaze dataset described by a config file
 // (config/point_maze/datasets/).
 
-#include "pldm/data/maze_generator.h"
+#include "pldm/envs/point_maze/generator.h"
 #include "tool_common.h"
 
 #include <chrono>

@@ -3,7 +3,7 @@
 // draws it. A usable latent geometry has a basin that reaches across the map; a flat plateau means no signal.
 
 #include "pldm/builtins.h"
-#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/envs/two_rooms/eval.h"
 #include "pldm/runtime/torch_runtime.h"
 #include "pldm/train/checkpoint.h"
 #include "tool_common.h"

@@ -3,8 +3,8 @@
 // scored on the true state, by squared Euclidean or squared geodesic distance to the goal. It bounds what a learned
 // model can get from this planner, and tells planner failures from model failures. Writes the same report JSON.
 
-#include "pldm/env/maze_trials.h"
-#include "pldm/eval/maze_oracle.h"
+#include "pldm/envs/point_maze/trials.h"
+#include "pldm/envs/point_maze/oracle.h"
 #include "tool_common.h"
 
 #include <cstdio>

@@ -1,7 +1,7 @@
 // pldm_maze_trials: writes PointMaze planning trials (JSON): the OOD protocol (groups at D_min = 1..8 from the
 // training layouts) or trials on a fixed held-out layout file, from a config in config/point_maze/eval/.
 
-#include "pldm/env/maze_trials.h"
+#include "pldm/envs/point_maze/trials.h"
 #include "tool_common.h"
 
 #include <filesystem>

@@ -116,7 +116,7 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
   const envs::EnvEntry* e = envs::registry().find(c.env);
   if (!e)
     root.fail("env", fmt::format("= {} is not a registered environment (registered: {})", c.env,
-                                 fmt::join(envs::registry().names(), ", ")));
+                                 envs::registry().listing()));
   if (e->check_training)
     e->check_training(c, root);
   return c;

@@ -1,7 +1,7 @@
 // NPZ round trips, the reference's key layout (written by numpy itself), and every kind of bad file.
 
 #include "pldm/data/npz.h"
-#include "pldm/data/trajectory_dataset.h"
+#include "pldm/envs/two_rooms/dataset.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 // The Two-Rooms generators against the reference's measured statistics (docs/reference_implementation.md sections 1.5-1.7):
 // good data (T = 91) ~33-35 % door passing and ~28-30 px spread, random data ~10-12 px.
 
-#include "pldm/data/dataset_stats.h"
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/dataset_stats.h"
+#include "pldm/envs/two_rooms/generator.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // Two-Rooms geometry, rendering and both collision models against hand-computed cases
 // (walls: border lines x, y in {4, 60}; middle wall faces x = 31 and 33; door rows y in [6, 14]).
 
-#include "pldm/env/two_rooms.h"
+#include "pldm/envs/two_rooms/env.h"
 
 #include <gtest/gtest.h>
 

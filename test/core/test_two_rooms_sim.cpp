@@ -1,9 +1,9 @@
 // The ROS-free logic behind two_rooms_sim and pldm_bag_to_dataset: frame conversion, command validation, clamp,
 // watchdog, teleport and rendering; and the state/action stream -> dataset join.
 
-#include "pldm/data/stream_dataset.h"
-#include "pldm/data/two_rooms_generator.h"
-#include "pldm/env/two_rooms_sim.h"
+#include "pldm/envs/two_rooms/stream_dataset.h"
+#include "pldm/envs/two_rooms/generator.h"
+#include "pldm/envs/two_rooms/sim.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The windowed loader: shapes, the reference's normalisation, epoch determinism, and bounded memory on 3M rows.
 
-#include "pldm/data/two_rooms_generator.h"
-#include "pldm/data/window_loader.h"
+#include "pldm/envs/two_rooms/generator.h"
+#include "pldm/envs/two_rooms/loader.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

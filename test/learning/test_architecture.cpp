@@ -5,6 +5,7 @@
 
 #include "pldm/agent/agent.h"
 #include "pldm/common/config.h"
+#include "pldm/common/rng.h"
 #include "pldm/envs/registry.h"
 #include "pldm/eval/checkpoint_eval.h"
 #include "pldm/methods/registry.h"

@@ -1,7 +1,7 @@
 // MPC evaluation end to end: a small model trained for a few hundred steps plans easy Two-Rooms episodes to
 // success; the report is complete and reproducible; ground truth only scores.
 
-#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/envs/two_rooms/eval.h"
 #include "pldm/train/trainer.h"
 #include "../core/test_util.h"
 

@@ -1,7 +1,7 @@
 // MpcController, the logic behind pldm_controller: checkpoint loading with a kept model on failure, target
 // validation, ticks, re-plan interval, settings, and checkpoint swaps while another thread keeps ticking.
 
-#include "pldm/env/two_rooms.h"
+#include "pldm/envs/two_rooms/env.h"
 #include "pldm/plan/mpc_controller.h"
 
 #include "pldm/plan/planner.h"

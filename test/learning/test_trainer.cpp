@@ -1,6 +1,7 @@
 // The trainer end to end: the LR schedule, a short run that lowers the loss without collapse, checkpoint round
 // trips and every bad checkpoint, and SIGKILL + --resume on a real pldm_train process.
 
+#include "pldm/envs/two_rooms/env.h"
 #include "pldm/train/trainer.h"
 #include "../core/test_util.h"
 

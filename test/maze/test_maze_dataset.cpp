@@ -1,7 +1,7 @@
 // Maze datasets: the generator's distributions, determinism, replay of the stored physics, the file round trip with
 // images (and their deterministic re-render), config errors, and the command-line tools.
 
-#include "pldm/data/maze_generator.h"
+#include "pldm/envs/point_maze/generator.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

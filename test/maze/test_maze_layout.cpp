@@ -1,7 +1,7 @@
 // Layouts: parsing and every malformed input, the generator's constraints, D_min on known pairs, the shipped
 // layout files and the OOD trial generator.
 
-#include "pldm/env/maze_layout.h"
+#include "pldm/envs/point_maze/layout.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

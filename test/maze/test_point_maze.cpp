@@ -1,7 +1,7 @@
 // The PointMaze env on MuJoCo: MJCF from a layout, the physics against hand-computed cases, batched stepping,
 // bad input, and the OSMesa render (image statistics, fast renderer vs MuJoCo, PIL-exact resize).
 
-#include "pldm/env/point_maze.h"
+#include "pldm/envs/point_maze/env.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

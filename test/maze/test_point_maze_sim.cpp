@@ -1,7 +1,7 @@
 // PointMazeSim: the ROS-free core of the point_maze_sim node (layouts, command clipping, watchdog, teleport,
 // rendering, the map frame).
 
-#include "pldm/env/point_maze_sim.h"
+#include "pldm/envs/point_maze/sim.h"
 
 #include <gtest/gtest.h>
 

@@ -2,8 +2,8 @@
 // (units, map frame, commands), ticks with the velocity as proprio input, re-planning every 4 steps, bad inputs, and
 // a swap between a Two-Rooms and a maze checkpoint. Planning quality is the rostest's business (a trained model).
 
-#include "pldm/env/point_maze_sim.h"
-#include "pldm/env/two_rooms.h"
+#include "pldm/envs/point_maze/sim.h"
+#include "pldm/envs/two_rooms/env.h"
 #include "pldm/envs/point_maze/entry.h"
 #include "pldm/plan/mpc_controller.h"
 #include "pldm/train/checkpoint.h"

@@ -3,9 +3,9 @@
 // scripted planner and with a tiny model + MPPI, the tools end to end, and every bad input (a checkpoint for another
 // env, wrong observation sizes, bad knobs).
 
-#include "pldm/data/maze_generator.h"
-#include "pldm/data/maze_window_loader.h"
-#include "pldm/eval/maze_eval.h"
+#include "pldm/envs/point_maze/generator.h"
+#include "pldm/envs/point_maze/loader.h"
+#include "pldm/envs/point_maze/eval.h"
 #include "pldm/train/checkpoint.h"
 #include "pldm/envs/registry.h"
 #include "pldm/train/trainer.h"

@@ -1,7 +1,7 @@
 // The maze oracle (true-simulator MPPI): the geodesic field against hand-computed shortest paths, and the oracle
 // planner reaching a goal on an open layout and getting round a wall with the geodesic cost.
 
-#include "pldm/eval/maze_oracle.h"
+#include "pldm/envs/point_maze/oracle.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

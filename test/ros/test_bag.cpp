@@ -5,8 +5,8 @@
 
 #include "../../src/ros/bag_stream.h"
 #include "pldm/common/rng.h"
-#include "pldm/data/window_loader.h"
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/loader.h"
+#include "pldm/envs/two_rooms/generator.h"
 
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>

@@ -2,7 +2,8 @@
 // converter, train the 600-step fast model on it, and plan easy Two-Rooms episodes to success.
 
 #include "../../src/ros/bag_stream.h"
-#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/builtins.h"
+#include "pldm/envs/two_rooms/eval.h"
 #include "pldm/train/trainer.h"
 
 #include "test_util.h"
@@ -16,6 +17,11 @@
 #include <filesystem>
 
 namespace fs = std::filesystem;
+
+namespace
+{
+const bool kRegistered = (pldm::registerBuiltins(), true);  // as the tools do first
+}  // namespace
 
 namespace
 {

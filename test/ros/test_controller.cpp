@@ -4,7 +4,7 @@
 #include "test_util.h"
 
 #include "pldm/common/rng.h"
-#include "pldm/env/two_rooms.h"
+#include "pldm/envs/two_rooms/env.h"
 
 #include <dynamic_reconfigure/Reconfigure.h>
 #include <geometry_msgs/Twist.h>

@@ -1,7 +1,7 @@
 // rostest of world_model_trainer: a TrainWorldModel goal reports feedback, a cancel preempts it and leaves a
 // checkpoint that loads, and goals naming missing files abort with a message.
 
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/generator.h"
 #include "pldm/train/checkpoint.h"
 
 #include <actionlib/client/simple_action_client.h>

@@ -5,8 +5,8 @@
 /// protocol. Results are written after every run, so an interrupted sweep resumes where it stopped.
 
 #include "pldm/common/config.h"
-#include "pldm/data/two_rooms_generator.h"
-#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/envs/two_rooms/generator.h"
+#include "pldm/envs/two_rooms/eval.h"
 #include "pldm/train/trainer.h"
 
 #include <nlohmann/json.hpp>

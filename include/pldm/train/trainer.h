@@ -4,7 +4,8 @@
 /// decay, LR scaled by batch/256 with a linear warm-up and a cosine decay, fixed seeds, progress lines, a CSV
 /// loss log, atomic periodic checkpoints and exact resume after a kill.
 
-#include "pldm/data/window_loader.h"
+#include "pldm/data/loader_config.h"
+#include "pldm/data/normalizer.h"
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
 #include "pldm/train/checkpoint.h"

@@ -4,8 +4,8 @@
 
 #include "pldm/envs/point_maze/entry.h"
 
-#include "pldm/data/maze_generator.h"
-#include "pldm/data/maze_window_loader.h"
+#include "pldm/envs/point_maze/generator.h"
+#include "pldm/envs/point_maze/loader.h"
 #include "pldm/train/checkpoint.h"
 #include "pldm/train/trainer.h"
 

@@ -3,10 +3,10 @@
 #include "pldm/envs/point_maze/entry.h"
 
 #include "pldm/common/config.h"
-#include "pldm/env/maze_trials.h"
-#include "pldm/env/point_maze.h"
+#include "pldm/envs/point_maze/trials.h"
+#include "pldm/envs/point_maze/env.h"
 #include "pldm/envs/point_maze/tasks.h"
-#include "pldm/eval/maze_eval.h"
+#include "pldm/envs/point_maze/eval.h"
 #include "pldm/train/trainer.h"
 
 #include <fmt/format.h>

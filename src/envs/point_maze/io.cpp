@@ -1,6 +1,6 @@
 #include "pldm/envs/point_maze/entry.h"
 
-#include "pldm/env/maze_layout.h"
+#include "pldm/envs/point_maze/layout.h"
 
 #include <fmt/format.h>
 

@@ -3,7 +3,8 @@
 
 #include "pldm/envs/two_rooms/entry.h"
 
-#include "pldm/data/two_rooms_generator.h"
+#include "pldm/envs/two_rooms/generator.h"
+#include "pldm/envs/two_rooms/loader.h"
 #include "pldm/train/checkpoint.h"
 #include "pldm/train/data_source.h"
 #include "pldm/train/trainer.h"

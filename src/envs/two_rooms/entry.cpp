@@ -4,7 +4,7 @@
 
 #include "pldm/common/config.h"
 #include "pldm/envs/two_rooms/tasks.h"
-#include "pldm/eval/two_rooms_eval.h"
+#include "pldm/envs/two_rooms/eval.h"
 #include "pldm/train/trainer.h"
 
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
 #include "pldm/envs/two_rooms/entry.h"
 
-#include "pldm/env/two_rooms_sim.h"
+#include "pldm/envs/two_rooms/sim.h"
 
 #include <fmt/format.h>
 

@@ -4,9 +4,9 @@
 /// success is ||qpos - goal|| below the physics' success distance after an agent step (d4rl's test). Actions are
 /// clipped per component to [-1, 1] before stepping, as d4rl does.
 
-#include "pldm/env/maze_layout.h"
-#include "pldm/env/maze_render.h"
-#include "pldm/env/point_maze.h"
+#include "pldm/envs/point_maze/layout.h"
+#include "pldm/envs/point_maze/render.h"
+#include "pldm/envs/point_maze/env.h"
 #include "pldm/env/task_suite.h"
 
 #include <vector>

@@ -4,7 +4,7 @@
 /// data and its registry entry.
 
 #include "pldm/data/normalizer.h"
-#include "pldm/env/two_rooms.h"
+#include "pldm/envs/two_rooms/env.h"
 #include "pldm/envs/registry.h"
 #include "pldm/plan/mpc_env.h"
 

@@ -4,7 +4,7 @@
 /// level, drawn up front from the eval seed so that they do not depend on the batch size.
 
 #include "pldm/env/task_suite.h"
-#include "pldm/env/two_rooms.h"
+#include "pldm/envs/two_rooms/env.h"
 
 #include <string>
 #include <vector>

@@ -1,0 +1,110 @@
+#include "pldm/envs/point_maze/eval.h"
+
+#include "pldm/common/stopwatch.h"
+#include "pldm/envs/point_maze/tasks.h"
+#include "pldm/methods/pldm/pldm_agent.h"
+#include "pldm/envs/point_maze/entry.h"
+
+#include <ATen/Parallel.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+
+namespace pldm
+{
+namespace eval
+{
+namespace
+{
+using Clock = SteadyClock;
+
+}  // namespace
+
+MazeEvalConfig MazeEvalConfig::fromConfig(const ConfigNode& n, const std::string& base_dir)
+{
+  namespace fs = std::filesystem;
+  MazeEvalConfig c;
+  c.trials = n.getString("trials", c.trials);
+  if (!c.trials.empty() && !fs::path(c.trials).is_absolute() && !base_dir.empty() &&
+      fs::exists(fs::path(base_dir) / c.trials))
+    c.trials = (fs::path(base_dir) / c.trials).lexically_normal().string();
+  c.trials_seed = n.getInt("trials_seed", c.trials_seed, -1, std::numeric_limits<int64_t>::max());
+  c.max_trials = static_cast<int>(n.getInt("max_trials", c.max_trials, 0, 1000000));
+  c.max_steps = static_cast<int>(n.getInt("max_steps", c.max_steps, 1, 100000));
+  c.replan_every = static_cast<int>(n.getInt("replan_every", c.replan_every, 1, 10000));
+  c.batch_envs = static_cast<int>(n.getInt("batch_envs", c.batch_envs, 1, 100000));
+  c.record_paths = static_cast<int>(n.getInt("record_paths", c.record_paths, 0, 1000000));
+  c.single_env_timing = static_cast<int>(n.getInt("single_env_timing", c.single_env_timing, 0, 10000));
+  return c;
+}
+
+nlohmann::json MazeEvalConfig::toJson() const
+{
+  return {{"trials", trials},         {"trials_seed", trials_seed},   {"max_trials", max_trials},
+          {"max_steps", max_steps},   {"replan_every", replan_every}, {"batch_envs", batch_envs},
+          {"record_paths", record_paths}, {"single_env_timing", single_env_timing}};
+}
+
+EvalProtocol MazeEvalConfig::protocol() const
+{
+  EvalProtocol p;
+  p.max_steps = max_steps;
+  p.replan_every = replan_every;
+  p.batch_envs = batch_envs;
+  p.record_paths = record_paths;
+  p.max_episodes = max_trials;
+  p.single_env_timing = single_env_timing;
+  return p;
+}
+
+torch::Tensor encodeMazeObservations(model::WorldModel& model, const uint8_t* frames, const float* velocities, int n,
+                                     int size)
+{
+  const auto& mc = model->config();
+  if (mc.input_channels != 3 || mc.image_size != size)
+    throw std::invalid_argument(fmt::format("encodeMazeObservations: the model takes {}x{}x{} observations, the maze "
+                                            "renders 3x{}x{}", mc.input_channels, mc.image_size, mc.image_size, size,
+                                            size));
+  torch::NoGradGuard ng;
+  const auto x = torch::from_blob(const_cast<uint8_t*>(frames), {n, 3, size, size}, torch::kUInt8).to(torch::kFloat);
+  const auto v = torch::from_blob(const_cast<float*>(velocities), {n, 2}).clone();
+  return model->encode(x, mc.proprio_dim > 0 ? v : torch::Tensor());
+}
+
+EvalReport evaluateMaze(model::WorldModel model, plan::Planner& planner, const std::vector<env::MazeTrial>& trials,
+                        const MazeEvalConfig& cfg, int max_horizon, const env::PointMazePhysics& physics,
+                        const env::MazeCameraConfig& camera, const std::function<void(int, int)>& progress)
+{
+  torch::NoGradGuard ng;
+  if (trials.empty())
+    throw std::invalid_argument("evaluateMaze: no trials");
+  if (max_horizon <= 0)
+    throw std::invalid_argument(fmt::format("evaluateMaze: max_horizon = {} must be positive", max_horizon));
+  const auto& mc = model->config();
+  const int S = camera.out;
+  if (mc.input_channels != 3 || mc.image_size != S)
+    throw std::invalid_argument(fmt::format("evaluateMaze: the model takes {}x{}x{} observations, the maze renders "
+                                            "3x{}x{}", mc.input_channels, mc.image_size, mc.image_size, S, S));
+  auto io = std::make_shared<envs::PointMazeMpcEnv>(S, physics.success_distance);
+  // The caller owns the planner: a non-owning handle.
+  std::shared_ptr<plan::Planner> handle(&planner, [](plan::Planner*) {});
+  methods::PldmAgentOptions opts;
+  opts.replan_every = cfg.replan_every;
+  opts.max_horizon = max_horizon;
+  methods::PldmAgent agent(model, io, handle, opts);
+  const envs::PointMazeTasks tasks(trials, physics, camera);
+  int64_t last = -1;
+  EvalReport report = evaluate(agent, tasks, cfg.protocol(), [&](const EvalProgress& p) {
+    if (progress && p.steps != last)  // agent steps of all trials, so that one large batch still reports as it goes
+      progress(static_cast<int>(p.steps), static_cast<int>(p.total_steps));
+    last = p.steps;
+  });
+  report.threads = at::get_num_threads();
+  return report;
+}
+
+}  // namespace eval
+}  // namespace pldm
