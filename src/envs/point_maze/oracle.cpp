@@ -30,7 +30,7 @@ GeodesicField::GeodesicField(const env::MazeLayout& layout, const Eigen::Vector2
 {
   if (!(resolution > 0.0) || resolution > 0.5)
     throw std::invalid_argument(fmt::format("GeodesicField: resolution {} is outside (0, 0.5]", resolution));
-  // Cell (i, j) spans qpos [i - 0.7, i + 0.3] x [j - 0.7, j + 0.3] (maze_layout.h); the grid covers the layout.
+  // Cell (i, j) spans qpos [i - 0.7, i + 0.3] x [j - 0.7, j + 0.3] (layout.h); the grid covers the layout.
   x0_ = -0.7;
   y0_ = -0.7;
   rows_ = static_cast<int>(std::ceil(layout.rows() / res_)) + 1;

@@ -4,7 +4,7 @@
 /// the batched environment, and MuJoCo's own renderer in a headless OSMesa context. Lives in the `pldm_mujoco`
 /// library so that `pldm_core` stays free of MuJoCo and OpenGL.
 ///
-/// State of one environment: (qpos_x, qpos_y, qvel_x, qvel_y); world position = qpos + 1.2 (see maze_layout.h).
+/// State of one environment: (qpos_x, qpos_y, qvel_x, qvel_y); world position = qpos + 1.2 (see layout.h).
 /// Action: motor controls in [-1, 1]^2 (gear 100), repeated `action_repeat` physics steps per agent step.
 
 #include "pldm/common/config.h"

@@ -6,7 +6,7 @@
 ///
 /// Map frame: MuJoCo's world frame, in metres (x along the layout's row index i, y along its column index j; the
 /// image shows +x to the right and +y up, so it is right-handed with z up as REP-103 wants). The agent's map position
-/// is qpos + kBodyOffset (1.2, d4rl's body offset, see maze_layout.h), so cell (i, j) is centred at map (i + 1, j + 1)
+/// is qpos + kBodyOffset (1.2, d4rl's body offset, see layout.h), so cell (i, j) is centred at map (i + 1, j + 1)
 /// and the 6 x 6 grid spans map [0.5, 6.5]^2. Velocities are qvel, in m/s, in the same axes.
 ///
 /// Command: the d4rl action, the two motor controls in [-1, 1] (gear 100 on the 4.19 kg point: one unit is about

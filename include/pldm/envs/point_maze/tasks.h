@@ -1,6 +1,6 @@
 #pragma once
 /// @file tasks.h
-/// Diverse PointMaze evaluation tasks: planning trials (env/maze_trials.h), each on its own layout, started at rest;
+/// Diverse PointMaze evaluation tasks: planning trials (trials.h), each on its own layout, started at rest;
 /// success is ||qpos - goal|| below the physics' success distance after an agent step (d4rl's test). Actions are
 /// clipped per component to [-1, 1] before stepping, as d4rl does.
 
