@@ -11,8 +11,6 @@
 #include <ATen/Parallel.h>
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
-#include <sstream>
 
 namespace pldm
 {
@@ -20,27 +18,15 @@ namespace eval
 {
 ConfigNode loadEvalConfig(const std::string& path, const EvalOverrides& o)
 {
-  if (path.empty() && o.samples <= 0 && o.trials.empty())
-    return ConfigNode::empty("<defaults>");
-  YAML::Node y;
+  if (o.samples <= 0 && o.trials.empty())
+    return path.empty() ? ConfigNode::empty("<defaults>") : ConfigNode::loadFile(path);
+  // Overrides edit the document, so that the edited keys are validated like the file's own.
+  YAML::Node y(YAML::NodeType::Map);
   if (!path.empty())
   {
-    std::ifstream in(path);
-    if (!in)
-      throw ConfigError(fmt::format("{}: cannot read the eval config", path));
-    std::stringstream text;
-    text << in.rdbuf();
-    try
-    {
-      y = YAML::Load(text.str());
-    }
-    catch (const YAML::Exception& e)
-    {
-      throw ConfigError(fmt::format("{}: YAML syntax error: {}", path, e.what()));
-    }
+    ConfigNode::loadFile(path);  // names the file on I/O and syntax errors
+    y = YAML::LoadFile(path);
   }
-  if (!y || y.IsNull())
-    y = YAML::Node(YAML::NodeType::Map);
   if (o.samples > 0)
     y["planner"]["num_samples"] = o.samples;
   if (!o.trials.empty())

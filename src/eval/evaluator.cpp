@@ -229,14 +229,7 @@ EvalReport evaluate(agent::Agent& agent, const env::TaskSuite& suite, const Eval
   const int total = p.max_episodes > 0 ? std::min(p.max_episodes, suite.numTasks()) : suite.numTasks();
   report.records.resize(static_cast<size_t>(total));
   for (int k = 0; k < total; ++k)
-  {
-    const auto& task = suite.task(k);
-    auto& r = report.records[static_cast<size_t>(k)];
-    r.start = task.start;
-    r.goal = task.goal;
-    r.group = task.group;
-    r.info = task.info;
-  }
+    report.records[static_cast<size_t>(k)] = recordOf(suite.task(k));
   double batch_seconds = 0.0;
   for (int first = 0; first < total; first += p.batch_envs)
   {

@@ -17,6 +17,16 @@ double percentile(std::vector<double> v, double q)
   return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
 }
 
+EpisodeRecord recordOf(const env::Task& task)
+{
+  EpisodeRecord r;
+  r.start = task.start;
+  r.goal = task.goal;
+  r.group = task.group;
+  r.info = task.info;
+  return r;
+}
+
 void EvalReport::tally()
 {
   episodes = static_cast<int>(records.size());

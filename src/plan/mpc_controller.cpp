@@ -166,8 +166,8 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
     s->lm = train::loadModel(path);
     const auto& mc = s->lm.model->config();
     s->env = envs::registry().at(s->lm.meta.env).io(s->lm.meta.config, s->lm.meta.normalizer, settings().units);
-    const std::string fits = checkModelFits(*s->env, static_cast<int>(mc.input_channels), static_cast<int>(mc.image_size),
-                                            static_cast<int>(mc.action_dim), static_cast<int>(mc.proprio_dim));
+    const std::string fits = s->env->checkModel(static_cast<int>(mc.input_channels), static_cast<int>(mc.image_size),
+                                                   static_cast<int>(mc.action_dim), static_cast<int>(mc.proprio_dim));
     if (!fits.empty())
       throw std::runtime_error(fits);
     s->lm.model->eval();

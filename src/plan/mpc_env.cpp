@@ -20,10 +20,5 @@ std::string MpcEnv::checkModel(int input_channels, int image_size, int action_di
                      imageSize(), imageSize(), proprioDim(), actionDim());
 }
 
-std::string checkModelFits(const MpcEnv& e, int input_channels, int image_size, int action_dim, int proprio_dim)
-{
-  return e.checkModel(input_channels, image_size, action_dim, proprio_dim);
-}
-
 }  // namespace plan
 }  // namespace pldm

@@ -132,14 +132,7 @@ private:
 
   pldm::eval::EpisodeRecord runTrial(const pldm::env::MazeTrial& trial)
   {
-    pldm::eval::EpisodeRecord rec;
-    {
-      const auto task = pldm::envs::mazeTask(trial);
-      rec.start = task.start;
-      rec.goal = task.goal;
-      rec.group = task.group;
-      rec.info = task.info;
-    }
+    pldm::eval::EpisodeRecord rec = pldm::eval::recordOf(pldm::envs::mazeTask(trial));
     std_srvs::Trigger clear;
     waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
     pldm::LoadLayout ll;

@@ -3,6 +3,8 @@
 /// The one report type of every evaluation: any method, any environment, the core evaluator and the ROS
 /// experiment runners alike (after OMPL's Benchmark, one results schema for every planner). Torch-free.
 
+#include "pldm/env/task_suite.h"
+
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -31,6 +33,9 @@ struct EpisodeRecord
   std::vector<std::array<float, 2>> path;          ///< true positions (recorded episodes only)
   std::vector<std::array<float, 2>> planned_path;  ///< the agent's first plan (recorded episodes, if it has one)
 };
+
+/// A record of `task` not yet run: its start, goal, group and info.
+EpisodeRecord recordOf(const env::Task& task);
 
 /// Success per group of episodes.
 struct GroupResult

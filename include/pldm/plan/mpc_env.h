@@ -83,8 +83,5 @@ public:
   virtual nlohmann::json summary() const = 0;
 };
 
-/// env.checkModel(...) (kept as a free function for callers that hold a model config).
-std::string checkModelFits(const MpcEnv& env, int input_channels, int image_size, int action_dim, int proprio_dim);
-
 }  // namespace plan
 }  // namespace pldm

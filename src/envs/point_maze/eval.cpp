@@ -1,6 +1,5 @@
 #include "pldm/envs/point_maze/eval.h"
 
-#include "pldm/common/stopwatch.h"
 #include "pldm/envs/point_maze/tasks.h"
 #include "pldm/methods/pldm/pldm_agent.h"
 #include "pldm/envs/point_maze/entry.h"
@@ -10,19 +9,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <filesystem>
 
 namespace pldm
 {
 namespace eval
 {
-namespace
-{
-using Clock = SteadyClock;
-
-}  // namespace
-
 MazeEvalConfig MazeEvalConfig::fromConfig(const ConfigNode& n, const std::string& base_dir)
 {
   namespace fs = std::filesystem;

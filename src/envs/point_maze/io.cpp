@@ -12,11 +12,6 @@ namespace pldm
 {
 namespace envs
 {
-namespace
-{
-constexpr double kMazeBodyOffset = env::kBodyOffset;  // d4rl's body offset: map = qpos + 1.2 m
-}  // namespace
-
 PointMazeMpcEnv::PointMazeMpcEnv(int image_size, double success_distance)
   : image_size_(image_size), success_distance_(success_distance)
 {
@@ -27,12 +22,12 @@ PointMazeMpcEnv::PointMazeMpcEnv(int image_size, double success_distance)
 
 Eigen::Vector2d PointMazeMpcEnv::mapToEnv(const Eigen::Vector2d& m) const
 {
-  return m - Eigen::Vector2d(kMazeBodyOffset, kMazeBodyOffset);
+  return m - Eigen::Vector2d(env::kBodyOffset, env::kBodyOffset);
 }
 
 Eigen::Vector2d PointMazeMpcEnv::envToMap(const Eigen::Vector2d& q) const
 {
-  return q + Eigen::Vector2d(kMazeBodyOffset, kMazeBodyOffset);
+  return q + Eigen::Vector2d(env::kBodyOffset, env::kBodyOffset);
 }
 
 std::string PointMazeMpcEnv::checkPosition(const Eigen::Vector2d& m) const
@@ -78,7 +73,7 @@ void PointMazeMpcEnv::modelInput(const uint8_t* obs, float* out) const
 
 nlohmann::json PointMazeMpcEnv::summary() const
 {
-  return {{"image_size", image_size_}, {"success_distance", success_distance_}, {"map_minus_qpos", kMazeBodyOffset}};
+  return {{"image_size", image_size_}, {"success_distance", success_distance_}, {"map_minus_qpos", env::kBodyOffset}};
 }
 
 }  // namespace envs

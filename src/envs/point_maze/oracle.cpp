@@ -166,14 +166,7 @@ EpisodeRecord runTrial(const env::MazeTrial& trial, const MazeEvalConfig& cfg, c
   env::BatchMatrix start(1, 4);
   start << trial.start.x(), trial.start.y(), 0.0, 0.0;
   agent.reset(start);
-  EpisodeRecord rec;
-  {
-    const auto task = envs::mazeTask(trial);
-    rec.start = task.start;
-    rec.goal = task.goal;
-    rec.group = task.group;
-    rec.info = task.info;
-  }
+  EpisodeRecord rec = recordOf(envs::mazeTask(trial));
   rec.min_distance = (agent.states().row(0).head<2>().transpose() - trial.goal).norm();
   rec.path.push_back({static_cast<float>(trial.start.x()), static_cast<float>(trial.start.y())});
 

@@ -1,7 +1,6 @@
 #include "pldm/envs/two_rooms/eval.h"
 
 #include <ATen/Parallel.h>
-#include "pldm/common/stopwatch.h"
 #include "pldm/methods/pldm/pldm_agent.h"
 #include "pldm/envs/two_rooms/entry.h"
 
@@ -17,11 +16,6 @@ namespace pldm
 {
 namespace eval
 {
-namespace
-{
-using Clock = SteadyClock;
-}  // namespace
-
 EvalConfig EvalConfig::fromConfig(const ConfigNode& n)
 {
   EvalConfig c;

@@ -136,9 +136,8 @@ std::unique_ptr<agent::Agent> makePldmAgent(const AgentRequest& r)
   const auto planner_cfg =
       plan::MppiConfig::fromConfig(r.config ? r.config->child("planner") : ConfigNode::empty("<defaults>"));
   const auto& mc = lm.model->config();
-  const std::string fits = plan::checkModelFits(*r.io, static_cast<int>(mc.input_channels),
-                                                static_cast<int>(mc.image_size), static_cast<int>(mc.action_dim),
-                                                static_cast<int>(mc.proprio_dim));
+  const std::string fits = r.io->checkModel(static_cast<int>(mc.input_channels), static_cast<int>(mc.image_size),
+                                          static_cast<int>(mc.action_dim), static_cast<int>(mc.proprio_dim));
   if (!fits.empty())
     throw std::invalid_argument(fmt::format("{}: {}", r.checkpoint, fits));
   PldmAgentOptions opts;
