@@ -82,7 +82,9 @@ target_link_libraries(pldm_runtime PUBLIC ${TORCH_LIBRARIES} fmt::fmt PRIVATE ${
 add_library(pldm_learning
   src/model/world_model.cpp
   src/model/losses.cpp
+  src/plan/costs.cpp
   src/plan/mppi_planner.cpp
+  src/plan/mpc_agent.cpp
   src/plan/mpc_env.cpp
   src/plan/mpc_controller.cpp
   src/train/checkpoint.cpp

@@ -5,7 +5,7 @@
   <arg name="sim_rate" default="$(arg rate)"/>
   <arg name="metres_per_pixel" default="0.1"/>
   <arg name="visualize" default="false"/>
-  <arg name="samples" default="300"/>
+  <arg name="num_samples" default="300"/>
   <arg name="horizon" default="40"/>
   <node pkg="pldm" type="pldm_controller" name="pldm_controller" output="screen">
     <rosparam command="load" file="$(find pldm)/config/ros/controller.yaml"/>
@@ -14,7 +14,7 @@
     <param name="sim_rate" value="$(arg sim_rate)"/>
     <param name="metres_per_pixel" value="$(arg metres_per_pixel)"/>
     <param name="visualize" value="$(arg visualize)"/>
-    <param name="samples" value="$(arg samples)"/>
+    <param name="num_samples" value="$(arg num_samples)"/>
     <param name="horizon" value="$(arg horizon)"/>
   </node>
 </launch>

@@ -3,7 +3,7 @@
        out, re-planning every 4 agent steps. checkpoint may be empty: then load one with load_checkpoint. -->
   <arg name="checkpoint" default=""/>
   <arg name="rate" default="25.0"/>
-  <arg name="samples" default="300"/>
+  <arg name="num_samples" default="300"/>
   <arg name="horizon" default="40"/>
   <arg name="visualize" default="false"/>
   <node pkg="pldm" type="pldm_controller" name="pldm_controller" output="screen">
@@ -11,7 +11,7 @@
     <param name="planner_config" value="$(find pldm)/config/ros/maze_planner.yaml"/>
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="rate" value="$(arg rate)"/>
-    <param name="samples" value="$(arg samples)"/>
+    <param name="num_samples" value="$(arg num_samples)"/>
     <param name="horizon" value="$(arg horizon)"/>
     <param name="visualize" value="$(arg visualize)"/>
   </node>

@@ -20,7 +20,7 @@
   <arg name="record" default="true"/>
   <arg name="bag" default="$(arg output)/experiment.bag"/>
   <arg name="rate" default="25.0"/>
-  <arg name="samples" default="300"/>
+  <arg name="num_samples" default="300"/>
   <arg name="horizon" default="40"/>
 
   <include file="$(find pldm)/launch/point_maze_sim.launch">
@@ -28,7 +28,7 @@
   </include>
   <include file="$(find pldm)/launch/maze_controller.launch">
     <arg name="rate" value="$(arg rate)"/>
-    <arg name="samples" value="$(arg samples)"/>
+    <arg name="num_samples" value="$(arg num_samples)"/>
     <arg name="horizon" value="$(arg horizon)"/>
   </include>
   <node pkg="pldm" type="world_model_trainer" name="world_model_trainer" output="screen"/>

@@ -11,5 +11,5 @@ max_steps: 3000
 transitions: 300000
 points:
   - {label: "K=1", x: 0, train: {model: {ensemble: 1}}}
-  - {label: "K=5, beta=0", x: 1, train: {model: {ensemble: 5}}, eval: {planner: {uncertainty_weight: 0.0}}}
-  - {label: "K=5, beta=1e-4", x: 2, train: {model: {ensemble: 5}}, eval: {planner: {uncertainty_weight: 1.0e-4}}}
+  - {label: "K=5, beta=0", x: 1, train: {model: {ensemble: 5}}, eval: {planner: {costs: [{type: goal}, {type: uncertainty, weight: 0.0}]}}}
+  - {label: "K=5, beta=1e-4", x: 2, train: {model: {ensemble: 5}}, eval: {planner: {costs: [{type: goal}, {type: uncertainty, weight: 1.0e-4}]}}}

@@ -1,21 +1,23 @@
-# pldm_controller parameters (private, ~). samples..uncertainty_weight are also dynamic_reconfigure parameters.
+# pldm_controller parameters (private, ~). The controller's knobs are named as in pldm::plan::MpcSettings::params();
+# num_samples, horizon, lambda, noise_sigma, replan_every, uncertainty_weight, warm_start, goal_tolerance and
+# latent_tolerance (its live knobs, cfg/Controller.cfg) are also dynamic_reconfigure parameters.
 rate: 10.0              # control ticks per second (one action per tick)
 sim_rate: 10.0          # the simulator's step rate: a planned action (px per step) becomes px * m/px * sim_rate m/s
 metres_per_pixel: 0.1   # must equal the simulator's
-samples: 300            # MPPI samples
+num_samples: 300        # MPPI samples
 horizon: 40             # planning horizon, steps
 lambda: 0.005           # MPPI temperature
 noise_sigma: 5.0        # sampling noise variance (normalised action units)
 replan_every: 1         # ticks between re-plans
 uncertainty_weight: 0.0 # ensemble uncertainty cost (beta)
 warm_start: shift       # shift | reference | none
-planner_config: ""      # optional YAML with a planner: section for the remaining MppiConfig keys
+planner_config: ""      # optional YAML whose planner: section is the base these knobs override
 goal_tolerance: 0.1414  # metres: goal reached when the probe puts the robot this close (sqrt(2) px)
 latent_tolerance: 0.05  # without a probe: goal reached below this latent goal cost
 stop_when_reached: false  # true: clear the goal once reached; false: keep holding it (as pldm_eval)
 observation_timeout: 1.0  # seconds; older observations are not acted on
 visualize: false        # publish ~rollouts (sampled rollouts through the probe)
-visualize_samples: 16
+visualize_samples: 16   # rollouts decoded per re-plan while visualize is on
 threads: 1              # torch threads
 render_service: /two_rooms_sim/render_observation
 map_frame: map

@@ -30,6 +30,9 @@ void collectUnknown(const YAML::Node& node, const std::string& prefix, const std
       unknown.push_back(full);
     else if (kv.second.IsMap())
       collectUnknown(kv.second, full, read, unknown);
+    else if (kv.second.IsSequence())
+      for (size_t i = 0; i < kv.second.size(); ++i)
+        collectUnknown(kv.second[i], fmt::format("{}[{}]", full, i), read, unknown);
   }
 }
 }  // namespace
@@ -112,6 +115,24 @@ ConfigNode ConfigNode::child(const std::string& key) const
   if (!v.IsMap())
     fail(key, fmt::format("must be a mapping, got `{}`", describe(v)));
   return ConfigNode(state_, v, path(key));
+}
+
+std::vector<ConfigNode> ConfigNode::children(const std::string& key) const
+{
+  YAML::Node v = lookup(key);
+  std::vector<ConfigNode> out;
+  if (!v || v.IsNull())
+    return out;
+  if (!v.IsSequence())
+    fail(key, fmt::format("must be a list of mappings, got `{}`", describe(v)));
+  for (size_t i = 0; i < v.size(); ++i)
+  {
+    const std::string name = fmt::format("{}[{}]", key, i);
+    if (!v[i].IsMap())
+      fail(name, fmt::format("must be a mapping, got `{}`", describe(v[i])));
+    out.push_back(ConfigNode(state_, v[i], path(name)));
+  }
+  return out;
 }
 
 double ConfigNode::getDouble(const std::string& key, double def, double lo, double hi) const

@@ -20,22 +20,38 @@ namespace
 {
 constexpr uint64_t kNever = ~0ULL;
 
-MppiConfig plannerConfig(const MpcSettings& s)
+/// Sets the weight of every `uncertainty` term of `costs` to `w`, adding one when there is none and w > 0.
+void setUncertaintyWeight(std::vector<nlohmann::json>& costs, double w)
 {
-  MppiConfig c;
-  if (!s.planner_config.empty())
+  bool found = false;
+  for (auto& c : costs)
+    if (c.value("type", "") == "uncertainty")
+    {
+      c["weight"] = w;
+      found = true;
+    }
+  if (!found && w > 0.0)
   {
-    ConfigNode root = ConfigNode::loadFile(s.planner_config);
-    c = MppiConfig::fromConfig(root.child("planner"));
+    UncertaintyCostSettings u;
+    u.weight = w;
+    costs.push_back(UncertaintyCost(u).toJson());
   }
-  c.num_samples = s.num_samples;
-  c.max_horizon = s.horizon;
-  c.lambda = s.lambda;
-  c.noise_sigma = s.noise_sigma;
-  c.uncertainty_weight = s.uncertainty_weight;
-  c.warm_start = s.warm_start;
-  c.seed = s.seed;
-  return c;
+}
+
+/// Empty if `s` is valid and resolves to valid planner settings (stored in `out`), else why not.
+std::string resolve(const MpcSettings& s, MppiConfig* out)
+{
+  if (auto why = s.check(); !why.empty())
+    return why;
+  try
+  {
+    *out = plannerConfig(s);
+  }
+  catch (const std::exception& e)
+  {
+    return e.what();
+  }
+  return out->check();
 }
 
 std::vector<std::array<float, 2>> toPath(const torch::Tensor& px)
@@ -49,35 +65,67 @@ std::vector<std::array<float, 2>> toPath(const torch::Tensor& px)
 }
 }  // namespace
 
+const Params<MpcSettings>& MpcSettings::params()
+{
+  using S = MpcSettings;
+  const auto& mppi = MppiConfig::params();
+  const auto& weight = UncertaintyCostSettings::params().at("weight");
+  static const auto table =
+      Params<S>()
+          .nest(&S::planner, mppi, "num_samples", ParamValue(int64_t(300)))
+          .add("horizon", &S::horizon, 40, 1, 1000, "planning horizon, steps (the planner's max_horizon)")
+          .live()
+          .nest(&S::planner, mppi, "lambda", ParamValue(0.005))
+          .nest(&S::planner, mppi, "noise_sigma", ParamValue(5.0))
+          .add("replan_every", &S::replan_every, 1, 1, 1000,
+               "control ticks between re-plans; the plan's next action is executed in between")
+          .live()
+          .add("uncertainty_weight", &S::uncertainty_weight, 0.0, weight.lo, weight.hi,
+               "weight of the planner's uncertainty cost term (beta); above 0 adds the term if the planner has none")
+          .live()
+          .nest(&S::planner, mppi, "warm_start", ParamValue(std::string("shift")))
+          .add("goal_tolerance", &S::goal_tolerance_m, 0.0, 0.0, 100.0,
+               "goal reached when the probe puts the robot this close, m; 0 = the environment's success distance")
+          .live()
+          .add("latent_tolerance", &S::latent_tolerance, 0.05, 1e-9, 1e6,
+               "without a probe: goal reached when the latent goal cost falls below this")
+          .live()
+          .add("visualize_samples", &S::visualize_samples, 0, 0, 1000,
+               "sampled rollouts decoded through the probe per re-plan (0 = none)")
+          .nest(&S::planner, mppi, "seed", ParamValue(int64_t(0)))
+          .add("planner_config", &S::planner_config, "", {},
+               "optional YAML whose planner: section is the base of the planner settings these knobs override");
+  return table;
+}
+
 std::string MpcSettings::check() const
 {
-  if (num_samples < 1 || num_samples > 100000)
-    return fmt::format("samples must be in [1, 100000], got {}", num_samples);
-  if (horizon < 1 || horizon > 1000)
-    return fmt::format("horizon must be in [1, 1000], got {}", horizon);
-  if (!std::isfinite(lambda) || lambda <= 0.0)
-    return fmt::format("lambda must be a positive number, got {}", lambda);
-  if (!std::isfinite(noise_sigma) || noise_sigma <= 0.0)
-    return fmt::format("noise_sigma must be a positive number, got {}", noise_sigma);
-  if (replan_every < 1)
-    return fmt::format("replan_every must be at least 1, got {}", replan_every);
-  if (!std::isfinite(uncertainty_weight) || uncertainty_weight < 0.0)
-    return fmt::format("uncertainty_weight must be a non-negative number, got {}", uncertainty_weight);
-  if (warm_start != "shift" && warm_start != "reference" && warm_start != "none")
-    return fmt::format("warm_start must be shift, reference or none, got `{}`", warm_start);
-  if (!std::isfinite(goal_tolerance_m) || goal_tolerance_m < 0.0)
-    return fmt::format("goal_tolerance must be a non-negative number (0 = the env's), got {}", goal_tolerance_m);
+  if (auto why = params().check(*this); !why.empty())
+    return why;
   if (!std::isfinite(units.metres_per_pixel) || units.metres_per_pixel <= 0.0 || !std::isfinite(units.sim_rate) ||
       units.sim_rate <= 0.0)
     return fmt::format("metres_per_pixel ({}) and sim_rate ({}) must be positive numbers", units.metres_per_pixel,
                        units.sim_rate);
-  if (!std::isfinite(latent_tolerance) || latent_tolerance <= 0.0)
-    return fmt::format("latent_tolerance must be a positive number, got {}", latent_tolerance);
-  if (visualize_samples < 0 || visualize_samples > 1000)
-    return fmt::format("visualize_samples must be in [0, 1000], got {}", visualize_samples);
   if (!planner_config.empty() && !std::filesystem::exists(planner_config))
     return fmt::format("planner_config {}: no such file", planner_config);
   return "";
+}
+
+MppiConfig plannerConfig(const MpcSettings& s)
+{
+  MppiConfig c = s.planner;
+  if (!s.planner_config.empty())
+  {
+    const ConfigNode root = ConfigNode::loadFile(s.planner_config);
+    c = MppiConfig::fromConfig(root.child("planner"));
+    // The controller's planner knobs (the table's rows MppiConfig also has) override the file.
+    for (const auto& p : MpcSettings::params().all())
+      if (const auto* q = MppiConfig::params().find(p.name))
+        q->set(c, p.get(s));
+  }
+  c.max_horizon = s.horizon;
+  setUncertaintyWeight(c.costs, s.uncertainty_weight);
+  return c;
 }
 
 std::string toString(MpcMode m)
@@ -136,9 +184,10 @@ struct MpcController::Session
 
 MpcController::MpcController(const MpcSettings& settings) : settings_(settings)
 {
-  const std::string why = settings.check();
-  if (!why.empty())
+  MppiConfig pc;
+  if (const std::string why = resolve(settings, &pc); !why.empty())
     throw std::invalid_argument("MpcController: " + why);
+  planner_config_ = std::make_shared<const MppiConfig>(std::move(pc));
 }
 
 MpcController::~MpcController() = default;
@@ -298,20 +347,14 @@ void MpcController::clearGoal()
 MpcResult MpcController::updateSettings(const MpcSettings& settings)
 {
   MpcResult r;
-  r.message = settings.check();
+  MppiConfig pc;
+  r.message = resolve(settings, &pc);
   if (!r.message.empty())
     return r;
-  try
-  {
-    plannerConfig(settings);  // the planner_config file must parse
-  }
-  catch (const std::exception& e)
-  {
-    r.message = e.what();
-    return r;
-  }
+  auto resolved = std::make_shared<const MppiConfig>(std::move(pc));
   std::lock_guard<std::mutex> lock(mutex_);
   settings_ = settings;
+  planner_config_ = std::move(resolved);
   ++settings_version_;
   r.success = true;
   r.message = "settings applied";
@@ -329,16 +372,18 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector
   MpcOutput out;
   std::shared_ptr<Session> s;
   MpcSettings st;
+  std::shared_ptr<const MppiConfig> pc;
   uint64_t sv = 0;
   Target tg;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     s = session_;
     st = settings_;
+    pc = planner_config_;
     sv = settings_version_;
     tg = target_;
   }
-  out.samples = st.num_samples;
+  out.samples = st.planner.num_samples;
   out.horizon = st.horizon;
   if (!s)
   {
@@ -368,13 +413,19 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector
   {
     std::lock_guard<std::mutex> lock(s->mutex);
     torch::NoGradGuard ng;
-    if (!s->planner || s->settings_version != sv)
+    if (!s->planner)
     {
-      s->planner = std::make_unique<MppiPlanner>(s->lm.model, s->lm.meta.normalizer, plannerConfig(st));
-      s->planner->setRecordSamples(s->probe ? st.visualize_samples : 0);
+      // Built once per loaded model; later settings are applied by configure() below.
+      s->planner = std::make_unique<MppiPlanner>(s->lm.model, s->lm.meta.normalizer, *pc);
       s->settings_version = sv;
       s->mode_version = s->target_version = kNever;
     }
+    else if (s->settings_version != sv)
+    {
+      s->planner->configure(*pc);  // keeps the warm start, the targets and the random streams
+      s->settings_version = sv;
+    }
+    s->planner->setRecordSamples(s->probe ? st.visualize_samples : 0);
     if (s->mode_version != tg.mode_version)
     {
       s->planner->reset(1);
@@ -443,7 +494,7 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector
   {
     std::string what = e.what();
     out = MpcOutput();
-    out.samples = st.num_samples;
+    out.samples = st.planner.num_samples;
     out.horizon = st.horizon;
     out.error = fmt::format("control tick failed: {}", what.substr(0, what.find('\n')));
     return out;

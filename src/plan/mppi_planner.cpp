@@ -17,83 +17,108 @@ namespace
 using Clock = SteadyClock;
 }  // namespace
 
-torch::Tensor GoalCost::stepCost(int, const torch::Tensor& z, const CostContext& ctx) const
+WorldModelDynamics::WorldModelDynamics(model::WorldModel model) : model_(std::move(model))
 {
-  const auto diff = z - ctx.goal.unsqueeze(0).unsqueeze(2);  // [K, N, S, D]
-  const auto per_member = l2_ ? diff.pow(2).sum(-1).sqrt() : diff.pow(2).mean(-1);
-  return saturate(per_member, saturation_).mean(0);
+  if (!model_)
+    throw std::invalid_argument("WorldModelDynamics: null world model");
+  model_->eval();
 }
 
-torch::Tensor UncertaintyCost::stepCost(int t, const torch::Tensor& z, const CostContext&) const
+const Params<MppiConfig>& MppiConfig::params()
 {
-  if (z.size(0) < 2)
-    return torch::zeros({z.size(1), z.size(2)}, z.options());
-  // Two passes by hand: torch's var over the leading (member) dim takes a slow generic reduction on CPU, which
-  // more than doubled a K = 5 re-plan (209 -> 474 ms, docs/envs/point_maze.md); this costs ~K elementwise passes.
-  const auto centred = z - z.mean(0, /*keepdim=*/true);
-  return std::pow(gamma_, t) * centred.pow(2).mean(0).sum(-1);
-}
-
-torch::Tensor AvoidCost::stepCost(int, const torch::Tensor& z, const CostContext& ctx) const
-{
-  return -(z - ctx.avoid.unsqueeze(0).unsqueeze(2)).pow(2).mean(-1).mean(0);
+  using C = MppiConfig;
+  static const auto table =
+      Params<C>()
+          .add("num_samples", &C::num_samples, 500, 1, 100000, "MPPI samples per plan")
+          .live()
+          .add("noise_sigma", &C::noise_sigma, 5.0, 1e-8, 1e4,
+               "sampling noise VARIANCE (std = sqrt), normalised action units, as in the reference")
+          .live()
+          .add("lambda", &C::lambda, 0.005, 1e-8, 1e4, "MPPI temperature")
+          .live()
+          .add("noise_correlation", &C::noise_correlation, 0.0, 0.0, 0.999,
+               "AR(1) correlation of the noise over the horizon, eps_t = rho eps_t-1 + sqrt(1 - rho^2) w_t (each "
+               "step keeps variance noise_sigma, samples travel further); 0 = the reference's white noise")
+          .live()
+          .add("iterations", &C::iterations, 1, 1, 1000, "MPPI updates per plan (reference: exactly one)")
+          .live()
+          .add("max_horizon", &C::max_horizon, 96, 1, 10000, "longest planning horizon, steps")
+          .live()
+          .add("min_step", &C::min_step, 0.0, 0.0, 1e4, "smallest action norm, normalised action units")
+          .live()
+          .add("max_step", &C::max_step, 2.45, 1e-6, 1e4, "largest action norm, normalised action units")
+          .live()
+          .add("init_random_rows", &C::init_random_rows, 15, 0, 10000,
+               "reference: the first plan's nominal starts with this many rows ~ N(0, Sigma), the rest 0")
+          .add("warm_start", &C::warm_start, "reference", {"reference", "shift", "none"},
+               "reference: keep the nominal between calls and shift it only when the horizon shrinks (the "
+               "reference's quirk); shift: drop the executed steps every call; none: start from zeros every call")
+          .live()
+          .add("seed", &C::seed, 0, 0, std::numeric_limits<int64_t>::max(),
+               "the planner's random streams (one per environment)");
+  return table;
 }
 
 MppiConfig MppiConfig::fromConfig(const ConfigNode& n)
 {
+  // Knobs that became cost-term settings: say where they went rather than "unknown key".
+  for (const char* old : {"goal_weight", "goal_l2", "goal_reduction", "goal_saturation", "uncertainty_weight",
+                          "uncertainty_gamma", "avoid_weight"})
+    if (n.has(old))
+      n.fail(old, "is now a setting of a cost term: planner.costs: [{type: goal, weight: 1, l2: false, reduction: "
+                  "sum, saturation: 0}, {type: uncertainty, weight: 1.0e-4, gamma: 0.9}, {type: avoid}] "
+                  "(docs/evaluation.md)");
   MppiConfig c;
-  c.num_samples = static_cast<int>(n.getInt("num_samples", c.num_samples, 1, 100000));
-  c.noise_sigma = n.getDouble("noise_sigma", c.noise_sigma, 1e-8, 1e4);
-  c.lambda = n.getDouble("lambda", c.lambda, 1e-8, 1e4);
-  c.noise_correlation = n.getDouble("noise_correlation", c.noise_correlation, 0.0, 0.999);
-  c.iterations = static_cast<int>(n.getInt("iterations", c.iterations, 1, 1000));
-  c.max_horizon = static_cast<int>(n.getInt("max_horizon", c.max_horizon, 1, 10000));
-  c.min_step = n.getDouble("min_step", c.min_step, 0.0, 1e4);
-  c.max_step = n.getDouble("max_step", c.max_step, 1e-6, 1e4);
+  params().read(n, c);
   if (c.min_step > c.max_step)
     n.fail("min_step", fmt::format("= {} exceeds max_step = {}", c.min_step, c.max_step));
-  c.init_random_rows = static_cast<int>(n.getInt("init_random_rows", c.init_random_rows, 0, 10000));
-  c.warm_start = n.getEnum("warm_start", c.warm_start, {"reference", "shift", "none"});
-  c.goal_l2 = n.getBool("goal_l2", c.goal_l2);
-  c.goal_reduction = n.getEnum("goal_reduction", c.goal_reduction, {"sum", "min"});
-  c.goal_saturation = n.getDouble("goal_saturation", c.goal_saturation, 0.0, 1e6);
-  c.goal_weight = n.getDouble("goal_weight", c.goal_weight, 0.0, 1e6);
-  c.uncertainty_weight = n.getDouble("uncertainty_weight", c.uncertainty_weight, 0.0, 1e6);
-  c.uncertainty_gamma = n.getDouble("uncertainty_gamma", c.uncertainty_gamma, 0.0, 1.0);
-  c.avoid_weight = n.getDouble("avoid_weight", c.avoid_weight, 0.0, 1e6);
-  c.seed = static_cast<uint64_t>(n.getInt("seed", 0, 0, std::numeric_limits<int64_t>::max()));
+  if (n.has("costs"))
+  {
+    c.costs.clear();
+    for (const auto& entry : n.children("costs"))
+      c.costs.push_back(makeCost(entry)->toJson());
+    if (c.costs.empty())
+      n.fail("costs", "is empty: list at least a goal or an avoid term");
+  }
   return c;
 }
 
 nlohmann::json MppiConfig::toJson() const
 {
-  return {{"num_samples", num_samples},
-          {"noise_sigma", noise_sigma},
-          {"lambda", lambda},
-          {"noise_correlation", noise_correlation},
-          {"iterations", iterations},
-          {"max_horizon", max_horizon},
-          {"min_step", min_step},
-          {"max_step", max_step},
-          {"init_random_rows", init_random_rows},
-          {"warm_start", warm_start},
-          {"goal_l2", goal_l2},
-          {"goal_reduction", goal_reduction},
-          {"goal_saturation", goal_saturation},
-          {"goal_weight", goal_weight},
-          {"uncertainty_weight", uncertainty_weight},
-          {"uncertainty_gamma", uncertainty_gamma},
-          {"avoid_weight", avoid_weight},
-          {"seed", seed}};
+  auto j = params().toJson(*this);
+  j["costs"] = costs;
+  return j;
+}
+
+std::string MppiConfig::check() const
+{
+  if (auto why = params().check(*this); !why.empty())
+    return why;
+  if (min_step > max_step)
+    return fmt::format("min_step = {} exceeds max_step = {}", min_step, max_step);
+  try
+  {
+    makeCosts(costs);
+  }
+  catch (const std::exception& e)
+  {
+    return e.what();
+  }
+  return "";
 }
 
 MppiPlanner::MppiPlanner(model::WorldModel model, const data::Normalizer& normalizer, const MppiConfig& config)
-  : model_(std::move(model)), cfg_(config)
+  : MppiPlanner(std::make_shared<WorldModelDynamics>(std::move(model)), normalizer, config)
 {
-  if (!model_)
-    throw std::invalid_argument("MppiPlanner: null world model");
-  model_->eval();
-  const int a = model_->config().action_dim;
+}
+
+MppiPlanner::MppiPlanner(std::shared_ptr<Dynamics> dynamics, const data::Normalizer& normalizer,
+                         const MppiConfig& config)
+  : dyn_(std::move(dynamics))
+{
+  if (!dyn_)
+    throw std::invalid_argument("MppiPlanner: null dynamics");
+  const int a = dyn_->actionDim();
   action_mean_ = torch::zeros({a});
   action_std_ = torch::ones({a});
   normalizer.checkDims(-1, a, "MppiPlanner");
@@ -102,21 +127,16 @@ MppiPlanner::MppiPlanner(model::WorldModel model, const data::Normalizer& normal
     action_mean_[k] = normalizer.actionMean(k);
     action_std_[k] = normalizer.actionStd(k);
   }
-  auto goal = std::make_unique<GoalCost>(
-      cfg_.goal_l2, cfg_.goal_reduction == "min" ? HorizonReduction::kMin : HorizonReduction::kSum,
-      cfg_.goal_saturation);
-  goal->weight = cfg_.goal_weight;
-  costs_.push_back(std::move(goal));
-  if (cfg_.uncertainty_weight > 0.0)
-  {
-    auto u = std::make_unique<UncertaintyCost>(cfg_.uncertainty_gamma);
-    u->weight = cfg_.uncertainty_weight;
-    costs_.push_back(std::move(u));
-  }
-  auto avoid = std::make_unique<AvoidCost>();
-  avoid->weight = cfg_.avoid_weight;
-  costs_.push_back(std::move(avoid));
+  configure(config);
   reset(1);
+}
+
+void MppiPlanner::configure(const MppiConfig& config)
+{
+  if (auto why = config.check(); !why.empty())
+    throw std::invalid_argument("MppiPlanner: " + why);
+  costs_ = makeCosts(config.costs);
+  cfg_ = config;
 }
 
 void MppiPlanner::reset(int num_envs)
@@ -133,27 +153,29 @@ void MppiPlanner::reset(int num_envs)
   seedStreams(ids);
 }
 
+torch::Tensor MppiPlanner::setTarget(const torch::Tensor& t, const char* what) const
+{
+  if (!t.defined())
+    return torch::Tensor();
+  if (t.size(0) != num_envs_)
+    throw std::invalid_argument(fmt::format("{}: {} targets for {} environments", what, t.size(0), num_envs_));
+  if (t[0].numel() != dyn_->stateNumel())
+    throw std::invalid_argument(fmt::format("{}: a target state has {} values, the {}'s has {}", what, t[0].numel(),
+                                            dyn_->name(), dyn_->stateNumel()));
+  if (!torch::isfinite(t).all().item<bool>())
+    throw std::invalid_argument(fmt::format("{}: the target state is not finite", what));
+  // Only the leading costDims() values enter a cost (Dynamics::costDims).
+  return t.reshape({num_envs_, -1}).narrow(1, 0, dyn_->costDims()).contiguous().detach();
+}
+
 void MppiPlanner::setGoal(const torch::Tensor& goal)
 {
-  if (goal.defined() && goal.size(0) != num_envs_)
-    throw std::invalid_argument(fmt::format("setGoal: {} goals for {} environments", goal.size(0), num_envs_));
-  if (goal.defined() && goal[0].numel() != model_->latentNumel())
-    throw std::invalid_argument(fmt::format("setGoal: a goal latent has {} values, the model's has {}",
-                                            goal[0].numel(), model_->latentNumel()));
-  if (goal.defined() && !torch::isfinite(goal).all().item<bool>())
-    throw std::invalid_argument("setGoal: the goal latent is not finite");
-  // Only the leading costDims() values enter a cost (WorldModel::costDims).
-  ctx_.goal = goal.defined() ? goal.reshape({num_envs_, -1}).narrow(1, 0, model_->costDims()).contiguous().detach()
-                             : torch::Tensor();
+  ctx_.goal = setTarget(goal, "setGoal");
 }
 
 void MppiPlanner::setAvoid(const torch::Tensor& avoid)
 {
-  if (avoid.defined() && (avoid.size(0) != num_envs_ || avoid[0].numel() != model_->latentNumel()))
-    throw std::invalid_argument("setAvoid: expected one latent per environment");
-  ctx_.avoid = avoid.defined()
-                   ? avoid.reshape({num_envs_, -1}).narrow(1, 0, model_->costDims()).contiguous().detach()
-                   : torch::Tensor();
+  ctx_.avoid = setTarget(avoid, "setAvoid");
 }
 
 torch::Tensor MppiPlanner::bound(const torch::Tensor& a) const
@@ -165,7 +187,7 @@ torch::Tensor MppiPlanner::bound(const torch::Tensor& a) const
 
 void MppiPlanner::resizeNominal(int horizon, int executed_steps)
 {
-  const int a = model_->config().action_dim;
+  const int a = dyn_->actionDim();
   const double std = std::sqrt(cfg_.noise_sigma);
   if (!nominal_.defined() || cfg_.warm_start == "none")
   {
@@ -233,7 +255,7 @@ void MppiPlanner::seedStreams(const std::vector<uint64_t>& ids)
 
 torch::Tensor MppiPlanner::sampleNoise(int s, int h)
 {
-  const int a = model_->config().action_dim;
+  const int a = dyn_->actionDim();
   auto eps = torch::empty({num_envs_, s, h, a});
   for (int i = 0; i < num_envs_; ++i)
     eps[i].copy_(torch::randn({s, h, a}, gens_[static_cast<size_t>(i)]));
@@ -247,120 +269,162 @@ torch::Tensor MppiPlanner::sampleNoise(int s, int h)
   return eps;
 }
 
+void MppiPlanner::checkInputs(const torch::Tensor& z0, int horizon) const
+{
+  if (horizon <= 0)
+    throw std::invalid_argument(fmt::format("MppiPlanner::plan: horizon must be positive, got {}", horizon));
+  if (!z0.defined() || z0.size(0) != num_envs_)
+    throw std::invalid_argument(fmt::format("MppiPlanner::plan: expected {} current states, got {}", num_envs_,
+                                            z0.defined() ? z0.size(0) : 0));
+  if (z0[0].numel() != dyn_->stateNumel())
+    throw std::invalid_argument(fmt::format("MppiPlanner::plan: a state has {} values, the {}'s has {}",
+                                            z0[0].numel(), dyn_->name(), dyn_->stateNumel()));
+  if (!torch::isfinite(z0).all().item<bool>())
+    throw std::invalid_argument("MppiPlanner::plan: the current state is not finite (NaN observation?)");
+  bool any_objective = false;
+  for (const auto& c : costs_)
+    any_objective = any_objective || (c->weight() != 0.0 && c->active(ctx_) && c->objective());
+  if (!any_objective)
+    throw std::logic_error("MppiPlanner::plan: no goal or avoid target is set (or its cost term has weight 0)");
+}
+
+MppiPlanner::Dims MppiPlanner::dimsFor(int horizon) const
+{
+  Dims d;
+  // An action-chunked predictor consumes c actions per call: plan a whole number of chunks (the steps past the
+  // requested horizon are never executed before the next re-plan).
+  d.C = dyn_->actionChunk();
+  d.H = (std::min(horizon, cfg_.max_horizon) + d.C - 1) / d.C * d.C;
+  d.N = num_envs_;
+  d.S = cfg_.num_samples;
+  d.A = dyn_->actionDim();
+  d.K = dyn_->ensembleSize();
+  d.D = dyn_->stateNumel();
+  d.Dc = dyn_->costDims();
+  return d;
+}
+
+torch::Tensor MppiPlanner::rolloutCost(const torch::Tensor& z0, const torch::Tensor& v, const Dims& d)
+{
+  const auto t0 = Clock::now();
+  auto cost = torch::zeros({d.N, d.S});
+  // Running minima of the kMin terms (one per term, in costs_ order; undefined for kSum terms).
+  std::vector<torch::Tensor> minima(costs_.size());
+  std::vector<torch::Tensor> z(static_cast<size_t>(d.K), z0);
+  std::vector<torch::Tensor> step(static_cast<size_t>(d.K));
+  const auto v_flat = v.reshape({d.N * d.S, d.H, d.A});
+  double cost_ms = 0.0;
+  for (int t = 0; t < d.H; t += d.C)
+  {
+    // One predict() per chunk: [N*S, C, A] -> [N*S, C*A], oldest action first (as rollout()).
+    const auto a_t = d.C == 1 ? v_flat.select(1, t) : v_flat.narrow(1, t, d.C).reshape({d.N * d.S, d.C * d.A});
+    for (int k = 0; k < d.K; ++k)
+    {
+      z[static_cast<size_t>(k)] = dyn_->predict(k, z[static_cast<size_t>(k)], a_t);
+      step[static_cast<size_t>(k)] = z[static_cast<size_t>(k)].reshape({d.N, d.S, d.D}).narrow(2, 0, d.Dc);
+    }
+    const auto tc = Clock::now();
+    const auto zs = d.K == 1 ? step[0].unsqueeze(0) : torch::stack(step, 0);  // [K, N, S, Dc]
+    // A chunk's state stands for its C steps, so per-step sums (the goal cost) keep their scale.
+    for (size_t i = 0; i < costs_.size(); ++i)
+    {
+      const auto& c = costs_[i];
+      if (c->weight() == 0.0 || !c->active(ctx_))
+        continue;
+      const auto sc = c->stepCost(t + d.C, zs, ctx_);
+      if (c->reduction() == HorizonReduction::kSum)
+        cost += (c->weight() * d.C) * sc;
+      else
+        minima[i] = minima[i].defined() ? torch::minimum(minima[i], sc) : sc;
+    }
+    cost_ms += msSince(tc);
+  }
+  for (size_t i = 0; i < costs_.size(); ++i)
+    if (minima[i].defined())
+      cost += (costs_[i]->weight() * d.H) * minima[i];
+  timing_.rollout_ms += msSince(t0) - cost_ms;
+  timing_.cost_ms += cost_ms;
+  return cost;
+}
+
+void MppiPlanner::updateNominal(torch::Tensor cost, const torch::Tensor& eps, const Dims& d)
+{
+  const auto t0 = Clock::now();
+  // Control cost lambda * sum_t U_t^T Sigma^-1 eps_t, then the MPPI weighted update of the nominal.
+  cost += cfg_.lambda * (nominal_.unsqueeze(1) * eps).sum({2, 3}) / cfg_.noise_sigma;
+  const auto beta = std::get<0>(cost.min(1, true));
+  const auto w = torch::softmax(-(cost - beta) / cfg_.lambda, 1);  // [N, S]
+  nominal_ = nominal_ + (w.view({d.N, d.S, 1, 1}) * eps).sum(1);
+  timing_.update_ms += msSince(t0);
+}
+
+torch::Tensor MppiPlanner::rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions)
+{
+  const int64_t c = dyn_->actionChunk(), T = actions.size(0);
+  if (T % c != 0)
+    throw std::invalid_argument(fmt::format("MppiPlanner::rollout: {} actions is not a multiple of the action chunk "
+                                            "{}", T, c));
+  std::vector<torch::Tensor> out;
+  out.reserve(static_cast<size_t>(T / c) + 1);
+  out.push_back(z0);
+  for (int64_t t = 0; t < T; t += c)
+  {
+    // [c, N, A] -> [N, c * A], oldest action first (as rolloutCost lays out a chunk).
+    const auto a = c == 1 ? actions[t] : actions.narrow(0, t, c).transpose(0, 1).reshape({actions.size(1), -1});
+    out.push_back(dyn_->predict(k, out.back(), a));
+  }
+  return torch::stack(out, 0);
+}
+
+Plan MppiPlanner::nominalPlan(const torch::Tensor& z0, const Dims& d)
+{
+  const auto t0 = Clock::now();
+  Plan out;
+  out.actions_normalized = bound(nominal_);
+  out.actions = out.actions_normalized * action_std_ + action_mean_;
+  // The nominal plan's predicted path (member 0), for probes and visualisation.
+  std::vector<int64_t> env_shape = {d.N};
+  for (auto s : dyn_->stateShape())
+    env_shape.push_back(s);
+  const auto r = rollout(0, z0.reshape(env_shape), out.actions_normalized.transpose(0, 1).contiguous());
+  out.latents = r.reshape({d.H / d.C + 1, d.N, d.D}).transpose(0, 1);
+  for (const auto& c : costs_)
+    if (const auto* goal = dynamic_cast<const GoalCost*>(c.get()); goal && ctx_.goal.defined())
+    {
+      out.cost = goal->pathCost(out.latents.narrow(1, 1, d.H / d.C).narrow(2, 0, d.Dc), ctx_.goal, d.C);
+      break;
+    }
+  timing_.rollout_ms += msSince(t0);
+  return out;
+}
+
 Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_steps)
 {
   torch::NoGradGuard ng;
   const auto t_total = Clock::now();
   timing_ = PlannerTiming();
-  if (horizon <= 0)
-    throw std::invalid_argument(fmt::format("MppiPlanner::plan: horizon must be positive, got {}", horizon));
-  if (!z0_in.defined() || z0_in.size(0) != num_envs_)
-    throw std::invalid_argument(fmt::format("MppiPlanner::plan: expected {} current latents, got {}", num_envs_,
-                                            z0_in.defined() ? z0_in.size(0) : 0));
-  const auto latent_shape = model_->latentShape();
-  if (z0_in[0].numel() != model_->latentNumel())
-    throw std::invalid_argument(fmt::format("MppiPlanner::plan: a latent has {} values, the model's has {}",
-                                            z0_in[0].numel(), model_->latentNumel()));
-  if (!torch::isfinite(z0_in).all().item<bool>())
-    throw std::invalid_argument("MppiPlanner::plan: the current latent is not finite (NaN observation?)");
-  bool any_active = false;
-  for (const auto& c : costs_)
-    any_active = any_active || (c->weight != 0.0 && c->active(ctx_) && c->name() != "uncertainty");
-  if (!any_active)
-    throw std::logic_error("MppiPlanner::plan: no goal or avoid target is set");
-
-  // An action-chunked predictor consumes c actions per call: plan a whole number of chunks (the steps past the
-  // requested horizon are never executed before the next re-plan).
-  const int C = model_->actionChunk();
-  const int H = (std::min(horizon, cfg_.max_horizon) + C - 1) / C * C;
-  const int N = num_envs_, S = cfg_.num_samples, A = model_->config().action_dim;
-  const int K = model_->ensembleSize();
-  const int64_t D = model_->latentNumel();
-  const int64_t Dc = model_->costDims();
-  resizeNominal(H, executed_steps);
-
-  std::vector<int64_t> flat_shape = {static_cast<int64_t>(N) * S};
-  for (auto d : latent_shape)
-    flat_shape.push_back(d);
-  const auto z0 = z0_in.reshape({N, 1, D}).expand({N, S, D}).reshape(flat_shape);
+  checkInputs(z0_in, horizon);
+  const Dims d = dimsFor(horizon);
+  resizeNominal(d.H, executed_steps);
+  std::vector<int64_t> flat_shape = {static_cast<int64_t>(d.N) * d.S};
+  for (auto s : dyn_->stateShape())
+    flat_shape.push_back(s);
+  const auto z0 = z0_in.reshape({d.N, 1, d.D}).expand({d.N, d.S, d.D}).reshape(flat_shape);
 
   torch::Tensor recorded;
   for (int it = 0; it < cfg_.iterations; ++it)
   {
-    auto t0 = Clock::now();
-    auto eps = sampleNoise(S, H);
+    const auto ts = Clock::now();
+    auto eps = sampleNoise(d.S, d.H);
     const auto v = bound(nominal_.unsqueeze(1) + eps);  // [N, S, H, A]
     if (record_samples_ > 0 && it == cfg_.iterations - 1)
-      recorded = v.narrow(1, 0, std::min(record_samples_, S)).clone();
-    eps = v - nominal_.unsqueeze(1);                   // the noise actually applied, after bounding
-    auto cost = torch::zeros({N, S});
-    // Running minima of the kMin terms (one per term, in costs_ order; undefined for kSum terms).
-    std::vector<torch::Tensor> minima(costs_.size());
-    std::vector<torch::Tensor> z(static_cast<size_t>(K), z0);
-    std::vector<torch::Tensor> step(static_cast<size_t>(K));
-    const auto v_flat = v.reshape({N * S, H, A});
-    double cost_ms = 0.0;
-    for (int t = 0; t < H; t += C)
-    {
-      // One predictor call per chunk: [N*S, C, A] -> [N*S, C*A], oldest action first (as WorldModel::rollout).
-      const auto a_t = C == 1 ? v_flat.select(1, t) : v_flat.narrow(1, t, C).reshape({N * S, C * A});
-      for (int k = 0; k < K; ++k)
-      {
-        z[static_cast<size_t>(k)] = model_->predict(k, z[static_cast<size_t>(k)], a_t);
-        step[static_cast<size_t>(k)] = z[static_cast<size_t>(k)].reshape({N, S, D}).narrow(2, 0, Dc);
-      }
-      const auto tc = Clock::now();
-      const auto zs = K == 1 ? step[0].unsqueeze(0) : torch::stack(step, 0);  // [K, N, S, D]
-      // A chunk's latent stands for its C steps, so per-step sums (the goal cost) keep their scale.
-      for (size_t i = 0; i < costs_.size(); ++i)
-      {
-        const auto& c = costs_[i];
-        if (c->weight == 0.0 || !c->active(ctx_))
-          continue;
-        const auto sc = c->stepCost(t + C, zs, ctx_);
-        if (c->reduction() == HorizonReduction::kSum)
-          cost += (c->weight * C) * sc;
-        else
-          minima[i] = minima[i].defined() ? torch::minimum(minima[i], sc) : sc;
-      }
-      cost_ms += msSince(tc);
-    }
-    for (size_t i = 0; i < costs_.size(); ++i)
-      if (minima[i].defined())
-        cost += (costs_[i]->weight * H) * minima[i];
-    timing_.rollout_ms += msSince(t0) - cost_ms;
-    timing_.cost_ms += cost_ms;
-
-    t0 = Clock::now();
-    // Control cost lambda * sum_t U_t^T Sigma^-1 eps_t, then the MPPI weighted update of the nominal.
-    cost += cfg_.lambda * (nominal_.unsqueeze(1) * eps).sum({2, 3}) / cfg_.noise_sigma;
-    const auto beta = std::get<0>(cost.min(1, true));
-    const auto w = torch::softmax(-(cost - beta) / cfg_.lambda, 1);  // [N, S]
-    nominal_ = nominal_ + (w.view({N, S, 1, 1}) * eps).sum(1);
-    timing_.update_ms += msSince(t0);
+      recorded = v.narrow(1, 0, std::min(record_samples_, d.S)).clone();
+    eps = v - nominal_.unsqueeze(1);  // the noise actually applied, after bounding
+    timing_.rollout_ms += msSince(ts);  // sampling counts as rollout time
+    updateNominal(rolloutCost(z0, v, d), eps, d);
   }
-
-  Plan out;
+  Plan out = nominalPlan(z0_in, d);
   out.sample_actions_normalized = recorded;
-  out.actions_normalized = bound(nominal_);
-  out.actions = out.actions_normalized * action_std_ + action_mean_;
-  {
-    // The nominal plan's predicted path (member 0), for probes and visualisation.
-    const auto t0 = Clock::now();
-    std::vector<int64_t> env_shape = {N};
-    for (auto d : latent_shape)
-      env_shape.push_back(d);
-    const auto r = model_->rollout(0, z0_in.reshape(env_shape), out.actions_normalized.transpose(0, 1).contiguous());
-    out.latents = r.reshape({H / C + 1, N, D}).transpose(0, 1);
-    if (ctx_.goal.defined())
-    {
-      const auto err = GoalCost::saturate(
-          (out.latents.narrow(1, 1, H / C).narrow(2, 0, Dc) - ctx_.goal.unsqueeze(1)).pow(2).mean(-1),
-          cfg_.goal_saturation);  // [N, H / C]
-      out.cost = cfg_.goal_reduction == "min" ? H * std::get<0>(err.min(1)) : C * err.sum(1);
-    }
-    timing_.rollout_ms += msSince(t0);
-  }
   timing_.total_ms = msSince(t_total);
   return out;
 }

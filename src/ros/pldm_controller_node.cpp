@@ -10,7 +10,8 @@
 // actuator controls in [-1, 1]) for the maze; ~status (pldm/ControllerStatus, every tick), ~planned_path
 // (nav_msgs/Path, the nominal plan through the probe) and ~rollouts (visualization_msgs/MarkerArray, sampled
 // rollouts through the probe; only with ~visualize). Services: ~set_goal, ~set_avoid_target, ~clear_goal,
-// ~load_checkpoint. dynamic_reconfigure: samples, horizon, lambda, noise_sigma, replan_every, uncertainty_weight.
+// ~load_checkpoint. The controller's knobs are ROS parameters named as the rows of pldm::plan::MpcSettings::params();
+// its live rows are also the dynamic_reconfigure fields (cfg/Controller.cfg), mapped by name.
 //
 // Threads: the control timer has its own callback queue and thread, so a slow service (a checkpoint load, a
 // render request) never delays a control tick; services and subscriptions run on a 2-thread spinner.
@@ -21,6 +22,7 @@
 #include "pldm/plan/mpc_controller.h"
 #include "pldm/runtime/torch_runtime.h"
 
+#include <dynamic_reconfigure/config_tools.h>
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/Accel.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -45,34 +47,120 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <type_traits>
+#include <variant>
 
 namespace pldm_ros
 {
+namespace
+{
+using pldm::ParamKind;
+using pldm::ParamValue;
+using pldm::plan::MpcSettings;
+using Reconfig = pldm::ControllerConfig;
+
+/// ROS parameter `name` of the kind of `def` (absent: `def`).
+ParamValue readParam(const ros::NodeHandle& pnh, const std::string& name, ParamKind kind, const ParamValue& def)
+{
+  switch (kind)
+  {
+    case ParamKind::kInt:
+    {
+      int v = static_cast<int>(std::get<int64_t>(def));
+      pnh.param<int>(name, v, v);
+      return static_cast<int64_t>(v);
+    }
+    case ParamKind::kDouble:
+      return pnh.param<double>(name, std::get<double>(def));
+    case ParamKind::kBool:
+      return pnh.param<bool>(name, std::get<bool>(def));
+    case ParamKind::kString:
+      return pnh.param<std::string>(name, std::get<std::string>(def));
+  }
+  return def;
+}
+
+/// Every knob of the table from the ROS parameter of its name; throws std::invalid_argument naming a bad one.
+MpcSettings readSettings(const ros::NodeHandle& pnh)
+{
+  MpcSettings s;
+  const auto& table = MpcSettings::params();
+  for (const auto& p : table.all())
+    table.set(s, p.name, readParam(pnh, p.name, p.kind, p.get(s)));
+  return s;
+}
+
+/// The live knobs of `s` as a reconfigure config (its fields are those knobs, by name).
+Reconfig toReconfig(const MpcSettings& s)
+{
+  dynamic_reconfigure::Config msg;
+  for (const auto& p : MpcSettings::params().all())
+    if (p.live)
+      std::visit(
+          [&](const auto& v) {
+            if constexpr (std::is_same_v<std::decay_t<decltype(v)>, int64_t>)
+              dynamic_reconfigure::ConfigTools::appendParameter(msg, p.name, static_cast<int>(v));
+            else
+              dynamic_reconfigure::ConfigTools::appendParameter(msg, p.name, v);
+          },
+          p.get(s));
+  Reconfig c = Reconfig::__getDefault__();
+  c.__fromMessage__(msg);
+  return c;
+}
+
+/// A reconfigure field's value as a knob value, by the field's type.
+ParamValue toParamValue(const std::string& type, const boost::any& v)
+{
+  if (type == "int")
+    return static_cast<int64_t>(boost::any_cast<int>(v));
+  if (type == "double")
+    return boost::any_cast<double>(v);
+  if (type == "bool")
+    return boost::any_cast<bool>(v);
+  return boost::any_cast<std::string>(v);
+}
+
+/// Sets every field of `c` on `s` by name; throws naming a bad value (or a field the table lacks).
+void fromReconfig(const Reconfig& c, MpcSettings& s)
+{
+  const auto& table = MpcSettings::params();
+  for (const auto& d : Reconfig::__getParamDescriptions__())
+  {
+    boost::any v;
+    d->getValue(c, v);
+    table.set(s, d->name, toParamValue(d->type, v));
+  }
+}
+
+/// The knobs that differ between `a` and `b`, for the log ("" if none).
+std::string changes(const MpcSettings& a, const MpcSettings& b)
+{
+  const auto& table = MpcSettings::params();
+  const auto ja = table.toJson(a), jb = table.toJson(b);
+  std::string out;
+  for (const auto& p : table.all())
+    if (ja[p.name] != jb[p.name])
+      out += fmt::format("{}{} {} -> {}", out.empty() ? "" : ", ", p.name, ja[p.name].dump(), jb[p.name].dump());
+  return out;
+}
+}  // namespace
+
 class ControllerNode
 {
 public:
   ControllerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
   {
-    pldm::plan::MpcSettings s;
-    pnh.param<std::string>("planner_config", s.planner_config, "");
-    pnh.param("samples", s.num_samples, s.num_samples);
-    pnh.param("horizon", s.horizon, s.horizon);
-    pnh.param("lambda", s.lambda, s.lambda);
-    pnh.param("noise_sigma", s.noise_sigma, s.noise_sigma);
-    pnh.param("replan_every", s.replan_every, s.replan_every);
-    pnh.param("uncertainty_weight", s.uncertainty_weight, s.uncertainty_weight);
-    pnh.param<std::string>("warm_start", s.warm_start, s.warm_start);
-    pnh.param("latent_tolerance", s.latent_tolerance, s.latent_tolerance);
-    int seed = 0;
-    pnh.param("seed", seed, seed);
-    s.seed = static_cast<uint64_t>(std::max(0, seed));
+    MpcSettings s = readSettings(pnh);  // throws naming a bad knob
     pnh.param("metres_per_pixel", s.units.metres_per_pixel, s.units.metres_per_pixel);
     pnh.param("sim_rate", s.units.sim_rate, s.units.sim_rate);
     pnh.param("rate", rate_, 10.0);
-    pnh.param("goal_tolerance", s.goal_tolerance_m, 0.0);  // 0: the environment's success distance
     pnh.param("visualize", visualize_, false);
-    pnh.param("visualize_samples", visualize_samples_, 16);
-    s.visualize_samples = visualize_ ? visualize_samples_ : 0;
+    // Rollouts are decoded only when they are published; visualize alone shows 16.
+    if (!visualize_)
+      s.visualize_samples = 0;
+    else if (!pnh.hasParam("visualize_samples"))
+      s.visualize_samples = kDefaultVisualizeSamples;
     pnh.param("stop_when_reached", stop_when_reached_, false);
     pnh.param("observation_timeout", observation_timeout_, 1.0);
     pnh.param<std::string>("map_frame", map_frame_, "map");
@@ -108,19 +196,12 @@ public:
     load_srv_ = pnh.advertiseService("load_checkpoint", &ControllerNode::onLoad, this);
     render_client_ = nh.serviceClient<pldm::RenderObservation>(render_service_);
 
-    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<pldm::ControllerConfig>>(reconfigure_mutex_, pnh);
-    pldm::ControllerConfig init;
-    init.samples = s.num_samples;
-    init.horizon = s.horizon;
-    init.lambda = s.lambda;
-    init.noise_sigma = s.noise_sigma;
-    init.replan_every = s.replan_every;
-    init.uncertainty_weight = s.uncertainty_weight;
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<Reconfig>>(reconfigure_mutex_, pnh);
     {
       std::lock_guard<boost::recursive_mutex> lock(reconfigure_mutex_);
-      reconfigure_->updateConfig(init);
+      reconfigure_->updateConfig(toReconfig(s));
     }
-    reconfigure_->setCallback([this](pldm::ControllerConfig& c, uint32_t level) { onReconfigure(c, level); });
+    reconfigure_->setCallback([this](Reconfig& c, uint32_t level) { onReconfigure(c, level); });
 
     ros::NodeHandle control_nh(nh);
     control_nh.setCallbackQueue(&control_queue_);
@@ -169,22 +250,28 @@ private:
     return {velocities_.back().second[0], velocities_.back().second[1]};
   }
 
-  void onReconfigure(pldm::ControllerConfig& c, uint32_t)
+  void onReconfigure(Reconfig& c, uint32_t)
   {
-    auto s = ctrl_->settings();
-    s.num_samples = c.samples;
-    s.horizon = c.horizon;
-    s.lambda = c.lambda;
-    s.noise_sigma = c.noise_sigma;
-    s.replan_every = c.replan_every;
-    s.uncertainty_weight = c.uncertainty_weight;
-    const auto r = ctrl_->updateSettings(s);
-    if (r.success)
-      ROS_INFO("pldm_controller: reconfigured: %d samples, horizon %d, lambda %g, noise %g, re-plan every %d, "
-               "uncertainty %g", s.num_samples, s.horizon, s.lambda, s.noise_sigma, s.replan_every,
-               s.uncertainty_weight);
-    else
+    const auto before = ctrl_->settings();
+    auto s = before;
+    pldm::plan::MpcResult r;
+    try
+    {
+      fromReconfig(c, s);
+      r = ctrl_->updateSettings(s);
+    }
+    catch (const std::exception& e)
+    {
+      r.message = e.what();
+    }
+    if (!r.success)
+    {
       ROS_WARN("pldm_controller: reconfigure rejected: %s", r.message.c_str());
+      c = toReconfig(before);  // the server then shows the values in force
+      return;
+    }
+    if (const auto changed = changes(before, s); !changed.empty())
+      ROS_INFO("pldm_controller: reconfigured: %s", changed.c_str());
   }
 
   void onTimer(const ros::TimerEvent&)
@@ -458,8 +545,8 @@ private:
   ros::NodeHandle nh_, pnh_;
   std::unique_ptr<pldm::plan::MpcController> ctrl_;
   double rate_ = 10.0, observation_timeout_ = 1.0;
+  static constexpr int kDefaultVisualizeSamples = 16;
   bool visualize_ = false, stop_when_reached_ = false;
-  int visualize_samples_ = 16;
   std::string map_frame_, render_service_;
   std::mutex obs_mutex_;
   sensor_msgs::ImageConstPtr last_obs_;
@@ -473,7 +560,7 @@ private:
   ros::ServiceServer goal_srv_, avoid_srv_, clear_srv_, load_srv_;
   ros::ServiceClient render_client_;
   boost::recursive_mutex reconfigure_mutex_;
-  std::unique_ptr<dynamic_reconfigure::Server<pldm::ControllerConfig>> reconfigure_;
+  std::unique_ptr<dynamic_reconfigure::Server<Reconfig>> reconfigure_;
   ros::CallbackQueue control_queue_;
   std::unique_ptr<ros::AsyncSpinner> control_spinner_;
   ros::Timer timer_;

@@ -1,6 +1,6 @@
-// pldm_maze_oracle: the maze evaluation's planner with a perfect world model. The same MPPI (samples, bound,
-// temperature, warm start, re-planning) as pldm_eval, but every sample is rolled out in the true simulator and
-// scored on the true state, by squared Euclidean or squared geodesic distance to the goal. It bounds what a learned
+// pldm_maze_oracle: the maze evaluation's planner with a perfect world model. The same MppiPlanner (samples, bound,
+// temperature, warm start, cost terms, re-planning) and evaluator as pldm_eval, but every sample is rolled out in
+// the true simulator and scored on the true state, by squared Euclidean or squared geodesic distance to the goal. It bounds what a learned
 // model can get from this planner, and tells planner failures from model failures. Writes the same report JSON.
 
 #include "pldm/envs/point_maze/trials.h"
@@ -26,7 +26,7 @@ int main(int argc, char** argv)
   app.add_option("--max-trials", max_trials, "override eval.max_trials")->check(CLI::PositiveNumber);
   app.add_option("--min-block-distance", min_block, "keep only trials at least this many cells apart")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--threads", threads, "trials run at once")->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "simulator shards stepped in parallel")->check(CLI::PositiveNumber);
   return pldm::tools::runTool("pldm_maze_oracle", app, argc, argv, [&]() {
     namespace fs = std::filesystem;
     pldm::ConfigNode root = pldm::ConfigNode::loadFile(config_path);
@@ -42,8 +42,6 @@ int main(int argc, char** argv)
       oracle_cfg.cost = cost;
     if (eval_cfg.trials.empty())
       root.child("eval").fail("trials", "is empty: name a trials JSON or a trial config (or pass --trials)");
-    if (planner_cfg.uncertainty_weight > 0.0)
-      root.child("planner").fail("uncertainty_weight", "must be 0 for the oracle (one exact model, no ensemble)");
     const auto set = pldm::env::loadTrialSet(eval_cfg.trials, eval_cfg.trials_seed);
     std::vector<pldm::env::MazeTrial> trials;
     for (const auto& t : set.trials)
@@ -53,16 +51,10 @@ int main(int argc, char** argv)
     std::fprintf(stderr, "[pldm_maze_oracle] %zu trials (%s), cost %s, %d samples, horizon <= %d, re-plan every %d, "
                  "%d threads\n", trials.size(), set.source.c_str(), oracle_cfg.cost.c_str(), planner_cfg.num_samples,
                  planner_cfg.max_horizon, eval_cfg.replan_every, threads);
-    pldm::tools::ProgressLine progress("pldm_maze_oracle", "trials", 10.0);
+    pldm::tools::ProgressLine progress("pldm_maze_oracle", "agent steps", 10.0);
     const auto r = pldm::eval::evaluateMazeOracle(trials, eval_cfg, planner_cfg, oracle_cfg, physics, threads,
                                                   std::ref(progress));
     nlohmann::json report = r.toJson();
-    // The oracle makes no planner calls through a world model: the latency fields would read as measured zeros.
-    for (const char* k : {"encode_ms_median", "replan_calls", "replan_ms_median", "replan_ms_p95",
-                          "replan_ms_per_env_median", "replan_ms_per_env_p95", "single_env_replan_ms",
-                          "single_env_replan_ms_median", "single_env_replan_ms_p95",
-                          "single_env_replan_cpu_ms_median", "single_env_replan_cpu_ms_p95"})
-      report.erase(k);
     report["oracle"] = oracle_cfg.toJson();
     report["min_block_distance"] = min_block;
     report["trials_source"] = set.source;

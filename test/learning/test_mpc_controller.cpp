@@ -1,5 +1,6 @@
 // MpcController, the logic behind pldm_controller: checkpoint loading with a kept model on failure, target
-// validation, ticks, re-plan interval, settings, and checkpoint swaps while another thread keeps ticking.
+// validation, ticks, re-plan interval, settings (applied live, keeping the warm start), and checkpoint swaps while
+// another thread keeps ticking.
 
 #include "pldm/envs/two_rooms/env.h"
 #include "pldm/plan/mpc_controller.h"
@@ -49,9 +50,18 @@ std::vector<uint8_t> observationAt(double x, double y)
 MpcSettings smallSettings()
 {
   MpcSettings s;
-  s.num_samples = 32;
+  s.planner.num_samples = 32;
   s.horizon = 8;
   return s;
+}
+
+double maxAbsDiff(const std::vector<double>& a, const std::vector<double>& b)
+{
+  EXPECT_EQ(a.size(), b.size());
+  double d = 0.0;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
 }
 }  // namespace
 
@@ -133,23 +143,66 @@ TEST(MpcController, ReplansEveryNTicksAndAppliesSettings)
   EXPECT_EQ(replans, std::vector<bool>({true, false, false, true, false, false, true}));
 
   auto bad = s;
-  bad.num_samples = 0;
+  bad.planner.num_samples = 0;
   EXPECT_FALSE(c.updateSettings(bad).success);
   bad = s;
-  bad.lambda = std::nan("");
+  bad.planner.lambda = std::nan("");
   EXPECT_FALSE(c.updateSettings(bad).success);
   bad = s;
-  bad.warm_start = "sideways";
+  bad.planner.warm_start = "sideways";
   EXPECT_FALSE(c.updateSettings(bad).success);
   auto good = s;
-  good.num_samples = 12;
+  good.planner.num_samples = 12;
   good.replan_every = 1;
   ASSERT_TRUE(c.updateSettings(good).success);
   const auto out = c.tick(obs.data(), obs.size());
-  EXPECT_TRUE(out.replanned) << "new settings rebuild the planner";
+  EXPECT_TRUE(out.replanned) << "the new re-plan interval applies at once";
   EXPECT_EQ(out.samples, 12);
   EXPECT_TRUE(c.tick(obs.data(), obs.size()).replanned);
   EXPECT_THROW(MpcController{bad}, std::invalid_argument);
+}
+
+TEST(MpcController, LiveSettingsKeepTheWarmStart)
+{
+  test::TempDir dir;
+  const std::string model = saveRandomModel(dir.file("m.pt"));
+  const auto s = smallSettings();  // warm_start shift, a re-plan every tick
+  MpcController a(s), b(s);
+  auto live = s;
+  live.planner.num_samples = 12;
+  live.planner.lambda = 0.02;
+  MpcController fresh(live);
+  for (auto* c : {&a, &b, &fresh})
+  {
+    ASSERT_TRUE(c->loadCheckpoint(model).success);
+    ASSERT_TRUE(c->setGoal(observationAt(40, 20), std::nullopt).success);
+  }
+  const auto obs = observationAt(16, 32);
+  for (int i = 0; i < 3; ++i)
+  {
+    const auto oa = a.tick(obs.data(), obs.size()), ob = b.tick(obs.data(), obs.size());
+    ASSERT_TRUE(oa.active && ob.active) << oa.error << ob.error;
+    EXPECT_LT(maxAbsDiff(oa.action, ob.action), 1e-4) << "tick " << i << ": the same settings act alike";
+  }
+
+  // An update, even to the same values, configures the planner: a rebuild would drop the nominal and the streams.
+  ASSERT_TRUE(a.updateSettings(s).success);
+  auto oa = a.tick(obs.data(), obs.size());
+  const auto ob = b.tick(obs.data(), obs.size());
+  ASSERT_TRUE(oa.active) << oa.error;
+  EXPECT_LT(maxAbsDiff(oa.action, ob.action), 1e-4) << "the update restarted the planner";
+
+  // Changed live knobs apply at the next re-plan, which continues from the warm start: it is not the first plan
+  // of a controller started with those settings (what a rebuilt planner would compute).
+  ASSERT_TRUE(a.updateSettings(live).success);
+  oa = a.tick(obs.data(), obs.size());
+  const auto of = fresh.tick(obs.data(), obs.size());
+  ASSERT_TRUE(oa.active && of.active) << oa.error << of.error;
+  EXPECT_TRUE(oa.replanned);
+  EXPECT_EQ(oa.samples, 12);
+  EXPECT_EQ(oa.steps, 5) << "the goal carries over";
+  EXPECT_GT(maxAbsDiff(oa.action, of.action), 1e-2) << "the settings change restarted the planner";
+  EXPECT_TRUE(a.tick(obs.data(), obs.size()).active);
 }
 
 TEST(MpcController, CheckpointSwapsNeverInterruptTicks)

@@ -143,14 +143,18 @@ TEST(Planner, CostTermsByHand)
   EXPECT_NEAR(g[0][0].item<double>(), 3.0, 1e-6);
   EXPECT_NEAR(g[0][1].item<double>(), 4.5, 1e-6);
   // Paper L2: sample 0: (2 + sqrt(8)) / 2.
-  EXPECT_NEAR(GoalCost(true).stepCost(1, z, ctx)[0][0].item<double>(), (2.0 + std::sqrt(8.0)) / 2.0, 1e-6);
+  GoalCostSettings l2;
+  l2.l2 = true;
+  EXPECT_NEAR(GoalCost(l2).stepCost(1, z, ctx)[0][0].item<double>(), (2.0 + std::sqrt(8.0)) / 2.0, 1e-6);
   EXPECT_NEAR(AvoidCost().stepCost(1, z, ctx)[0][1].item<double>(), -4.5, 1e-6);
   // Uncertainty: gamma^t * sum_j Var_k; sample 0: var over members of (1,3) = 1, of (2,2) = 0 -> 1; t = 2: 0.81.
-  EXPECT_NEAR(UncertaintyCost(0.9).stepCost(2, z, ctx)[0][0].item<double>(), 0.81, 1e-6);
+  EXPECT_NEAR(UncertaintyCost().stepCost(2, z, ctx)[0][0].item<double>(), 0.81, 1e-6);
   // sample 1: var (0,0) = 0, var (0,4) = 4 -> 4 * 0.81.
-  EXPECT_NEAR(UncertaintyCost(0.9).stepCost(2, z, ctx)[0][1].item<double>(), 4 * 0.81, 1e-5);
+  EXPECT_NEAR(UncertaintyCost().stepCost(2, z, ctx)[0][1].item<double>(), 4 * 0.81, 1e-5);
   // Saturation s = 2 (ours): s (1 - exp(-c / s)) per member, then the member mean. Sample 0: members 2 and 4.
-  const auto sat = GoalCost(false, HorizonReduction::kSum, 2.0).stepCost(1, z, ctx);
+  GoalCostSettings saturated;
+  saturated.saturation = 2.0;
+  const auto sat = GoalCost(saturated).stepCost(1, z, ctx);
   EXPECT_NEAR(sat[0][0].item<double>(), (2.0 * (1 - std::exp(-1.0)) + 2.0 * (1 - std::exp(-2.0))) / 2.0, 1e-6);
   // Near the goal it is the plain cost (c << s), and it never exceeds s.
   EXPECT_NEAR(GoalCost::saturate(torch::tensor({1e-4}), 2.0).item<double>(), 1e-4, 2e-7);  // float32 rounding
@@ -216,7 +220,7 @@ double closestApproachBehindWall(const std::string& reduction, uint64_t seed)
   cfg.max_horizon = 10;
   cfg.noise_sigma = 1.0;
   cfg.lambda = 0.01;
-  cfg.goal_reduction = reduction;
+  cfg.costs = {nlohmann::json{{"type", "goal"}, {"reduction", reduction}}};
   MppiPlanner p(m, data::Normalizer::identity(), cfg);
   p.reset(1);
   const auto goal = torch::tensor({{2.0f, 0.0f}});
@@ -252,14 +256,104 @@ TEST(Planner, MinGoalReductionLeavesThePocketThatTheSumCostIsCaughtIn)
 TEST(Planner, MinGoalReductionScoresTheNominalByItsClosestStep)
 {
   auto cfg = linearConfig(0);
-  cfg.goal_reduction = "min";
+  cfg.costs = {nlohmann::json{{"type", "goal"}, {"reduction", "min"}}};
   MppiPlanner p(linearModel(), data::Normalizer::identity(), cfg);
   p.reset(1);
   p.setGoal(torch::tensor({{3.f, 0.f}}));
   const Plan plan = p.plan(torch::zeros({1, 2}), 8);
   const auto err = (plan.latents.narrow(1, 1, 8) - torch::tensor({{3.f, 0.f}})).pow(2).mean(-1);
   EXPECT_NEAR(plan.cost[0].item<double>(), 8.0 * err.min().item<double>(), 1e-5);
-  EXPECT_EQ(cfg.toJson().at("goal_reduction"), "min");
+  EXPECT_EQ(p.config().toJson().at("costs").at(0).at("reduction"), "min");
+}
+
+/// z' = z + a on a double-precision state that is not a latent: planning needs no world model.
+struct PointDynamics : Dynamics
+{
+  std::string name() const override { return "point"; }
+  int actionDim() const override { return 2; }
+  std::vector<int64_t> stateShape() const override { return {2}; }
+  torch::Tensor predict(int, const torch::Tensor& z, const torch::Tensor& a) override
+  {
+    ++calls;
+    return z + a.to(torch::kDouble);
+  }
+  int calls = 0;
+};
+
+TEST(Planner, PlansThroughAnyDynamics)
+{
+  auto dyn = std::make_shared<PointDynamics>();
+  MppiPlanner p(dyn, data::Normalizer::identity(), linearConfig(0));
+  p.reset(2);
+  const auto goals = torch::tensor({3.0, 0.0, 0.0, -2.0}, torch::kDouble).view({2, 2});
+  p.setGoal(goals);
+  auto z = torch::zeros({2, 2}, torch::kDouble);
+  for (int t = 0; t < 12; ++t)
+    z = z + p.plan(z, 8).actions.select(1, 0).to(torch::kDouble);
+  EXPECT_LT((z - goals).norm(2, 1).max().item<double>(), 0.3);
+  // One predict() per horizon step of the samples, one per step of the nominal's path.
+  EXPECT_EQ(dyn->calls, 12 * (8 + 8));
+  EXPECT_EQ(p.dynamics().name(), "point");
+}
+
+TEST(Planner, WorldModelDynamicsPlanAsTheModelDoes)
+{
+  MppiPlanner a(linearModel(), data::Normalizer::identity(), linearConfig(5));
+  MppiPlanner b(std::make_shared<WorldModelDynamics>(linearModel()), data::Normalizer::identity(), linearConfig(5));
+  for (auto* p : {&a, &b})
+  {
+    p->reset(1);
+    p->setGoal(torch::tensor({{2.f, 1.f}}));
+  }
+  const auto z = torch::zeros({1, 2});
+  EXPECT_TRUE(torch::equal(a.plan(z, 8).actions, b.plan(z, 8).actions));
+}
+
+TEST(Planner, ConfigureChangesLiveKnobsAndKeepsTheWarmStart)
+{
+  MppiPlanner p(linearModel(), data::Normalizer::identity(), linearConfig(2));
+  p.reset(1);
+  p.setGoal(torch::tensor({{3.f, 0.f}}));
+  p.plan(torch::zeros({1, 2}), 8);
+  const auto nominal = p.nominal().clone();
+  auto cfg = p.config();
+  cfg.lambda = 0.5;
+  cfg.num_samples = 64;
+  cfg.costs = {nlohmann::json{{"type", "goal"}, {"weight", 2.0}}};
+  p.configure(cfg);
+  EXPECT_TRUE(torch::equal(p.nominal(), nominal));  // warm start kept
+  EXPECT_EQ(p.costs().at(0)->weight(), 2.0);
+  EXPECT_EQ(p.plan(torch::zeros({1, 2}), 8).actions.size(1), 8);  // the goal is kept too
+  // A bad value names itself and leaves the settings as they were.
+  auto bad = p.config();
+  bad.num_samples = 0;
+  EXPECT_NE(test::errorOf<std::invalid_argument>([&] { p.configure(bad); }).find("num_samples"), std::string::npos);
+  EXPECT_EQ(p.config().num_samples, 64);
+  bad = p.config();
+  bad.costs = {nlohmann::json{{"type", "goal"}, {"weight", -1.0}}};
+  EXPECT_NE(test::errorOf<std::invalid_argument>([&] { p.configure(bad); }).find("weight"), std::string::npos);
+}
+
+TEST(Planner, EveryKnobIsDeclaredOnceWithADocAndARange)
+{
+  const auto& rows = MppiConfig::params().all();
+  EXPECT_EQ(rows.size(), 11u);
+  for (const auto& r : rows)
+  {
+    EXPECT_FALSE(r.doc.empty()) << r.name;
+    EXPECT_EQ(r.why(r.def), "") << r.name;
+  }
+  // The JSON report carries every knob and the resolved cost list; reading it back gives the same settings.
+  MppiConfig c;
+  c.num_samples = 77;
+  c.costs = {nlohmann::json{{"type", "goal"}, {"l2", true}}, UncertaintyCost().toJson()};
+  const auto j = c.toJson();
+  const auto back = MppiConfig::fromConfig(ConfigNode::loadString(j.dump(), "report.json"));
+  EXPECT_EQ(back.toJson(), MppiConfig::fromConfig(ConfigNode::loadString(back.toJson().dump(), "again")).toJson());
+  EXPECT_EQ(back.num_samples, 77);
+  EXPECT_EQ(back.costs.at(0).at("l2"), true);
+  EXPECT_EQ(back.costs.at(1).at("type"), "uncertainty");
+  EXPECT_EQ(back.costs.at(1).at("gamma"), 0.9);
 }
 
 TEST(Planner, ClampKeepsTheActionNormBound)
@@ -402,11 +496,25 @@ TEST(Planner, BadInputGetsClearErrors)
   EXPECT_THROW(MppiConfig::fromConfig(bad.child("planner")), ConfigError);
   auto bad2 = ConfigNode::loadString("planner: {min_step: 3, max_step: 1}\n", "p.yaml");
   EXPECT_THROW(MppiConfig::fromConfig(bad2.child("planner")), ConfigError);
-  auto bad3 = ConfigNode::loadString("planner: {goal_reduction: mean}\n", "p.yaml");
-  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(bad3.child("planner")); }).find("goal_reduction"),
+  auto bad3 = ConfigNode::loadString("planner: {costs: [{type: goal, reduction: mean}]}\n", "p.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(bad3.child("planner")); })
+                .find("planner.costs[0].reduction"),
             std::string::npos);
-  auto bad4 = ConfigNode::loadString("planner: {goal_saturation: -1}\n", "p.yaml");
-  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(bad4.child("planner")); }).find("goal_saturation"),
+  auto bad4 = ConfigNode::loadString("planner: {costs: [{type: goal}, {type: goal, saturation: -1}]}\n", "p.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(bad4.child("planner")); })
+                .find("planner.costs[1].saturation"),
+            std::string::npos);
+  // A knob of an older release says where it went; an unknown cost type lists the registered ones.
+  auto old = ConfigNode::loadString("planner: {goal_weight: 2}\n", "p.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(old.child("planner")); }).find("planner.costs"),
+            std::string::npos);
+  auto unknown = ConfigNode::loadString("planner: {costs: [{type: speed}]}\n", "p.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(unknown.child("planner")); }).find("uncertainty"),
+            std::string::npos);
+  // A typo inside a cost entry is an unknown key of the file.
+  auto typo = ConfigNode::loadString("planner: {costs: [{type: goal, wieght: 2}]}\n", "p.yaml");
+  MppiConfig::fromConfig(typo.child("planner"));
+  EXPECT_NE(test::errorOf<ConfigError>([&] { typo.checkNoUnknownKeys(); }).find("planner.costs[0].wieght"),
             std::string::npos);
 }
 

@@ -65,11 +65,11 @@ std::string saveTwoRoomsModel(const std::string& path)
 plan::MpcSettings mazeSettings()
 {
   plan::MpcSettings s;
-  s.num_samples = 32;
+  s.planner.num_samples = 32;
   s.horizon = 8;
   s.replan_every = 4;
-  s.lambda = 0.0025;
-  s.warm_start = "reference";
+  s.planner.lambda = 0.0025;
+  s.planner.warm_start = "reference";
   return s;
 }
 }  // namespace

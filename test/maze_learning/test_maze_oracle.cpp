@@ -93,8 +93,39 @@ TEST(MazeOracle, ReachesAGoalInTheOpen)
   {
     EXPECT_GE(rec.steps_to_success, 15);
     EXPECT_LT(rec.steps_to_success, 60);
-    EXPECT_EQ(rec.path.size(), static_cast<size_t>(rec.steps_to_success + 1));
+    // The path ends once the evaluator drops the decided trial, at the next re-plan (every 4 steps).
+    EXPECT_GE(rec.path.size(), static_cast<size_t>(rec.steps_to_success + 1));
+    EXPECT_LE(rec.path.size(), static_cast<size_t>(rec.steps_to_success + 1 + 4));
   }
+}
+
+TEST(MazeOracle, SimulatorDynamicsStepLikeTheSimulator)
+{
+  // The oracle's model is exact: rolled through MppiPlanner's seam, it reproduces the environment's own steps.
+  const auto t = trial(kWallLayout, {1, 1}, {3, 1});
+  const env::PointMazePhysics physics;
+  eval::MazeSimulatorDynamics dyn(physics, {}, 1);
+  dyn.setTrials({t});
+  env::PointMazeEnv truth({env::MazeLayout::parse(t.layout)}, 1, 0, physics);
+  env::BatchMatrix start(1, 4);
+  start << t.start.x(), t.start.y(), 0.0, 0.0;
+  truth.reset(start);
+  torch::Tensor z = dyn.encode(start.data(), 1);
+  EXPECT_NEAR(z[0][0].item<double>(), (t.start - t.goal).norm(), 1e-12);
+  for (int s = 0; s < 20; ++s)
+  {
+    const double ax = s < 10 ? 1.0 : -0.25, ay = 0.5;  // exact in float, as the planner's actions are
+    env::BatchMatrix a(1, 2);
+    a << ax, ay;
+    truth.step(a);
+    z = dyn.predict(0, z, torch::tensor({{static_cast<float>(ax), static_cast<float>(ay)}}));
+    for (int k = 0; k < 4; ++k)
+      EXPECT_DOUBLE_EQ(z[0][k + 1].item<double>(), truth.states()(0, k)) << "step " << s << " value " << k;
+  }
+  // Out-of-range actions are clipped as d4rl clips them; a batch must hold whole trials.
+  EXPECT_NO_THROW(dyn.predict(0, z, torch::tensor({{5.f, -5.f}})));
+  dyn.setTrials({t, t});
+  EXPECT_THROW(dyn.predict(0, torch::zeros({3, 5}, torch::kDouble), torch::zeros({3, 2})), std::invalid_argument);
 }
 
 TEST(MazeOracle, BadSettingsAreRejected)

@@ -286,7 +286,7 @@ TEST_F(ControllerTest, ClearGoalStopsCommandsAndReconfigureApplies)
 
   dynamic_reconfigure::Reconfigure rc;
   dynamic_reconfigure::IntParameter samples;
-  samples.name = "samples";
+  samples.name = "num_samples";
   samples.value = 120;
   rc.request.config.ints.push_back(samples);
   ASSERT_TRUE(ros::service::call("/pldm_controller/set_parameters", rc));

@@ -9,9 +9,9 @@ planner:
   max_step: 2.45
   init_random_rows: 15
   warm_start: reference     # keep the nominal; shift only when the horizon shrinks (reference quirk). Or: shift, none
-  goal_l2: false            # reference: per-dim mean squared latent error summed over the horizon
-  uncertainty_weight: 0.0   # beta; the paper's Two-Rooms value with K = 5 is 1e-4
-  uncertainty_gamma: 0.9
+  costs:                    # the objective, a list of cost terms (docs/evaluation.md)
+    - {type: goal, weight: 1.0, l2: false, reduction: sum, saturation: 0.0}  # reference: per-dim mean squared latent error summed over the horizon
+    - {type: uncertainty, weight: 0.0, gamma: 0.9}  # beta; the paper's Two-Rooms value with K = 5 is 1e-4
   seed: 0
 eval:
   episodes: 100

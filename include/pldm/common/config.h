@@ -38,6 +38,8 @@ public:
   bool has(const std::string& key) const;
   /// A nested mapping; a missing key gives an empty mapping so that defaults apply.
   ConfigNode child(const std::string& key) const;
+  /// The mappings of a list (`costs: [{type: goal}, ...]`), named `key[i]` in errors; a missing key gives none.
+  std::vector<ConfigNode> children(const std::string& key) const;
 
   double getDouble(const std::string& key, double def, double lo = -std::numeric_limits<double>::infinity(),
                    double hi = std::numeric_limits<double>::infinity()) const;

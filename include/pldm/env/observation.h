@@ -19,6 +19,10 @@ struct ObservationBatch
   int proprio_dim = 0;
   std::vector<uint8_t> pixels;  ///< n * image.size()
   std::vector<float> proprio;   ///< n * proprio_dim
+  /// The simulator's true state (n * state_dim), for oracle agents that plan with the simulator itself; a learned
+  /// agent never reads it. state_dim = 0 where the environment does not expose it.
+  int state_dim = 0;
+  std::vector<double> state;
 
   /// Sizes the buffers for `rows` observations (contents unspecified).
   void resize(int rows);

@@ -10,7 +10,9 @@
 /// old model and the next one uses the new one; the goal carries over (it is re-encoded by the new model). The
 /// header is deliberately torch-free, so adapters that include it compile quickly.
 
+#include "pldm/common/params.h"
 #include "pldm/plan/mpc_env.h"
+#include "pldm/plan/mppi_config.h"
 
 #include <array>
 #include <cstdint>
@@ -25,27 +27,34 @@ namespace pldm
 {
 namespace plan
 {
-/// Controller tunables (all can change at run time through updateSettings()).
+/// Controller tunables, declared once in params(): each row is also the node's ROS parameter and, if live, its
+/// dynamic_reconfigure field (cfg/Controller.cfg), under the same name. updateSettings() applies them at run time.
 struct MpcSettings
 {
-  std::string planner_config;  ///< optional YAML with a `planner:` section for the other MppiConfig keys
-  int num_samples = 300;
-  int horizon = 40;             ///< planning horizon in steps (fixed: the controller has no episode budget)
-  double lambda = 0.005;        ///< MPPI temperature
-  double noise_sigma = 5.0;     ///< sampling noise VARIANCE in normalised action units (as MppiConfig)
-  int replan_every = 1;         ///< ticks between re-plans; the plan's next action is executed in between
-  double uncertainty_weight = 0.0;
-  std::string warm_start = "shift";  ///< shift (receding horizon), reference or none; see MppiConfig
-  double goal_tolerance_m = 0.0;   ///< goal reached when the probe puts the robot this close (m); 0 = the env's
-                                   ///< success distance (Two-Rooms sqrt(2) px, the maze 0.5 m)
-  double latent_tolerance = 0.05;  ///< without a probe: goal reached when the latent goal cost falls below this
-  int visualize_samples = 0;       ///< sampled rollouts decoded through the probe per re-plan (0 = none)
-  uint64_t seed = 0;
-  MpcUnits units;                  ///< Two-Rooms scales, read when a checkpoint is loaded
+  MpcSettings() { params().defaults(*this); }
+  /// The planner's settings. Its knobs num_samples, lambda, noise_sigma, warm_start and seed are rows of params();
+  /// its other fields (and costs) are the base they override, unless planner_config names a file.
+  MppiConfig planner;
+  int horizon;                ///< planning horizon in steps; the planner's max_horizon (the controller has no budget)
+  int replan_every;           ///< ticks between re-plans; the plan's next action is executed in between
+  double uncertainty_weight;  ///< weight of the planner's `uncertainty` cost term (> 0 adds one if there is none)
+  double goal_tolerance_m;    ///< goal reached when the probe puts the robot this close (m); 0 = the env's success
+                              ///< distance (Two-Rooms sqrt(2) px, the maze 0.5 m). ROS name: goal_tolerance
+  double latent_tolerance;    ///< without a probe: goal reached when the latent goal cost falls below this
+  int visualize_samples;      ///< sampled rollouts decoded through the probe per re-plan (0 = none)
+  std::string planner_config;  ///< optional YAML whose `planner:` section replaces `planner` as the base
+  MpcUnits units;              ///< Two-Rooms scales, read when a checkpoint is loaded (not a knob)
 
-  /// Empty if every field is in range, else the first problem in words.
+  static const Params<MpcSettings>& params();
+  /// Empty if every knob is in range, planner_config exists and the units are positive; else the first problem,
+  /// naming the knob.
   std::string check() const;
 };
+
+/// The planner settings a controller with `s` plans with: planner_config's `planner:` section (or s.planner),
+/// overridden by the controller's knobs (max_horizon = horizon, the uncertainty term's weight). Throws ConfigError
+/// on a bad planner_config file.
+MppiConfig plannerConfig(const MpcSettings& s);
 
 enum class MpcMode
 {
@@ -86,7 +95,7 @@ struct MpcOutput
 class MpcController
 {
 public:
-  /// Throws std::invalid_argument if `settings` fail check().
+  /// Throws std::invalid_argument if `settings` fail check() or their planner settings are invalid.
   explicit MpcController(const MpcSettings& settings);
   ~MpcController();
 
@@ -102,7 +111,8 @@ public:
                      bool update_only = false);
   /// Back to idle (zero commands).
   void clearGoal();
-  /// Applies new tunables from the next tick on; rejects out-of-range ones (keeping the old).
+  /// Applies new tunables from the next tick on, without rebuilding the planner (its warm start, targets and
+  /// random streams are kept; a new seed takes effect at the next task). Rejects bad ones, keeping the old.
   MpcResult updateSettings(const MpcSettings& settings);
   MpcSettings settings() const;
 
@@ -140,6 +150,7 @@ private:
   mutable std::mutex mutex_;  // guards everything below; never held while the model runs
   std::shared_ptr<Session> session_;
   MpcSettings settings_;
+  std::shared_ptr<const MppiConfig> planner_config_;  // plannerConfig(settings_), resolved when they are set
   uint64_t settings_version_ = 1;
   Target target_;
 };

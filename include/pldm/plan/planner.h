@@ -1,13 +1,16 @@
 #pragma once
 /// @file planner.h
-/// Planning in the learned latent space. A Planner sees only the world model and encoded observations (never
-/// ground truth); it batches every environment of an evaluation and every sample of a plan into one predictor call
-/// per horizon step. Structure after nav2's MPPI (optimizer, noise and critics kept apart, plain data between stages)
-/// and mujoco_mpc (an abstract Planner that keeps its own timing).
+/// Planning over a Dynamics (dynamics.h): a learned world model's latents, or a simulator's true states. The planner
+/// batches every environment of an evaluation and every sample of a plan into one predict() call per horizon step.
+/// Structure after nav2's MPPI (named stages, cost terms from a list, one parameter table) and mujoco_mpc (an
+/// abstract Planner over a task-agnostic model that keeps its own timing).
 
 #include "pldm/common/config.h"
+#include "pldm/common/params.h"
 #include "pldm/data/normalizer.h"
-#include "pldm/model/world_model.h"
+#include "pldm/plan/costs.h"
+#include "pldm/plan/dynamics.h"
+#include "pldm/plan/mppi_config.h"
 
 #include <torch/torch.h>
 
@@ -20,89 +23,6 @@ namespace pldm
 {
 namespace plan
 {
-/// What the cost terms may look at besides the rollouts.
-struct CostContext
-{
-  torch::Tensor goal;   ///< [N, D] flat goal latents (undefined if no goal is set)
-  torch::Tensor avoid;  ///< [N, D] flat latents to stay away from (undefined if none)
-};
-
-/// How a cost term's per-step values combine over the horizon.
-enum class HorizonReduction
-{
-  kSum,  ///< sum over the steps (every paper cost)
-  kMin   ///< the horizon length times the smallest step value (ours: "reach it at some step")
-};
-
-/// One weighted term of the planning objective (nav2 "critic"). A term is evaluated step by step on the predicted
-/// latents and reduced over the horizon as it goes, so no [samples x horizon x latent] tensor is kept.
-class CostTerm
-{
-public:
-  virtual ~CostTerm() = default;
-  virtual std::string name() const = 0;
-  virtual HorizonReduction reduction() const { return HorizonReduction::kSum; }
-  /// Cost increment of predicted step `t` (1..H) for every sample: `z` is [K, N, S, D] (ensemble member,
-  /// environment, sample, flat latent); returns [N, S], before the weight is applied.
-  virtual torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const = 0;
-  /// Whether the term can be evaluated with this context (e.g. the goal term needs a goal).
-  virtual bool active(const CostContext& ctx) const = 0;
-  double weight = 1.0;
-};
-
-/// Reference goal cost: sum over steps t = 1..H of the per-dimension mean squared error to the goal latent
-/// (averaged over ensemble members); with `l2`, the paper's un-squared L2 norm instead. With HorizonReduction::kMin,
-/// H times the smallest step error instead of the sum: a sample is scored by how close it ever comes to the goal,
-/// which is the maze's success test (any step within 0.5), so a detour around a wall is not charged for its way.
-class GoalCost : public CostTerm
-{
-public:
-  /// `saturation` s > 0 (ours) replaces each step's cost c by s (1 - exp(-c / s)): equal to c near the goal, flat
-  /// at s far from it, so a sample is charged for how long it stays away rather than for how far (a distance that
-  /// grows straight through walls then no longer pins the agent behind one).
-  explicit GoalCost(bool l2 = false, HorizonReduction reduction = HorizonReduction::kSum, double saturation = 0.0)
-    : l2_(l2), reduction_(reduction), saturation_(saturation)
-  {
-  }
-  std::string name() const override { return "goal"; }
-  HorizonReduction reduction() const override { return reduction_; }
-  torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
-  bool active(const CostContext& ctx) const override { return ctx.goal.defined(); }
-
-  /// The saturating transform of a per-step cost (identity when s <= 0).
-  static torch::Tensor saturate(const torch::Tensor& c, double s)
-  {
-    return s > 0.0 ? s * (1.0 - torch::exp(-c / s)) : c;
-  }
-
-private:
-  bool l2_;
-  HorizonReduction reduction_;
-  double saturation_;
-};
-
-/// Paper's ensemble-uncertainty cost: sum_t gamma^t sum_j Var_k(z_{k,t,j}) over the K predictors.
-class UncertaintyCost : public CostTerm
-{
-public:
-  explicit UncertaintyCost(double gamma) : gamma_(gamma) {}
-  std::string name() const override { return "uncertainty"; }
-  torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
-  bool active(const CostContext&) const override { return true; }
-
-private:
-  double gamma_;
-};
-
-/// Chase task: maximise the latent distance to a (moving) target, i.e. minus the squared-error goal cost.
-class AvoidCost : public CostTerm
-{
-public:
-  std::string name() const override { return "avoid"; }
-  torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
-  bool active(const CostContext& ctx) const override { return ctx.avoid.defined(); }
-};
-
 /// Per-call timing, kept by the planner (mujoco_mpc style).
 struct PlannerTiming
 {
@@ -155,46 +75,13 @@ public:
   }
 };
 
-/// MPPI settings (`planner:`). Defaults are the paper's Two-Rooms values; the reference YAML uses 12 / 2000.
-struct MppiConfig
-{
-  int num_samples = 500;
-  double noise_sigma = 5.0;       ///< a VARIANCE (std = sqrt), in normalised action units, as in the reference
-  double lambda = 0.005;          ///< temperature
-  /// AR(1) correlation of the sampling noise across horizon steps, eps_t = rho eps_{t-1} + sqrt(1 - rho^2) w_t,
-  /// which keeps each step's variance at noise_sigma. 0 = the reference's white noise. Correlated samples travel
-  /// further (a random walk of H steps spreads ~sqrt(H) steps, a correlated one up to H), which a cost that is
-  /// flat far from the goal needs.
-  double noise_correlation = 0.0;
-  int iterations = 1;             ///< MPPI updates per call (reference: exactly one)
-  int max_horizon = 96;
-  double min_step = 0.0;          ///< action-norm bounds, in normalised action units
-  double max_step = 2.45;
-  int init_random_rows = 15;      ///< reference: the initial nominal's first 15 rows ~ N(0, Sigma), the rest 0
-  /// reference: keep the nominal between calls and shift it only when the horizon shrinks (the no-shift quirk);
-  /// shift: drop the executed step every call; none: start from zeros every call
-  std::string warm_start = "reference";
-  bool goal_l2 = false;           ///< paper's un-squared L2 goal cost instead of the reference's squared error
-  /// sum: the goal cost summed over the horizon (reference and paper); min: the horizon times its smallest step
-  /// (ours, for the maze's reach-at-any-step task)
-  std::string goal_reduction = "sum";
-  /// ours: > 0 saturates each step's goal cost c as s (1 - exp(-c / s)), in the cost's own units (the per-dim mean
-  /// squared latent error, or the L2 norm with goal_l2); 0 = off (reference and paper)
-  double goal_saturation = 0.0;
-  double goal_weight = 1.0;
-  double uncertainty_weight = 0.0;  ///< beta (paper: 1e-4 Two-Rooms, 1 Ant); 0 = off
-  double uncertainty_gamma = 0.9;
-  double avoid_weight = 1.0;
-  uint64_t seed = 0;
-
-  static MppiConfig fromConfig(const ConfigNode& node);
-  nlohmann::json toJson() const;
-};
-
-/// MPPI in latent space with pluggable cost terms.
+/// MPPI (the reference's math, docs/reference_implementation.md section 4.2) with cost terms from a list.
 class MppiPlanner : public Planner
 {
 public:
+  /// Plans through `dynamics`; `normalizer` maps its (normalised) actions to environment units.
+  MppiPlanner(std::shared_ptr<Dynamics> dynamics, const data::Normalizer& normalizer, const MppiConfig& config);
+  /// A world model's planner (WorldModelDynamics).
   MppiPlanner(model::WorldModel model, const data::Normalizer& normalizer, const MppiConfig& config);
 
   void reset(int num_envs) override;
@@ -203,7 +90,14 @@ public:
   void setAvoid(const torch::Tensor& avoid) override;
   const PlannerTiming& lastTiming() const override { return timing_; }
 
+  /// Applies new settings from the next plan() on, keeping the warm starts, targets and random streams: nothing
+  /// is rebuilt (a running controller's live knobs). A new seed takes effect at the next reset(). Throws
+  /// std::invalid_argument naming a bad knob (the old settings stay).
+  void configure(const MppiConfig& config);
   const MppiConfig& config() const { return cfg_; }
+  const Dynamics& dynamics() const { return *dyn_; }
+  /// The cost terms, in list order.
+  const std::vector<std::unique_ptr<CostTerm>>& costs() const { return costs_; }
   /// The stored (unbounded, normalised) nominal sequences [N, H, A].
   const torch::Tensor& nominal() const { return nominal_; }
   /// Seeds environment i's random stream with (seed, ids[i]); reset() uses ids 0..N-1. An evaluation passes
@@ -219,11 +113,29 @@ public:
   torch::Tensor bound(const torch::Tensor& a) const;
   /// Keeps the first `m` sampled action sequences of every plan in Plan::sample_actions_normalized (0 = none).
   void setRecordSamples(int m) { record_samples_ = m < 0 ? 0 : m; }
+  /// Open-loop rollout of member `k`: `z0` [N, state...], `actions` [T, N, A] (normalised, T a multiple of the
+  /// action chunk) -> [T / c + 1, N, state...].
+  torch::Tensor rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions);
 
 private:
+  /// The sizes of one plan() call.
+  struct Dims
+  {
+    int H = 0, N = 0, S = 0, A = 0, K = 0, C = 1;
+    int64_t D = 0, Dc = 0;
+  };
+  void checkInputs(const torch::Tensor& z0, int horizon) const;
+  Dims dimsFor(int horizon) const;
+  torch::Tensor setTarget(const torch::Tensor& t, const char* what) const;
   void resizeNominal(int horizon, int executed_steps);
+  /// Every sample's objective over the horizon for the (bounded, normalised) actions v [N, S, H, A]: [N, S].
+  torch::Tensor rolloutCost(const torch::Tensor& z0, const torch::Tensor& v, const Dims& d);
+  /// The MPPI weighted update of the nominal from the samples' costs [N, S] and applied noise [N, S, H, A].
+  void updateNominal(torch::Tensor cost, const torch::Tensor& eps, const Dims& d);
+  /// The nominal plan in both units, its predicted path and its goal cost.
+  Plan nominalPlan(const torch::Tensor& z0, const Dims& d);
 
-  model::WorldModel model_;
+  std::shared_ptr<Dynamics> dyn_;
   MppiConfig cfg_;
   torch::Tensor action_mean_, action_std_;
   std::vector<std::unique_ptr<CostTerm>> costs_;

@@ -2,7 +2,7 @@
 
 #include "pldm/envs/point_maze/tasks.h"
 
-#include "pldm/common/rng.h"
+#include "pldm/eval/evaluator.h"
 
 #include <fmt/format.h>
 
@@ -126,183 +126,249 @@ MazeOracleConfig MazeOracleConfig::fromConfig(const ConfigNode& node)
   MazeOracleConfig c;
   c.cost = node.getEnum("cost", c.cost, {"squared", "geodesic"});
   c.grid_resolution = node.getDouble("grid_resolution", c.grid_resolution, 0.005, 0.5);
+  c.batch_envs = static_cast<int>(node.getInt("batch_envs", c.batch_envs, 1, 10000));
   return c;
 }
 
 nlohmann::json MazeOracleConfig::toJson() const
 {
-  return {{"cost", cost}, {"grid_resolution", grid_resolution}};
+  return {{"cost", cost}, {"grid_resolution", grid_resolution}, {"batch_envs", batch_envs}};
+}
+
+/// One trial's layout, goal and (geodesic cost) distance field.
+struct MazeSimulatorDynamics::Trial
+{
+  env::MazeLayout layout;
+  Eigen::Vector2d goal;
+  std::unique_ptr<GeodesicField> field;
+};
+
+/// A contiguous block of rows stepped by one simulator.
+struct MazeSimulatorDynamics::Shard
+{
+  int64_t first = 0, rows = 0;
+  std::unique_ptr<env::PointMazeEnv> sim;
+  std::vector<const Trial*> trial;  // per row
+  env::BatchMatrix states, actions;
+};
+
+MazeSimulatorDynamics::MazeSimulatorDynamics(const env::PointMazePhysics& physics, const MazeOracleConfig& oracle,
+                                             int threads)
+  : physics_(physics), oracle_(oracle), threads_(threads)
+{
+  if (threads < 1)
+    throw std::invalid_argument(fmt::format("MazeSimulatorDynamics: threads = {} (need >= 1)", threads));
+}
+
+MazeSimulatorDynamics::~MazeSimulatorDynamics() = default;
+
+void MazeSimulatorDynamics::setTrials(const std::vector<env::MazeTrial>& trials)
+{
+  trials_.clear();
+  for (const auto& tr : trials)
+  {
+    auto t = std::make_shared<Trial>();
+    t->layout = env::MazeLayout::parse(tr.layout);
+    t->goal = tr.goal;
+    if (oracle_.cost == "geodesic")
+      t->field = std::make_unique<GeodesicField>(t->layout, tr.goal, physics_.agent_radius, oracle_.grid_resolution);
+    trials_.push_back(std::move(t));
+  }
+  shards_.clear();
+  last_ = torch::Tensor();
+}
+
+void MazeSimulatorDynamics::retain(const std::vector<int64_t>& rows)
+{
+  std::vector<std::shared_ptr<const Trial>> kept;
+  for (auto r : rows)
+    kept.push_back(trials_.at(static_cast<size_t>(r)));
+  trials_ = std::move(kept);
+  shards_.clear();
+  last_ = torch::Tensor();
+}
+
+double MazeSimulatorDynamics::distance(const Trial& t, double qx, double qy) const
+{
+  return t.field ? (*t.field)(qx, qy) : std::hypot(qx - t.goal.x(), qy - t.goal.y());
+}
+
+torch::Tensor MazeSimulatorDynamics::encode(const double* q, int n) const
+{
+  if (n != static_cast<int>(trials_.size()))
+    throw std::invalid_argument(fmt::format("MazeSimulatorDynamics::encode: {} states for {} trials", n,
+                                            trials_.size()));
+  auto z = torch::empty({n, 5}, torch::kDouble);
+  auto acc = z.accessor<double, 2>();
+  for (int i = 0; i < n; ++i)
+  {
+    const double* qi = q + static_cast<size_t>(i) * 4;
+    acc[i][0] = distance(*trials_[static_cast<size_t>(i)], qi[0], qi[1]);
+    for (int k = 0; k < 4; ++k)
+      acc[i][k + 1] = qi[k];
+  }
+  return z;
+}
+
+std::vector<std::unique_ptr<MazeSimulatorDynamics::Shard>>& MazeSimulatorDynamics::shardsFor(int64_t rows)
+{
+  auto& shards = shards_[rows];
+  if (!shards.empty())
+    return shards;
+  const int64_t n = static_cast<int64_t>(trials_.size());
+  if (n == 0 || rows % n != 0)
+    throw std::invalid_argument(fmt::format("MazeSimulatorDynamics: {} rows for {} trials", rows, n));
+  const int64_t per = rows / n, count = std::min<int64_t>(threads_, rows);
+  for (int64_t j = 0; j < count; ++j)
+  {
+    auto sh = std::make_unique<Shard>();
+    sh->first = rows * j / count;
+    sh->rows = rows * (j + 1) / count - sh->first;
+    std::vector<env::MazeLayout> layouts;
+    for (int64_t r = sh->first; r < sh->first + sh->rows; ++r)
+    {
+      sh->trial.push_back(trials_[static_cast<size_t>(r / per)].get());
+      layouts.push_back(sh->trial.back()->layout);
+    }
+    sh->sim = std::make_unique<env::PointMazeEnv>(layouts, static_cast<int>(sh->rows), 0, physics_);
+    sh->states.resize(sh->rows, 4);
+    sh->actions.resize(sh->rows, 2);
+    shards.push_back(std::move(sh));
+  }
+  return shards;
+}
+
+torch::Tensor MazeSimulatorDynamics::predict(int, const torch::Tensor& z_in, const torch::Tensor& a_in)
+{
+  const int64_t rows = z_in.size(0);
+  auto& shards = shardsFor(rows);
+  // The simulators continue from their own (double, solver warm-started) state when asked for the step after
+  // their last prediction; any other input resets them to it.
+  const bool continues = last_.defined() && z_in.is_same(last_) && last_rows_ == rows;
+  const auto z = z_in.to(torch::kDouble).contiguous();
+  const auto a = a_in.to(torch::kDouble).contiguous();
+  auto out = torch::empty({rows, 5}, torch::kDouble);
+  const double* zp = z.data_ptr<double>();
+  const double* ap = a.data_ptr<double>();
+  double* op = out.data_ptr<double>();
+  auto run = [&](Shard& sh) {
+    if (!continues)
+    {
+      for (int64_t r = 0; r < sh.rows; ++r)
+        for (int k = 0; k < 4; ++k)
+          sh.states(r, k) = zp[(sh.first + r) * 5 + k + 1];
+      sh.sim->reset(sh.states);
+    }
+    for (int64_t r = 0; r < sh.rows; ++r)
+      for (int c = 0; c < 2; ++c)
+        sh.actions(r, c) = std::clamp(ap[(sh.first + r) * 2 + c], -1.0, 1.0);  // d4rl clips each component
+    sh.sim->step(sh.actions);
+    const auto& st = sh.sim->states();
+    for (int64_t r = 0; r < sh.rows; ++r)
+    {
+      double* o = op + (sh.first + r) * 5;
+      o[0] = distance(*sh.trial[static_cast<size_t>(r)], st(r, 0), st(r, 1));
+      for (int k = 0; k < 4; ++k)
+        o[k + 1] = st(r, k);
+    }
+  };
+  if (shards.size() == 1)
+    run(*shards[0]);
+  else
+  {
+    std::vector<std::thread> pool;
+    std::exception_ptr error;
+    std::mutex mu;
+    for (auto& sh : shards)
+      pool.emplace_back([&, s = sh.get()] {
+        try
+        {
+          run(*s);
+        }
+        catch (...)
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          error = std::current_exception();
+        }
+      });
+    for (auto& th : pool)
+      th.join();
+    if (error)
+      std::rethrow_exception(error);
+  }
+  last_ = out;
+  last_rows_ = rows;
+  return out;
 }
 
 namespace
 {
-// One trial with oracle MPPI. Mirrors MppiPlanner (reference math, section 4.2): white or AR(1) noise of variance
-// noise_sigma, norm bound, eps taken after bounding, S = cost + lambda sum U^T Sigma^-1 eps, softmax weights, one
-// update per iteration, the reference / shift / none warm starts.
-EpisodeRecord runTrial(const env::MazeTrial& trial, const MazeEvalConfig& cfg, const plan::MppiConfig& pc,
-                       const MazeOracleConfig& oc, const env::PointMazePhysics& physics, uint64_t stream)
+/// The true state as the planner's state, for the oracle agent.
+class SimulatorEncoder : public plan::StateEncoder
 {
-  const auto layout = env::MazeLayout::parse(trial.layout);
-  const int S = pc.num_samples;
-  env::PointMazeEnv agent({layout}, 1, 0, physics);
-  env::PointMazeEnv sims({layout}, S, 0, physics);
-  std::unique_ptr<GeodesicField> field;
-  if (oc.cost == "geodesic")
-    field = std::make_unique<GeodesicField>(layout, trial.goal, physics.agent_radius, oc.grid_resolution);
-  auto stepCost = [&](double qx, double qy) {
-    const double d = field ? (*field)(qx, qy) : std::hypot(qx - trial.goal.x(), qy - trial.goal.y());
-    const double c = pc.goal_l2 ? d : d * d;
-    return pc.goal_saturation > 0.0 ? pc.goal_saturation * (1.0 - std::exp(-c / pc.goal_saturation)) : c;
-  };
-  Rng rng = Rng::derive(pc.seed, stream);
-  const double std = std::sqrt(pc.noise_sigma);
-  auto bound = [&](double& ax, double& ay) {
-    const double n = std::hypot(ax, ay);
-    const double s = std::clamp(n, pc.min_step, pc.max_step) / (n + 1e-8);
-    ax *= s;
-    ay *= s;
-  };
-
-  env::BatchMatrix start(1, 4);
-  start << trial.start.x(), trial.start.y(), 0.0, 0.0;
-  agent.reset(start);
-  EpisodeRecord rec = recordOf(envs::mazeTask(trial));
-  rec.min_distance = (agent.states().row(0).head<2>().transpose() - trial.goal).norm();
-  rec.path.push_back({static_cast<float>(trial.start.x()), static_cast<float>(trial.start.y())});
-
-  Eigen::MatrixXd U;  // nominal [H, 2]
-  Eigen::MatrixXd plan_actions;
-  bool first = true;
-  std::vector<double> eps;
-  env::BatchMatrix acts(S, 2), init(S, 4);
-  for (int t = 0; t < cfg.max_steps; ++t)
+public:
+  SimulatorEncoder(std::vector<env::MazeTrial> trials, std::shared_ptr<MazeSimulatorDynamics> dyn)
+    : trials_(std::move(trials)), dyn_(std::move(dyn))
   {
-    const int k = t % cfg.replan_every;
-    if (k == 0)
-    {
-      const int H = std::min(cfg.max_steps - t, pc.max_horizon);
-      // Warm start (MppiPlanner::resizeNominal).
-      if (U.size() == 0 || pc.warm_start == "none")
-      {
-        U = Eigen::MatrixXd::Zero(H, 2);
-        if (first && pc.init_random_rows > 0 && pc.warm_start != "none")
-          for (int r = 0; r < std::min(H, pc.init_random_rows); ++r)
-            U.row(r) << rng.normal() * std, rng.normal() * std;
-      }
-      else
-      {
-        int cur = static_cast<int>(U.rows());
-        if (pc.warm_start == "shift")
-        {
-          const int drop = std::min(cur, cfg.replan_every);
-          U = Eigen::MatrixXd(U.bottomRows(cur - drop));
-          cur -= drop;
-          if (H < cur)
-            U = Eigen::MatrixXd(U.topRows(H));
-        }
-        else if (H < cur)
-          U = Eigen::MatrixXd(U.bottomRows(H));
-        cur = static_cast<int>(U.rows());
-        if (H > cur)
-        {
-          Eigen::MatrixXd p = Eigen::MatrixXd::Zero(H, 2);
-          p.topRows(cur) = U;
-          U = p;
-        }
-      }
-      first = false;
-      for (int it = 0; it < pc.iterations; ++it)
-      {
-        // Samples: eps [S, H, 2] (AR(1) over h when noise_correlation > 0), bounded, eps := v - U.
-        eps.assign(static_cast<size_t>(S) * H * 2, 0.0);
-        const double rho = pc.noise_correlation, inn = std::sqrt(1.0 - rho * rho);
-        for (int s = 0; s < S; ++s)
-          for (int h = 0; h < H; ++h)
-            for (int c = 0; c < 2; ++c)
-            {
-              const size_t i = (static_cast<size_t>(s) * H + h) * 2 + c;
-              const double w = rng.normal() * std;
-              eps[i] = h == 0 || rho == 0.0 ? w : rho * eps[i - 2] + inn * w;
-            }
-        std::vector<double> cost(static_cast<size_t>(S), 0.0), cmin(static_cast<size_t>(S), kInf);
-        for (int s = 0; s < S; ++s)
-          init.row(s) = agent.states().row(0);
-        sims.reset(init);
-        for (int h = 0; h < H; ++h)
-        {
-          for (int s = 0; s < S; ++s)
-          {
-            const size_t i = (static_cast<size_t>(s) * H + h) * 2;
-            double ax = U(h, 0) + eps[i], ay = U(h, 1) + eps[i + 1];
-            bound(ax, ay);
-            eps[i] = ax - U(h, 0);
-            eps[i + 1] = ay - U(h, 1);
-            acts(s, 0) = std::clamp(ax, -1.0, 1.0);
-            acts(s, 1) = std::clamp(ay, -1.0, 1.0);
-          }
-          sims.step(acts);
-          for (int s = 0; s < S; ++s)
-          {
-            const double c = stepCost(sims.states()(s, 0), sims.states()(s, 1));
-            cost[static_cast<size_t>(s)] += c;
-            cmin[static_cast<size_t>(s)] = std::min(cmin[static_cast<size_t>(s)], c);
-          }
-        }
-        double smin = kInf;
-        for (int s = 0; s < S; ++s)
-        {
-          double c = pc.goal_reduction == "min" ? H * cmin[static_cast<size_t>(s)] : cost[static_cast<size_t>(s)];
-          c *= pc.goal_weight;
-          for (int h = 0; h < H; ++h)
-          {
-            const size_t i = (static_cast<size_t>(s) * H + h) * 2;
-            c += pc.lambda * (U(h, 0) * eps[i] + U(h, 1) * eps[i + 1]) / pc.noise_sigma;
-          }
-          cost[static_cast<size_t>(s)] = c;
-          smin = std::min(smin, c);
-        }
-        double wsum = 0.0;
-        for (int s = 0; s < S; ++s)
-        {
-          cost[static_cast<size_t>(s)] = std::exp(-(cost[static_cast<size_t>(s)] - smin) / pc.lambda);
-          wsum += cost[static_cast<size_t>(s)];
-        }
-        Eigen::MatrixXd dU = Eigen::MatrixXd::Zero(H, 2);
-        for (int s = 0; s < S; ++s)
-        {
-          const double w = cost[static_cast<size_t>(s)] / wsum;
-          if (w < 1e-12)
-            continue;
-          for (int h = 0; h < H; ++h)
-          {
-            const size_t i = (static_cast<size_t>(s) * H + h) * 2;
-            dU(h, 0) += w * eps[i];
-            dU(h, 1) += w * eps[i + 1];
-          }
-        }
-        U += dU;
-      }
-      plan_actions = U;
-      for (int h = 0; h < plan_actions.rows(); ++h)
-        bound(plan_actions(h, 0), plan_actions(h, 1));
-    }
-    env::BatchMatrix a(1, 2);
-    const int row = std::min<int>(k, static_cast<int>(plan_actions.rows()) - 1);
-    a << std::clamp(plan_actions(row, 0), -1.0, 1.0), std::clamp(plan_actions(row, 1), -1.0, 1.0);
-    agent.step(a);
-    const double d = (agent.states().row(0).head<2>().transpose() - trial.goal).norm();
-    rec.min_distance = std::min(rec.min_distance, d);
-    if (d < physics.success_distance && rec.steps_to_success < 0)
-      rec.steps_to_success = t + 1;
-    rec.path.push_back({static_cast<float>(agent.states()(0, 0)), static_cast<float>(agent.states()(0, 1))});
-    if (rec.steps_to_success >= 0)
-      break;  // decided; the rest would only cost (the path and final distance end here)
   }
-  rec.success = rec.steps_to_success >= 0;
-  rec.final_distance = (agent.states().row(0).head<2>().transpose() - trial.goal).norm();
-  return rec;
-}
+  torch::Tensor encode(const env::ObservationBatch& obs) override
+  {
+    if (obs.state_dim != 4)
+      throw std::invalid_argument("simulator_mppi: the observations carry no true (qpos, qvel) state");
+    return dyn_->encode(obs.state.data(), obs.n);
+  }
+  void reset(const std::vector<uint64_t>& ids) override
+  {
+    std::vector<env::MazeTrial> batch;
+    for (auto id : ids)
+    {
+      if (id >= trials_.size())
+        throw std::invalid_argument(fmt::format("simulator_mppi: episode {} of {} trials", id, trials_.size()));
+      batch.push_back(trials_[static_cast<size_t>(id)]);
+    }
+    dyn_->setTrials(batch);
+  }
+  /// Every goal state is distance 0 (the goal cost then scores c^2 exactly, whatever the field reads at the goal).
+  torch::Tensor encodeGoals(const env::ObservationBatch& goals) override
+  {
+    return torch::zeros({goals.n, 5}, torch::kDouble);
+  }
+  void retain(const std::vector<int64_t>& rows) override { dyn_->retain(rows); }
+  std::vector<std::vector<std::array<float, 2>>> positions(const torch::Tensor& states) const override
+  {
+    const auto s = states.to(torch::kDouble).contiguous();
+    const auto acc = s.accessor<double, 3>();
+    std::vector<std::vector<std::array<float, 2>>> out(static_cast<size_t>(s.size(0)));
+    for (int64_t i = 0; i < s.size(0); ++i)
+      for (int64_t h = 0; h < s.size(1); ++h)
+        out[static_cast<size_t>(i)].push_back({static_cast<float>(acc[i][h][1]), static_cast<float>(acc[i][h][2])});
+    return out;
+  }
+
+private:
+  std::vector<env::MazeTrial> trials_;
+  std::shared_ptr<MazeSimulatorDynamics> dyn_;
+};
+
 }  // namespace
+
+std::unique_ptr<agent::Agent> makeMazeOracleAgent(const std::vector<env::MazeTrial>& trials,
+                                                  const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
+                                                  const env::PointMazePhysics& physics, int replan_every, int threads)
+{
+  for (const auto& c : planner.costs)
+    if (c.at("type") == "uncertainty" && c.at("weight").get<double>() > 0.0)
+      throw std::invalid_argument("simulator_mppi: the uncertainty cost must be off (one exact model, no ensemble)");
+  auto dyn = std::make_shared<MazeSimulatorDynamics>(physics, oracle, threads);
+  // The simulator takes d4rl's raw actions: the identity normaliser.
+  auto mppi = std::make_shared<plan::MppiPlanner>(dyn, data::Normalizer::identity(), planner);
+  plan::MpcAgentOptions opts;
+  opts.replan_every = replan_every;
+  opts.describe = {{"method", "simulator_mppi"}, {"replan_every", replan_every}, {"planner", planner.toJson()},
+                   {"oracle", oracle.toJson()}};
+  return std::make_unique<plan::MpcAgent>("simulator_mppi", std::make_shared<SimulatorEncoder>(trials, dyn), mppi,
+                                          opts);
+}
 
 EvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const MazeEvalConfig& cfg,
                               const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
@@ -311,52 +377,22 @@ EvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const M
 {
   if (threads < 1)
     throw std::invalid_argument(fmt::format("evaluateMazeOracle: threads = {} (need >= 1)", threads));
-  const auto t0 = std::chrono::steady_clock::now();
-  const int total = cfg.max_trials > 0 ? std::min<int>(cfg.max_trials, static_cast<int>(trials.size()))
-                                       : static_cast<int>(trials.size());
-  EvalReport report;
-  report.env = "point_maze";
+  if (trials.empty())
+    throw std::invalid_argument("evaluateMazeOracle: no trials");
+  auto agent = makeMazeOracleAgent(trials, planner, oracle, physics, cfg.replan_every, threads);
+  const envs::PointMazeTasks tasks(trials, physics, env::MazeCameraConfig());
+  auto protocol = cfg.protocol();
+  protocol.batch_envs = oracle.batch_envs;
+  protocol.single_env_timing = 0;
+  protocol.stop_on_success = true;  // a decided trial only costs simulator time (success and steps are unchanged)
+  int64_t last = -1;
+  EvalReport report = evaluate(*agent, tasks, protocol, [&](const EvalProgress& p) {
+    if (progress && p.steps != last)
+      progress(static_cast<int>(p.steps), static_cast<int>(p.total_steps));
+    last = p.steps;
+  });
   report.method = "simulator_mppi";
   report.threads = threads;
-  report.records.resize(static_cast<size_t>(total));
-  std::atomic<int> next{0}, done{0};
-  std::mutex mu;
-  std::exception_ptr error;
-  auto worker = [&]() {
-    for (int i = next++; i < total; i = next++)
-    {
-      try
-      {
-        // Stream = trial index, so a trial's samples do not depend on the thread count.
-        report.records[static_cast<size_t>(i)] =
-            runTrial(trials[static_cast<size_t>(i)], cfg, planner, oracle, physics, static_cast<uint64_t>(i));
-      }
-      catch (...)
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!error)
-          error = std::current_exception();
-        next = total;
-      }
-      const int d = ++done;
-      if (progress)
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        progress(d, total);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 0; k < std::min(threads, std::max(total, 1)); ++k)
-    pool.emplace_back(worker);
-  for (auto& th : pool)
-    th.join();
-  if (error)
-    std::rethrow_exception(error);
-  for (int i = cfg.record_paths; i < total; ++i)
-    report.records[static_cast<size_t>(i)].path.clear();
-  report.tally();
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }
 

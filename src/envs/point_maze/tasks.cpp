@@ -46,6 +46,13 @@ public:
     for (int i = 0; i < size(); ++i)
       env_.renderAt(i, goals_(i, 0), goals_(i, 1), out.pixelsOf(i));
     std::fill(out.proprio.begin(), out.proprio.end(), 0.f);
+    for (int i = 0; i < size(); ++i)
+    {
+      double* st = out.state.data() + static_cast<size_t>(i) * 4;
+      st[0] = goals_(i, 0);
+      st[1] = goals_(i, 1);
+      st[2] = st[3] = 0.0;
+    }
   }
   void observe(env::ObservationBatch& out) override
   {
@@ -55,6 +62,8 @@ public:
     {
       out.proprioOf(i)[0] = static_cast<float>(env_.states()(i, 2));
       out.proprioOf(i)[1] = static_cast<float>(env_.states()(i, 3));
+      for (int k = 0; k < 4; ++k)
+        out.state[static_cast<size_t>(i) * 4 + k] = env_.states()(i, k);
     }
   }
   void step(const env::BatchMatrix& actions) override
@@ -77,6 +86,7 @@ private:
   {
     out.image = env_.observationSpec();
     out.proprio_dim = 2;
+    out.state_dim = 4;  // (qpos, qvel), for the true-simulator oracle
     out.resize(size());
   }
 

@@ -1,18 +1,22 @@
 #pragma once
 /// @file oracle.h
-/// A planner-only bound for the maze evaluation: the reference MPPI (the same samples, bound, temperature, warm start
-/// and re-planning as the maze evaluation) with the true simulator as its model and a cost on the true state. It answers "how
-/// well would this planner do with a perfect world model and a latent distance of this shape", which separates the
-/// planner's failures from the model's. Nothing here is learned; the learned evaluation never uses it.
+/// A planner-only bound for the maze evaluation: the same MppiPlanner as the learned evaluation (samples, bound,
+/// temperature, warm start, cost terms, re-planning), planning through the true simulator (a plan::Dynamics) with a
+/// cost on the true state. It answers "how well would this planner do with a perfect world model and a latent
+/// distance of this shape", which separates the planner's failures from the model's. Nothing here is learned; the
+/// learned evaluation never uses it.
 
 #include "pldm/envs/point_maze/layout.h"
 #include "pldm/envs/point_maze/env.h"
 #include "pldm/envs/point_maze/eval.h"
+#include "pldm/plan/mpc_agent.h"
 #include "pldm/plan/planner.h"
 
 #include <Eigen/Core>
 
 #include <functional>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -42,18 +46,65 @@ private:
 struct MazeOracleConfig
 {
   /// squared: ||q - g||^2 per step (the shape of the reference's squared latent cost for a latent linear in
-  /// position); geodesic: the squared shortest-path distance around the walls (the ideal latent). The planner's
-  /// goal_l2 (square root), goal_saturation and goal_reduction apply as in the learned planner.
+  /// position); geodesic: the squared shortest-path distance around the walls (the ideal latent). The goal cost
+  /// term's l2 (square root), saturation and reduction apply as in the learned planner.
   std::string cost = "squared";
   double grid_resolution = 0.05;  ///< geodesic field grid, qpos units
+  int batch_envs = 8;             ///< trials planned together (memory ~ batch_envs x num_samples simulators)
 
   static MazeOracleConfig fromConfig(const ConfigNode& node);
   nlohmann::json toJson() const;
 };
 
-/// Runs `trials` as the maze evaluation does (start at rest, max_steps, re-plan every replan_every with horizon
-/// min(remaining, planner.max_horizon), success = within the success distance after any agent step), planning each
-/// trial with MPPI whose rollouts are num_samples copies of the true simulator. `threads` trials run at once.
+/// The true PointMaze simulator as planning dynamics for a batch of trials. A state is (c, qx, qy, vx, vy), where c
+/// is the distance of (qx, qy) to the trial's goal (straight, or geodesic round the walls) and the only value the
+/// costs compare (costDims 1, against a goal state of 0): the goal term's per-step cost is then c^2, or c with l2.
+/// Actions are d4rl's, clipped per component to [-1, 1]. Rows are environment-major: row r of a batch of B belongs
+/// to trial r / (B / N).
+class MazeSimulatorDynamics : public plan::Dynamics
+{
+public:
+  /// `threads` simulator shards step in parallel.
+  MazeSimulatorDynamics(const env::PointMazePhysics& physics, const MazeOracleConfig& oracle, int threads = 1);
+  ~MazeSimulatorDynamics() override;
+  std::string name() const override { return "simulator"; }
+  int actionDim() const override { return 2; }
+  std::vector<int64_t> stateShape() const override { return {5}; }
+  int64_t costDims() const override { return 1; }
+  torch::Tensor predict(int k, const torch::Tensor& z, const torch::Tensor& a) override;
+
+  /// The trials being planned, one per environment.
+  void setTrials(const std::vector<env::MazeTrial>& trials);
+  /// Keeps the environments `rows` (indices into the current ones).
+  void retain(const std::vector<int64_t>& rows);
+  /// States [n, 5] of the (qpos, qvel) rows `q` (n x 4, row-major), one per current trial.
+  torch::Tensor encode(const double* q, int n) const;
+
+private:
+  struct Trial;
+  struct Shard;
+  double distance(const Trial& t, double qx, double qy) const;
+  std::vector<std::unique_ptr<Shard>>& shardsFor(int64_t rows);
+
+  env::PointMazePhysics physics_;
+  MazeOracleConfig oracle_;
+  int threads_;
+  std::vector<std::shared_ptr<const Trial>> trials_;
+  std::map<int64_t, std::vector<std::unique_ptr<Shard>>> shards_;  // by batch size (samples, nominal path)
+  torch::Tensor last_;  // the last prediction, which the simulators' state continues (held so it stays unique)
+  int64_t last_rows_ = 0;
+};
+
+/// MPPI through the true simulator, as an agent ("simulator_mppi") on `trials` (episode ids index them); it plans
+/// from the true state (ObservationBatch::state) and draws planned paths from the simulated positions.
+std::unique_ptr<agent::Agent> makeMazeOracleAgent(const std::vector<env::MazeTrial>& trials,
+                                                  const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
+                                                  const env::PointMazePhysics& physics, int replan_every,
+                                                  int threads = 1);
+
+/// Runs `trials` as the maze evaluation does (the one evaluator: start at rest, max_steps, re-plan every
+/// replan_every with horizon min(remaining, planner.max_horizon), success = within the success distance after any
+/// agent step) with the oracle agent, oracle.batch_envs trials at a time; `threads` simulator shards.
 EvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const MazeEvalConfig& config,
                               const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
                               const env::PointMazePhysics& physics, int threads = 1,
