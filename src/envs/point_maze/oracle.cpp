@@ -7,8 +7,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -244,7 +242,7 @@ torch::Tensor MazeSimulatorDynamics::predict(int, const torch::Tensor& z_in, con
   auto& shards = shardsFor(rows);
   // The simulators continue from their own (double, solver warm-started) state when asked for the step after
   // their last prediction; any other input resets them to it.
-  const bool continues = last_.defined() && z_in.is_same(last_) && last_rows_ == rows;
+  const bool continues = last_.defined() && z_in.is_same(last_);
   const auto z = z_in.to(torch::kDouble).contiguous();
   const auto a = a_in.to(torch::kDouble).contiguous();
   auto out = torch::empty({rows, 5}, torch::kDouble);
@@ -297,7 +295,6 @@ torch::Tensor MazeSimulatorDynamics::predict(int, const torch::Tensor& z_in, con
       std::rethrow_exception(error);
   }
   last_ = out;
-  last_rows_ = rows;
   return out;
 }
 

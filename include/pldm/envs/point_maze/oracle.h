@@ -92,7 +92,6 @@ private:
   std::vector<std::shared_ptr<const Trial>> trials_;
   std::map<int64_t, std::vector<std::unique_ptr<Shard>>> shards_;  // by batch size (samples, nominal path)
   torch::Tensor last_;  // the last prediction, which the simulators' state continues (held so it stays unique)
-  int64_t last_rows_ = 0;
 };
 
 /// MPPI through the true simulator, as an agent ("simulator_mppi") on `trials` (episode ids index them); it plans
