@@ -51,6 +51,7 @@ add_library(pldm_core
   src/data/normalizer.cpp
   src/data/loader_config.cpp
   src/env/observation.cpp
+  src/env/robot_sim.cpp
   src/eval/report.cpp
   src/eval/evaluator.cpp
   src/envs/registry.cpp
@@ -81,6 +82,8 @@ target_link_libraries(pldm_runtime PUBLIC ${TORCH_LIBRARIES} fmt::fmt PRIVATE ${
 # World models, losses and training (libtorch).
 add_library(pldm_learning
   src/model/world_model.cpp
+  src/model/encoders.cpp
+  src/model/predictors.cpp
   src/model/losses.cpp
   src/plan/costs.cpp
   src/plan/mppi_planner.cpp
@@ -94,6 +97,7 @@ add_library(pldm_learning
   src/eval/checkpoint_eval.cpp
   src/eval/experiment.cpp
   src/methods/pldm/pldm_agent.cpp
+  src/methods/pldm/pldm_learner.cpp
   # Two-Rooms' registry entry, training data, controller conventions and PLDM evaluation
   src/envs/two_rooms/entry.cpp
   src/envs/two_rooms/data_source.cpp
@@ -108,12 +112,12 @@ target_precompile_headers(pldm_learning PRIVATE <torch/torch.h>)
 
 # ---------------------------------------------------------------------------------------------------------------
 # Command-line tools (`rosrun pldm <tool>` after sourcing the devel space).
-foreach(tool pldm_generate pldm_dataset_stats)
+foreach(tool pldm_dataset_stats)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} PRIVATE pldm_core CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
-foreach(tool pldm_train pldm_eval pldm_latent_map pldm_experiment)
+foreach(tool pldm_generate pldm_train pldm_eval pldm_latent_map pldm_experiment)
   add_executable(${tool} src/tools/${tool}.cpp)
   target_link_libraries(${tool} PRIVATE pldm_learning CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -178,11 +182,9 @@ target_include_directories(pldm_mujoco PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(pldm_mujoco PUBLIC pldm_core PRIVATE mujoco::mujoco ${CMAKE_DL_LIBS})
-foreach(tool pldm_generate_maze pldm_maze_trials)
-  add_executable(${tool} src/tools/${tool}.cpp)
-  target_link_libraries(${tool} PRIVATE pldm_mujoco CLI11::CLI11)
-  set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
-endforeach()
+add_executable(pldm_maze_trials src/tools/pldm_maze_trials.cpp)
+target_link_libraries(pldm_maze_trials PRIVATE pldm_mujoco CLI11::CLI11)
+set_target_properties(pldm_maze_trials PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 if(benchmark_FOUND)
   add_executable(pldm_bench_maze bench/bench_maze.cpp)
   target_link_libraries(pldm_bench_maze PRIVATE pldm_mujoco benchmark::benchmark)
@@ -196,9 +198,9 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(test_maze PRIVATE test/core)
   target_compile_definitions(test_maze PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
-  add_dependencies(test_maze pldm_generate_maze pldm_maze_trials)
+  add_dependencies(test_maze pldm_generate pldm_maze_trials)
 endif()
-install(TARGETS pldm_mujoco pldm_generate_maze pldm_maze_trials
+install(TARGETS pldm_mujoco pldm_maze_trials
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -221,12 +223,9 @@ target_include_directories(pldm_builtins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(pldm_builtins PUBLIC pldm_maze_learning)
-foreach(tool pldm_train pldm_eval pldm_latent_map pldm_experiment)
+foreach(tool pldm_generate pldm_train pldm_eval pldm_latent_map pldm_experiment)
   target_link_libraries(${tool} PRIVATE pldm_builtins)
 endforeach()
-add_executable(pldm_maze_oracle src/tools/pldm_maze_oracle.cpp)
-target_link_libraries(pldm_maze_oracle PRIVATE pldm_maze_learning CLI11::CLI11)
-set_target_properties(pldm_maze_oracle PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   file(GLOB MAZE_LEARNING_TESTS CONFIGURE_DEPENDS test/maze_learning/*.cpp)
   catkin_add_gtest(test_maze_learning ${MAZE_LEARNING_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
@@ -234,9 +233,9 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(test_maze_learning PRIVATE test/core)
   target_compile_definitions(test_maze_learning PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
-  add_dependencies(test_maze_learning pldm_train pldm_eval pldm_generate_maze)
+  add_dependencies(test_maze_learning pldm_train pldm_eval pldm_generate)
 endif()
-install(TARGETS pldm_maze_learning pldm_builtins pldm_maze_oracle
+install(TARGETS pldm_maze_learning pldm_builtins
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -3,7 +3,7 @@
 set(PLDM_ROS_BIN ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Message <-> core conversions, bag reading, the simulator nodes' state publishing and service answers, and the
-# experiment runners' service calls and checkpoint training: shared by the nodes.
+# experiment runner's service calls and checkpoint training: shared by the nodes.
 add_library(pldm_ros_adapters src/ros/conversions.cpp src/ros/bag_stream.cpp src/ros/sim_node_util.cpp
   src/ros/experiment_runner_util.cpp)
 target_include_directories(pldm_ros_adapters SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
@@ -23,13 +23,14 @@ function(pldm_ros_node name source)
 endfunction()
 
 pldm_ros_node(two_rooms_sim src/ros/two_rooms_sim_node.cpp)
+target_sources(two_rooms_sim PRIVATE src/ros/sim_node_base.cpp)
 pldm_ros_node(pldm_controller src/ros/pldm_controller_node.cpp pldm_builtins)
 pldm_ros_node(world_model_trainer src/ros/world_model_trainer_node.cpp pldm_builtins)
 pldm_ros_node(pldm_bag_to_dataset src/ros/pldm_bag_to_dataset.cpp CLI11::CLI11)
-pldm_ros_node(pldm_experiment_runner src/ros/pldm_experiment_runner.cpp pldm_learning)
+pldm_ros_node(pldm_experiment_runner src/ros/pldm_experiment_runner.cpp pldm_builtins)
 pldm_ros_node(pldm_random_teleop src/ros/pldm_random_teleop_node.cpp)
 pldm_ros_node(point_maze_sim src/ros/point_maze_sim_node.cpp pldm_mujoco)
-pldm_ros_node(pldm_maze_experiment_runner src/ros/pldm_maze_experiment_runner.cpp pldm_maze_learning)
+target_sources(point_maze_sim PRIVATE src/ros/sim_node_base.cpp)
 
 install(DIRECTORY msg srv action cfg rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # rosbag record that creates the bag's folder first (used by two_rooms_experiment.launch).

@@ -3,7 +3,8 @@
        experiment runner. Without an existing checkpoint the runner trains one through world_model_trainer
        (train_config into train_output), then runs `episodes` goal episodes through set_goal, scores them from the
        simulator's odometry and writes `report` (JSON, as pldm_eval) and a .png beside it. The launch ends when the
-       runner is done (it is required), which also closes the bag. -->
+       runner is done (it is required), which also closes the bag. `eval_config` (optional) is a Two-Rooms eval
+       config whose `eval:` keys the arguments below do not set apply too. -->
   <arg name="output" default="$(env HOME)/.ros/pldm_experiment"/>
   <arg name="checkpoint" default=""/>
   <arg name="train_config" default="$(find pldm)/config/ros/experiment_train.yaml"/>
@@ -13,6 +14,7 @@
   <arg name="level" default="easy"/>
   <arg name="max_steps" default="50"/>
   <arg name="seed" default="42"/>
+  <arg name="eval_config" default=""/>
   <arg name="report" default="$(arg output)/report.json"/>
   <arg name="record" default="true"/>
   <arg name="bag" default="$(arg output)/experiment.bag"/>
@@ -38,11 +40,14 @@
     <param name="train_config" value="$(arg train_config)"/>
     <param name="train_output" value="$(arg train_output)"/>
     <param name="train_max_steps" value="$(arg train_max_steps)"/>
+    <param name="sim" value="/two_rooms_sim"/>
+    <param name="report" value="$(arg report)"/>
+    <param name="eval_config" value="$(arg eval_config)"/>
+    <!-- eval keys of Two-Rooms' eval config -->
     <param name="episodes" value="$(arg episodes)"/>
     <param name="level" value="$(arg level)"/>
     <param name="max_steps" value="$(arg max_steps)"/>
     <param name="seed" value="$(arg seed)"/>
-    <param name="report" value="$(arg report)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find pldm)/rviz/two_rooms.rviz"/>

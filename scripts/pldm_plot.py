@@ -133,21 +133,29 @@ def _paper_value(text):
 
 def cmd_sweep(args):
     r = json.load(open(args.results))
-    pts = r["points"]
-    if not pts:
+    # One line per method; a results.json of an older sweep has only `points` (PLDM's).
+    methods = r.get("methods") or [{"name": "pldm", "points": r["points"]}]
+    methods = [m for m in methods if m["points"]]
+    if not methods:
         sys.exit("results.json holds no finished points")
-    x = np.array([p["x"] for p in pts], dtype=float)
-    m = np.array([100 * p["success_mean"] for p in pts])
-    e = np.array([100 * p["success_stderr"] for p in pts])
     fig, ax = plt.subplots(figsize=(5.2, 3.8), dpi=120)
-    ax.errorbar(x, m, yerr=e, fmt="o-", color="C0", capsize=3, label=f"PLDM here ({len(r['seeds'])} seeds)")
-    for p in pts:
-        ax.plot([p["x"]] * len(p["runs"]), [100 * q["success_rate"] for q in p["runs"]], ".", color="C0", alpha=0.35)
+    for k, meth in enumerate(methods):
+        pts, color = meth["points"], f"C{k}"
+        name = "PLDM" if meth["name"] == "pldm" else meth["name"]
+        x = np.array([p["x"] for p in pts], dtype=float)
+        m = np.array([100 * p["success_mean"] for p in pts])
+        e = np.array([100 * p["success_stderr"] for p in pts])
+        ax.errorbar(x, m, yerr=e, fmt="o-", color=color, capsize=3, label=f"{name} here ({len(r['seeds'])} seeds)")
+        for p in pts:
+            ax.plot([p["x"]] * len(p["runs"]), [100 * q["success_rate"] for q in p["runs"]], ".", color=color,
+                    alpha=0.35)
+    pts = methods[0]["points"]
     paper = [(p["x"], _paper_value(p["paper"])) for p in pts if "paper" in p and _paper_value(p["paper"]) is not None]
     if paper:
         ax.plot(*zip(*paper), "s--", color="C3", mfc="none", label="PLDM, paper")
     if r.get("log_x"):
         ax.set_xscale("log")
+    x = np.array([p["x"] for p in pts], dtype=float)
     ax.set_xticks(x)
     ax.set_xticklabels([p["label"] for p in pts], rotation=30 if len(pts) > 5 else 0)
     ax.set_ylim(-3, 103)
@@ -206,7 +214,7 @@ def cmd_maze(args):
         ax.set_title(f"{t['group']} (D_min {t['ood_distance']}): " + ("success" if t["success"] else "fail"), fontsize=7)
     for ax in list(axes.flat)[len(trials):]:
         ax.axis("off")
-    if "oracle" in rep:  # pldm_maze_oracle: true-simulator rollouts, no latency figures
+    if "oracle" in rep:  # pldm_eval --planner-model simulator: true-simulator rollouts, no latency figures
         how = f"oracle MPPI, {rep['oracle']['cost']} cost"
     else:
         how = f"re-plan {rep['single_env_replan_ms_median']:.0f} ms (1 env, {rep['threads']} thread)"

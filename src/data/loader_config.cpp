@@ -5,22 +5,40 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 namespace pldm
 {
 namespace data
 {
+const Params<LoaderConfig>& LoaderConfig::params()
+{
+  using C = LoaderConfig;
+  static const auto table =
+      Params<C>()
+          .add("window", &C::window, 16, 2, 10000, "frames per sample (T); T-1 actions")
+          .add("batch_size", &C::batch_size, 64, 1, 65536, "windows per batch")
+          .add("shuffle", &C::shuffle, true, "shuffle the window order every epoch, by (seed, epoch)")
+          .add("drop_last", &C::drop_last, true, "skip an epoch's last, partial batch")
+          .add("seed", &C::seed, 0, 0, std::numeric_limits<int64_t>::max(), "the epoch order's random stream")
+          .add("normalize", &C::normalize, true,
+               "apply the Normalizer; otherwise states are raw 0..255 floats and actions raw px");
+  return table;
+}
+
 LoaderConfig LoaderConfig::fromConfig(const ConfigNode& node)
 {
   LoaderConfig c;
-  c.window = static_cast<int>(node.getInt("window", c.window, 2, 10000));
-  c.batch_size = static_cast<int>(node.getInt("batch_size", c.batch_size, 1, 65536));
-  c.shuffle = node.getBool("shuffle", c.shuffle);
-  c.drop_last = node.getBool("drop_last", c.drop_last);
-  c.seed = static_cast<uint64_t>(node.getInt("seed", 0, 0, std::numeric_limits<int64_t>::max()));
-  c.normalize = node.getBool("normalize", c.normalize);
+  params().read(node, c);
   return c;
+}
+
+nlohmann::json LoaderConfig::toJson() const
+{
+  nlohmann::json j = params().toJson(*this);
+  j["seed"] = seed;  // the table writes integers as int64; the stored JSON has always held the seed unsigned
+  return j;
 }
 
 int64_t batchesPerEpoch(const LoaderConfig& cfg, int64_t windows)
@@ -37,6 +55,18 @@ void epochOrder(const LoaderConfig& cfg, int64_t windows, int64_t epoch, std::ve
     Rng rng = Rng::derive(cfg.seed, static_cast<uint64_t>(epoch));
     rng.shuffle(order.begin(), order.end());
   }
+}
+
+bool nextBatchIds(const LoaderConfig& cfg, const std::vector<uint32_t>& order, int64_t windows, int64_t& cursor,
+                  std::vector<int64_t>& ids)
+{
+  const int64_t remaining = windows - cursor;
+  if (remaining <= 0 || (cfg.drop_last && remaining < cfg.batch_size))
+    return false;
+  const int64_t b = std::min<int64_t>(cfg.batch_size, remaining);
+  ids.assign(order.begin() + cursor, order.begin() + cursor + b);
+  cursor += b;
+  return true;
 }
 
 }  // namespace data

@@ -36,6 +36,34 @@ ConfigNode loadEvalConfig(const std::string& path, const EvalOverrides& o)
   return ConfigNode::loadString(out.c_str(), path.empty() ? "<defaults + overrides>" : path);
 }
 
+namespace
+{
+/// The protocol overrides that do not change how an agent is built (the re-planning period does).
+void applyRunOverrides(const EvalOverrides& o, EvalProtocol& protocol)
+{
+  if (o.max_episodes > 0)
+    protocol.max_episodes = o.max_episodes;
+  if (o.batch_envs > 0)
+    protocol.batch_envs = o.batch_envs;
+}
+
+/// Runs `agent` on `tasks` and returns the report with the tasks' provenance and the agent's settings.
+nlohmann::json runAndReport(agent::Agent& agent, const env::TaskSuite& tasks, const EvalProtocol& protocol,
+                            const nlohmann::json& provenance,
+                            const std::function<void(const EvalProgress&)>& progress)
+{
+  EvalReport report = evaluate(agent, tasks, protocol, progress);
+  report.threads = at::get_num_threads();
+  nlohmann::json j = report.toJson();
+  for (auto it = provenance.begin(); it != provenance.end(); ++it)
+    j[it.key()] = it.value();
+  j["agent"] = agent.describe();
+  if (!provenance.value("trials_source", std::string()).empty())
+    j["trials_hash"] = fileHash(provenance.at("trials_source").get<std::string>());
+  return j;
+}
+}  // namespace
+
 nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNode& root, const std::string& base_dir,
                                   const EvalOverrides& o, const std::function<void(const EvalProgress&)>& progress)
 {
@@ -52,12 +80,9 @@ nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNod
   try
   {
     tasks = environment.tasks(root.child("eval"), base_dir, meta.config, protocol, provenance);
-    if (o.max_episodes > 0)
-      protocol.max_episodes = o.max_episodes;
     if (o.replan_every > 0)
       protocol.replan_every = o.replan_every;
-    if (o.batch_envs > 0)
-      protocol.batch_envs = o.batch_envs;
+    applyRunOverrides(o, protocol);
     methods::AgentRequest request;
     request.checkpoint = checkpoint;
     request.config = &root;
@@ -71,19 +96,37 @@ nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNod
     throw ConfigError(fmt::format("{} is a {} checkpoint of {}: {}", checkpoint, meta.env, meta.method, e.what()));
   }
 
-  EvalReport report = evaluate(*agent, *tasks, protocol, progress);
-  report.threads = at::get_num_threads();
-  nlohmann::json j = report.toJson();
-  for (auto it = provenance.begin(); it != provenance.end(); ++it)
-    j[it.key()] = it.value();
+  nlohmann::json j = runAndReport(*agent, *tasks, protocol, provenance, progress);
   j["checkpoint"] = checkpoint;
   j["checkpoint_hash"] = fileHash(checkpoint);
   j["training_step"] = meta.step;
-  j["agent"] = agent->describe();
   if (meta.config.contains("model"))
     j["model"] = meta.config.at("model");
-  if (!provenance.value("trials_source", std::string()).empty())
-    j["trials_hash"] = fileHash(provenance.at("trials_source").get<std::string>());
+  return j;
+}
+
+nlohmann::json evaluateSimulator(const std::string& env_name, const ConfigNode& root, const std::string& base_dir,
+                                 const EvalOverrides& o, int threads,
+                                 const std::function<void(const EvalProgress&)>& progress)
+{
+  const auto& environment = envs::registry().at(env_name);
+  if (!environment.simulator_agent)
+    throw std::invalid_argument(fmt::format("env `{}` has no simulator planner (--planner-model simulator)", env_name));
+  EvalProtocol protocol;
+  nlohmann::json provenance = nlohmann::json::object();
+  auto tasks = environment.tasks(root.child("eval"), base_dir, nlohmann::json(), protocol, provenance);
+  if (o.replan_every > 0)
+    protocol.replan_every = o.replan_every;
+  envs::SimulatorRequest request;
+  request.config = &root;
+  request.tasks = tasks.get();
+  request.replan_every = protocol.replan_every;
+  request.threads = threads;
+  auto agent = environment.simulator_agent(request, protocol, provenance);
+  applyRunOverrides(o, protocol);  // after the agent's own run settings, so that the command line wins
+  root.checkNoUnknownKeys();
+  nlohmann::json j = runAndReport(*agent, *tasks, protocol, provenance, progress);
+  j["threads"] = threads;  // simulator shards; the planner itself runs on the torch threads
   return j;
 }
 

@@ -2,8 +2,10 @@
 
 #include "pldm/common/hash.h"
 #include "pldm/common/stopwatch.h"
-#include "pldm/envs/two_rooms/dataset.h"
-#include "pldm/envs/two_rooms/generator.h"
+#include "pldm/env/task_suite.h"
+#include "pldm/envs/registry.h"
+#include "pldm/eval/checkpoint_eval.h"
+#include "pldm/methods/registry.h"
 #include "pldm/train/checkpoint.h"
 
 #include <fmt/format.h>
@@ -12,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -134,12 +137,14 @@ std::map<std::string, fs::path> findReusableRuns(const std::vector<std::string>&
   return runs;
 }
 
-/// Where an evaluation of one model with one planner + eval config is kept: the key of findReusableEvals.
-std::string evalKey(const fs::path& model_dir, const nlohmann::json& planner, const nlohmann::json& eval)
+/// Where an evaluation of one model with one set of evaluation settings (a run's resolved config without its
+/// training part) is kept: the key of findReusableEvals.
+std::string evalKey(const fs::path& model_dir, nlohmann::json settings)
 {
+  settings.erase("train");
   std::error_code ec;
   const fs::path m = fs::weakly_canonical(model_dir, ec);
-  return (ec ? model_dir : m).string() + "|" + planner.dump() + "|" + eval.dump();
+  return (ec ? model_dir : m).string() + "|" + settings.dump();
 }
 
 /// Finished evaluations under the reuse folders, by model folder and planner + eval config. A point that shared a
@@ -157,12 +162,70 @@ std::map<std::string, fs::path> findReusableEvals(const std::vector<std::string>
             continue;
           const auto ej = readJson(e);
           const auto c = ej.value("config", nlohmann::json::object());
-          if (!c.contains("planner") || !c.contains("eval"))
+          if (!c.contains("eval"))
             continue;
           const fs::path model_dir = ej.value("model_dir", run.path().string());
-          evals.emplace(evalKey(model_dir, c["planner"], c["eval"]), e);
+          evals.emplace(evalKey(model_dir, c), e);
         }
   return evals;
+}
+/// A base config file named by `node` (relative to the experiment's folder); `key` names it in errors.
+std::string baseFile(const YAML::Node& node, const std::string& path, const std::string& key, const fs::path& dir)
+{
+  if (!node || !node.IsScalar() || node.as<std::string>().empty())
+    fail(path, key, "is required (a string)");
+  const std::string f = (dir / node.as<std::string>()).lexically_normal().string();
+  if (!fs::exists(f))
+    fail(path, key, fmt::format("= {} does not exist", f));
+  return f;
+}
+
+/// The method a training config trains (`method:`, default pldm).
+std::string methodOf(const std::string& train_file)
+{
+  const YAML::Node t = YAML::LoadFile(train_file);
+  return t["method"] ? t["method"].as<std::string>() : "pldm";
+}
+
+/// `methods: [{name, train, eval}]`, or the one method of the top-level train and eval files.
+std::vector<SweepMethod> readMethods(const YAML::Node& root, const std::string& path, const fs::path& dir)
+{
+  std::vector<SweepMethod> out;
+  if (!root["methods"])
+  {
+    SweepMethod m;
+    m.train_file = baseFile(root["train"], path, "train", dir);
+    m.eval_file = baseFile(root["eval"], path, "eval", dir);
+    m.name = methodOf(m.train_file);
+    return {m};
+  }
+  if (root["train"] || root["eval"])
+    fail(path, "methods", "and a top-level train/eval are both given: each method names its own base configs");
+  if (!root["methods"].IsSequence() || root["methods"].size() == 0)
+    fail(path, "methods", "must be a non-empty list of {name, train, eval}");
+  std::set<std::string> names;
+  for (size_t i = 0; i < root["methods"].size(); ++i)
+  {
+    const auto e = root["methods"][i];
+    const std::string where = fmt::format("methods[{}]", i);
+    if (!e.IsMap())
+      fail(path, where, "must be a mapping {name, train, eval}");
+    for (const auto& kv : e)
+      if (kv.first.as<std::string>() != "name" && kv.first.as<std::string>() != "train" &&
+          kv.first.as<std::string>() != "eval")
+        fail(path, where + "." + kv.first.as<std::string>(), "is not a known key (name, train, eval)");
+    SweepMethod m;
+    m.train_file = baseFile(e["train"], path, where + ".train", dir);
+    m.eval_file = baseFile(e["eval"], path, where + ".eval", dir);
+    m.name = e["name"] ? e["name"].as<std::string>() : methodOf(m.train_file);
+    if (methodOf(m.train_file) != m.name)
+      fail(path, where + ".name", fmt::format("= {}, but {} trains method {}", m.name, m.train_file,
+                                              methodOf(m.train_file)));
+    if (!names.insert(m.name).second)
+      fail(path, where + ".name", fmt::format("= {} appears twice", m.name));
+    out.push_back(m);
+  }
+  return out;
 }
 }  // namespace
 
@@ -181,12 +244,12 @@ ExperimentConfig ExperimentConfig::fromFile(const std::string& path)
   }
   if (!root.IsMap())
     throw ConfigError(fmt::format("{}: expected a mapping at the top level", path));
-  const std::set<std::string> known = {"name",     "knob",        "log_x",  "train", "eval", "seeds",
-                                       "episodes", "max_steps",   "transitions", "points", "paper"};
+  const std::set<std::string> known = {"name",     "knob",      "log_x",       "train",  "eval",  "methods",
+                                       "seeds",    "episodes",  "max_steps",   "transitions", "points", "paper"};
   for (const auto& kv : root)
     if (!known.count(kv.first.as<std::string>()))
-      fail(path, kv.first.as<std::string>(), "is not a known key (name, knob, log_x, train, eval, seeds, episodes, "
-                                             "max_steps, transitions, points, paper)");
+      fail(path, kv.first.as<std::string>(), "is not a known key (name, knob, log_x, train, eval, methods, seeds, "
+                                             "episodes, max_steps, transitions, points, paper)");
   ExperimentConfig c;
   c.source_file = path;
   const fs::path dir = fs::absolute(path).parent_path();
@@ -214,12 +277,7 @@ ExperimentConfig ExperimentConfig::fromFile(const std::string& path)
   c.name = str("name");
   c.knob = str("knob");
   c.log_x = root["log_x"] ? root["log_x"].as<bool>() : false;
-  for (auto [key, out] : {std::pair<const char*, std::string*>{"train", &c.train_file}, {"eval", &c.eval_file}})
-  {
-    *out = (dir / str(key)).lexically_normal().string();
-    if (!fs::exists(*out))
-      fail(path, key, fmt::format("= {} does not exist", *out));
-  }
+  c.methods = readMethods(root, path, dir);
   if (root["seeds"])
   {
     if (!root["seeds"].IsSequence() || root["seeds"].size() == 0 || root["seeds"].size() > 20)
@@ -281,272 +339,381 @@ ExperimentConfig ExperimentConfig::fromFile(const std::string& path)
   return c;
 }
 
-ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t point, uint64_t seed)
+ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t method, size_t point, uint64_t seed)
 {
-  if (point >= cfg.points.size())
-    throw std::out_of_range(fmt::format("resolveRun: point {} of {}", point, cfg.points.size()));
+  if (method >= cfg.methods.size() || point >= cfg.points.size())
+    throw std::out_of_range(fmt::format("resolveRun: method {} of {}, point {} of {}", method, cfg.methods.size(),
+                                        point, cfg.points.size()));
+  const SweepMethod& m = cfg.methods[method];
   const SweepPoint& p = cfg.points[point];
   ResolvedRun r;
+  r.method = m.name;
+  const std::string who = cfg.methods.size() > 1 ? fmt::format("method `{}`, point `{}`", m.name, p.label)
+                                                  : fmt::format("point `{}`", p.label);
   {
-    YAML::Node t = YAML::LoadFile(cfg.train_file);
+    YAML::Node t = YAML::LoadFile(m.train_file);
     mergeInto(t, p.train);
     if (cfg.transitions > 0)
       t["data"]["transitions"] = cfg.transitions;
     if (cfg.max_steps > 0)
       t["optim"]["max_steps"] = cfg.max_steps;
     t["run"]["seed"] = seed;
-    const auto node = ConfigNode::loadString(
-        YAML::Dump(t), fmt::format("{} (point `{}`, train config {})", cfg.source_file, p.label, cfg.train_file));
-    r.train = train::TrainConfig::fromConfig(node, fs::path(cfg.train_file).parent_path().string());
+    const auto node =
+        ConfigNode::loadString(YAML::Dump(t), fmt::format("{} ({}, train config {})", cfg.source_file, who, m.train_file));
+    r.train = train::TrainConfig::fromConfig(node, fs::path(m.train_file).parent_path().string());
     node.checkNoUnknownKeys();
   }
   {
-    YAML::Node e = YAML::LoadFile(cfg.eval_file);
+    YAML::Node e = YAML::LoadFile(m.eval_file);
     mergeInto(e, p.eval);
-    e["eval"]["episodes"] = cfg.episodes;
-    const auto node = ConfigNode::loadString(
-        YAML::Dump(e), fmt::format("{} (point `{}`, eval config {})", cfg.source_file, p.label, cfg.eval_file));
-    r.planner = plan::MppiConfig::fromConfig(node.child("planner"));
-    r.eval = EvalConfig::fromConfig(node.child("eval"));
+    r.eval_yaml = YAML::Dump(e);
+    r.eval_base_dir = fs::path(m.eval_file).parent_path().string();
+    r.eval_source = fmt::format("{} ({}, eval config {})", cfg.source_file, who, m.eval_file);
+    // The method's sections and the environment's tasks read every key, so a typo fails before any training.
+    const auto node = ConfigNode::loadString(r.eval_yaml, r.eval_source);
+    const auto& method_entry = methods::registry().at(m.name);
+    if (method_entry.resolve_eval)
+      r.eval_settings = method_entry.resolve_eval(node);
+    env::EvalProtocol protocol;
+    nlohmann::json resolved;
+    envs::registry().at(r.train.env).tasks(node.child("eval"), r.eval_base_dir, nlohmann::json(), protocol, resolved);
+    r.eval_settings["eval"] = resolved.value("eval", nlohmann::json::object());
     node.checkNoUnknownKeys();
   }
   return r;
 }
 
-data::TwoRoomsDatasetConfig generatedDatasetConfig(const train::TrainConfig& train)
+ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t point, uint64_t seed)
+{
+  return resolveRun(cfg, 0, point, seed);
+}
+
+nlohmann::json generatedDatasetConfig(const train::TrainConfig& train)
 {
   if (train.generate.empty())
     throw std::invalid_argument("generatedDatasetConfig: the training config names no data.generate file");
-  ConfigNode root = ConfigNode::loadFile(train.generate);
-  auto dc = data::TwoRoomsDatasetConfig::fromConfig(root);
-  root.checkNoUnknownKeys();
-  if (train.generate_transitions > 0)
-    dc.transitions = train.generate_transitions;
-  return dc;
+  const auto& entry = envs::registry().at(train.env);
+  if (!entry.dataset_config)
+    throw std::invalid_argument(fmt::format("generatedDatasetConfig: env `{}` has no dataset generator", train.env));
+  const ConfigNode root = ConfigNode::loadFile(train.generate);
+  envs::GenerateRequest request;
+  request.config = &root;
+  request.config_file = train.generate;
+  request.base_dir = fs::path(train.generate).parent_path().string();
+  request.transitions = train.generate_transitions;
+  return entry.dataset_config(request);
 }
+
+namespace
+{
+/// What the runs of one sweep invocation share: datasets and models other points or sweeps made already.
+struct SweepState
+{
+  SweepState(const ExperimentConfig& c, const SweepOptions& opt) : cfg(c), o(opt) {}
+  const ExperimentConfig& cfg;
+  const SweepOptions& o;
+  std::map<std::string, std::string> datasets;  // generator config + size -> file
+  std::map<std::string, fs::path> models;       // resolved training config -> run folder
+  std::map<std::string, fs::path> reusable;     // other sweeps' finished runs, by reuseKey
+  std::map<std::string, fs::path> reusable_evals;
+  bool complete = true;
+
+  void log(const std::string& s) const
+  {
+    if (o.log)
+      o.log(s);
+  }
+};
+
+/// One (point, seed) run being done.
+struct SweepRun
+{
+  std::string name;  // "point 8 seed 5" (with the method when several are compared)
+  ResolvedRun r;
+  nlohmann::json resolved;  // every setting: its hash decides whether a finished run is this one
+  std::string hash, train_key;
+  fs::path dir;
+  std::function<void()> ensure_dataset;
+};
+
+/// A run's identity: its settings without the thread count (which changes speed, not results).
+void keyRun(SweepRun& run, int episodes)
+{
+  run.resolved = run.r.eval_settings;
+  run.resolved["train"] = run.r.train.toJson();
+  run.resolved["episodes"] = episodes;
+  run.hash = hashJson(withoutThreads(run.resolved));
+  run.train_key = hashJson(withoutThreads({{"train", run.r.train.toJson()}}));
+}
+
+/// Trains the run's model, or finds it: a sibling point with the same training config, another sweep's run
+/// (--reuse), or this folder's own finished or interrupted training. Returns the model's folder and its train.json,
+/// or nothing when a stop request interrupted the training (the checkpoint is kept for the next invocation).
+std::optional<std::pair<fs::path, nlohmann::json>> trainOrReuse(SweepState& st, const SweepRun& run)
+{
+  const fs::path train_path = run.dir / "train.json";
+  const std::string reuse_key = reuseKey(run.r.train.toJson());
+  if (st.models.count(run.train_key) && st.models[run.train_key] != run.dir)
+  {
+    const fs::path d = st.models[run.train_key];
+    st.log(fmt::format("{}: same training config as {}, reusing its model", run.name, d.string()));
+    return std::make_pair(d, readJson(d / "train.json"));
+  }
+  if (!reuse_key.empty() && st.reusable.count(reuse_key) && !fs::exists(run.dir / "checkpoint.pt"))
+  {
+    const fs::path d = st.reusable[reuse_key];
+    st.log(fmt::format("{}: a run of another sweep, {}, has the same training config; reusing it", run.name,
+                       d.string()));
+    return std::make_pair(d, readJson(d / "train.json"));
+  }
+  if (fs::exists(train_path) && readJson(train_path).value("config_hash", "") == run.train_key)
+    return std::make_pair(run.dir, readJson(train_path));
+  // A finished run of another config, or an interrupted one, must not be mixed into this point.
+  const bool other_finished = fs::exists(train_path);
+  const bool other_partial = !other_finished && fs::exists(run.dir / "checkpoint.pt") &&
+                             fs::exists(run.dir / "config.json") &&
+                             withoutThreads({{"train", readJson(run.dir / "config.json")}}) !=
+                                 withoutThreads({{"train", run.r.train.toJson()}});
+  if (other_finished || other_partial)
+    throw std::runtime_error(fmt::format("{} holds a run with another config; move it away or use another "
+                                         "--output (nothing was overwritten)", run.dir.string()));
+  const bool resume = fs::exists(run.dir / "checkpoint.pt");
+  st.log(fmt::format("{}: {} training ({} steps) in {}", run.name, resume ? "resuming" : "starting",
+                     run.r.train.optim.max_steps, run.dir.string()));
+  run.ensure_dataset();
+  train::Trainer trainer(run.r.train, run.dir.string(), resume);
+  const auto tr = trainer.run(st.o.stop);
+  if (tr.interrupted)
+    return std::nullopt;
+  const nlohmann::json tj = {{"config_hash", run.train_key}, {"seconds", tr.seconds}, {"steps", tr.steps},
+                             {"final_losses", tr.final_losses}};
+  writeJsonAtomic(train_path, tj);
+  return std::make_pair(run.dir, tj);
+}
+
+/// Evaluates the model in `model_dir` through the one evaluator (any method, any environment), or nothing when a
+/// stop request ended it (nothing of it is kept; the same command evaluates again).
+std::optional<nlohmann::json> evaluateModel(const SweepState& st, const SweepRun& run, const fs::path& model_dir,
+                                            int episodes)
+{
+  st.log(fmt::format("{}: evaluating {} episodes", run.name, episodes));
+  // An evaluation can take many minutes (an ensemble's): report it as it goes, and let a stop request end it now
+  // rather than at its end.
+  struct EvalStopped
+  {
+  };
+  auto last_report = SteadyClock::now();
+  const auto progress = [&](const EvalProgress& p) {
+    if (st.o.stop && st.o.stop->load())
+      throw EvalStopped{};
+    if (SteadyClock::now() - last_report > std::chrono::seconds(60))
+    {
+      last_report = SteadyClock::now();
+      st.log(fmt::format("{}: {}/{} episodes decided", run.name, p.decided, p.episodes));
+    }
+  };
+  EvalOverrides overrides;
+  overrides.max_episodes = episodes;
+  try
+  {
+    return evaluateCheckpoint((model_dir / "checkpoint.pt").string(),
+                              ConfigNode::loadString(run.r.eval_yaml, run.r.eval_source), run.r.eval_base_dir,
+                              overrides, progress);
+  }
+  catch (const EvalStopped&)
+  {
+    st.log(fmt::format("{}: stopped during its evaluation; run the same command to resume", run.name));
+    return std::nullopt;
+  }
+}
+
+/// One run from nothing or from where an earlier invocation left it: its eval.json's content, or nothing when a
+/// stop request interrupted it.
+std::optional<nlohmann::json> doRun(SweepState& st, const SweepRun& run, int episodes)
+{
+  const fs::path eval_path = run.dir / "eval.json";
+  if (fs::exists(eval_path) && readJson(eval_path).value("config_hash", "") == run.hash)
+  {
+    nlohmann::json ej = readJson(eval_path);
+    if (ej.contains("model_dir"))
+      st.models.emplace(run.train_key, fs::path(ej["model_dir"].get<std::string>()));
+    st.log(fmt::format("{}: done before ({}), success {:.1f} %", run.name, eval_path.string(),
+                       100.0 * ej.at("success_rate").get<double>()));
+    return ej;
+  }
+  fs::create_directories(run.dir);
+  const auto trained = trainOrReuse(st, run);
+  if (!trained)
+    return std::nullopt;
+  const auto& [model_dir, tj] = *trained;
+  st.models[run.train_key] = model_dir;
+  // Another sweep's model may have been evaluated there with these very settings (by its own point or a sibling).
+  if (model_dir != run.dir)
+    if (const auto it = st.reusable_evals.find(evalKey(model_dir, run.resolved));
+        it != st.reusable_evals.end() && it->second != eval_path)
+    {
+      nlohmann::json ej = readJson(it->second);
+      ej["config_hash"] = run.hash;
+      ej["config"] = run.resolved;
+      ej["reused_from"] = it->second.string();
+      writeJsonAtomic(eval_path, ej);
+      st.log(fmt::format("{}: its evaluation has the same settings too; reused, success {:.1f} %", run.name,
+                         100.0 * ej.at("success_rate").get<double>()));
+      return ej;
+    }
+  auto ej = evaluateModel(st, run, model_dir, episodes);
+  if (!ej)
+    return std::nullopt;
+  (*ej)["config_hash"] = run.hash;
+  (*ej)["train_seconds"] = tj.at("seconds");
+  (*ej)["model_dir"] = model_dir.string();
+  (*ej)["config"] = run.resolved;
+  writeJsonAtomic(eval_path, *ej);
+  st.log(fmt::format("{}: success {:.1f} % ({}/{}), re-plan median {:.1f} ms", run.name,
+                     100.0 * ej->at("success_rate").get<double>(), ej->at("successes").get<int>(),
+                     ej->at("episodes").get<int>(), ej->at("replan_ms_median").get<double>()));
+  return ej;
+}
+
+/// The point's summary over its seeds' runs.
+void summarizePoint(nlohmann::json& pj, const std::vector<double>& rates, const std::vector<double>& replan,
+                    const std::vector<double>& train_s)
+{
+  double mean = 0.0, var = 0.0, train_mean = 0.0;
+  for (double v : rates)
+    mean += v / rates.size();
+  for (double v : rates)
+    var += (v - mean) * (v - mean) / std::max<size_t>(1, rates.size() - 1);
+  for (double v : train_s)
+    train_mean += v / train_s.size();
+  pj["success_mean"] = mean;
+  pj["success_stderr"] = rates.size() > 1 ? std::sqrt(var / rates.size()) : 0.0;
+  pj["replan_ms_median"] = percentile(replan, 0.5);
+  pj["train_seconds_mean"] = train_mean;
+}
+
+/// Every seed of one point of one method; the point's results, or nothing if no seed finished.
+std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const fs::path& mdir)
+{
+  const ExperimentConfig& cfg = st.cfg;
+  const SweepPoint& p = cfg.points[i];
+  const fs::path pdir = mdir / sanitize(p.label);
+  fs::create_directories(pdir);
+  nlohmann::json pj = {{"label", p.label}, {"x", p.x}, {"runs", nlohmann::json::array()}};
+  for (const auto& [label, value] : cfg.paper)
+    if (label == p.label)
+      pj["paper"] = value;
+  const std::string point_name = cfg.methods.size() > 1 ? fmt::format("{} point {}", cfg.methods[m].name, p.label)
+                                                        : fmt::format("point {}", p.label);
+  // One dataset per point, shared by its seeds (the seeds vary the model, as in the paper), and by later points
+  // and methods with the same generator and size. It is generated only when a run trains, so a point whose runs
+  // all come from --reuse or an earlier invocation costs no generation.
+  const ResolvedRun first = resolveRun(cfg, m, i, cfg.seeds.front());
+  const auto& env_entry = envs::registry().at(first.train.env);
+  // An environment without a generator makes its data as its training config says (e.g. in memory).
+  const bool generated = first.train.dataset.empty() && static_cast<bool>(env_entry.generate);
+  std::string dataset = first.train.dataset;
+  if (generated)
+    dataset = st.datasets
+                  .emplace(first.train.generate + "#" + std::to_string(first.train.generate_transitions),
+                           (pdir / "dataset.npz").string())
+                  .first->second;
+  const auto ensure_dataset = [&st, &env_entry, first, point_name, generated, dataset]() {
+    if (!generated || fs::exists(dataset))
+      return;
+    const ConfigNode root = ConfigNode::loadFile(first.train.generate);
+    envs::GenerateRequest request;
+    request.config = &root;
+    request.config_file = first.train.generate;
+    request.base_dir = fs::path(first.train.generate).parent_path().string();
+    request.output = dataset;
+    request.transitions = first.train.generate_transitions;
+    request.log = [&](const std::string& line) { st.log(fmt::format("{}: generating {}", point_name, line)); };
+    env_entry.generate(request);
+  };
+  const int episodes = st.o.episodes_override > 0 ? st.o.episodes_override : cfg.episodes;
+  std::vector<double> rates, replan, train_s;
+  for (uint64_t seed : cfg.seeds)
+  {
+    SweepRun run;
+    run.name = fmt::format("{} seed {}", point_name, seed);
+    run.r = resolveRun(cfg, m, i, seed);
+    run.r.train.dataset = dataset;
+    if (st.o.max_steps_override > 0)
+      run.r.train.optim.max_steps = st.o.max_steps_override;
+    run.r.train.run.threads = st.o.threads;
+    run.dir = pdir / fmt::format("seed{}", seed);
+    run.ensure_dataset = ensure_dataset;
+    keyRun(run, episodes);
+    const auto ej = doRun(st, run, episodes);
+    if (!ej)
+    {
+      st.complete = false;
+      break;
+    }
+    rates.push_back(ej->at("success_rate").get<double>());
+    replan.push_back(ej->at("replan_ms_median").get<double>());
+    train_s.push_back(ej->value("train_seconds", 0.0));
+    pj["runs"].push_back({{"seed", seed},
+                          {"success_rate", rates.back()},
+                          {"replan_ms_median", replan.back()},
+                          {"train_seconds", train_s.back()},
+                          {"dir", run.dir.string()}});
+  }
+  if (rates.empty())
+    return std::nullopt;
+  summarizePoint(pj, rates, replan, train_s);
+  return pj;
+}
+}  // namespace
 
 nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
 {
-  auto log = [&](const std::string& s) {
-    if (o.log)
-      o.log(s);
-  };
   const fs::path out(o.output_dir);
   fs::create_directories(out);
-  nlohmann::json results = {{"name", cfg.name},       {"knob", cfg.knob},   {"log_x", cfg.log_x},
-                            {"experiment", cfg.source_file}, {"seeds", cfg.seeds}, {"points", nlohmann::json::array()},
-                            {"complete", false}};
-  bool complete = true;
-  // Points that differ only in evaluation settings (e.g. the re-plan interval) share datasets and models.
-  std::map<std::string, std::string> datasets;  // generator config + size -> file
-  std::map<std::string, fs::path> models;       // resolved training config -> run folder
-  std::map<std::string, fs::path> reusable = findReusableRuns(o.reuse_dirs);
-  const std::map<std::string, fs::path> reusable_evals = findReusableEvals(o.reuse_dirs);
-  for (size_t i = 0; i < cfg.points.size() && complete; ++i)
+  SweepState st(cfg, o);
+  st.reusable = findReusableRuns(o.reuse_dirs);
+  st.reusable_evals = findReusableEvals(o.reuse_dirs);
+  nlohmann::json results = {{"name", cfg.name},   {"knob", cfg.knob},   {"log_x", cfg.log_x},
+                            {"experiment", cfg.source_file}, {"seeds", cfg.seeds}, {"methods", nlohmann::json::array()},
+                            {"points", nlohmann::json::array()}, {"complete", false}};
+  for (size_t m = 0; m < cfg.methods.size() && st.complete; ++m)
   {
-    const SweepPoint& p = cfg.points[i];
-    const fs::path pdir = out / sanitize(p.label);
-    fs::create_directories(pdir);
-    nlohmann::json pj = {{"label", p.label}, {"x", p.x}, {"runs", nlohmann::json::array()}};
-    for (const auto& [label, value] : cfg.paper)
-      if (label == p.label)
-        pj["paper"] = value;
-    // One dataset per point, shared by its seeds (the seeds vary the model, as in the paper), and by later points
-    // with the same generator and size. It is generated only when a run trains, so a point whose runs all come from
-    // --reuse or an earlier invocation costs no generation.
-    const ResolvedRun first = resolveRun(cfg, i, cfg.seeds.front());
-    const bool generated = first.train.dataset.empty();
-    std::string dataset = first.train.dataset;
-    const std::string data_key = first.train.generate + "#" + std::to_string(first.train.generate_transitions);
-    if (generated)
-      dataset = datasets.emplace(data_key, (pdir / "dataset.npz").string()).first->second;
-    auto ensureDataset = [&]() {
-      if (!generated || fs::exists(dataset))
-        return;
-      const auto dc = generatedDatasetConfig(first.train);
-      log(fmt::format("point {}: generating {} ({} transitions)", p.label, dc.name, dc.transitions));
-      data::saveDataset(dataset, data::generateTwoRoomsDataset(dc));
-    };
-    std::vector<double> rates, replan, train_s;
-    for (uint64_t seed : cfg.seeds)
+    // One method keeps today's layout (<out>/<point>/seed<k>); a comparison puts each method in its own folder.
+    const fs::path mdir = cfg.methods.size() > 1 ? out / sanitize(cfg.methods[m].name) : out;
+    results["methods"].push_back({{"name", cfg.methods[m].name}, {"points", nlohmann::json::array()}});
+    for (size_t i = 0; i < cfg.points.size() && st.complete; ++i)
     {
-      ResolvedRun r = resolveRun(cfg, i, seed);
-      r.train.dataset = dataset;
-      if (o.max_steps_override > 0)
-        r.train.optim.max_steps = o.max_steps_override;
-      if (o.episodes_override > 0)
-        r.eval.episodes = o.episodes_override;
-      r.train.run.threads = o.threads;
-      const nlohmann::json resolved = {{"train", r.train.toJson()},
-                                       {"planner", r.planner.toJson()},
-                                       {"eval", r.eval.toJson()}};
-      const std::string hash = hashJson(withoutThreads(resolved));
-      const std::string train_key = hashJson(withoutThreads({{"train", r.train.toJson()}}));
-      const fs::path rdir = pdir / fmt::format("seed{}", seed);
-      const fs::path eval_path = rdir / "eval.json";
-      nlohmann::json ej;
-      if (fs::exists(eval_path) && readJson(eval_path).value("config_hash", "") == hash)
-      {
-        ej = readJson(eval_path);
-        if (ej.contains("model_dir"))
-          models.emplace(train_key, fs::path(ej["model_dir"].get<std::string>()));
-        log(fmt::format("point {} seed {}: done before ({}), success {:.1f} %", p.label, seed, eval_path.string(),
-                        100.0 * ej.at("success_rate").get<double>()));
-      }
-      else
-      {
-        fs::create_directories(rdir);
-        fs::path model_dir = rdir;
-        nlohmann::json tj, reused_eval;
-        fs::path reused_eval_path;
-        const std::string reuse_key = reuseKey(r.train.toJson());
-        if (models.count(train_key) && models[train_key] != rdir)
-        {
-          model_dir = models[train_key];
-          tj = readJson(model_dir / "train.json");
-          log(fmt::format("point {} seed {}: same training config as {}, reusing its model", p.label, seed,
-                          model_dir.string()));
-        }
-        else if (!reuse_key.empty() && reusable.count(reuse_key) && !fs::exists(rdir / "checkpoint.pt"))
-        {
-          model_dir = reusable[reuse_key];
-          tj = readJson(model_dir / "train.json");
-          log(fmt::format("point {} seed {}: a run of another sweep, {}, has the same training config; reusing it",
-                          p.label, seed, model_dir.string()));
-        }
-        else if (const fs::path train_path = rdir / "train.json";
-                 fs::exists(train_path) && readJson(train_path).value("config_hash", "") == train_key)
-          tj = readJson(train_path);
-        else
-        {
-          // A finished run of another config, or an interrupted one, must not be mixed into this point.
-          const bool other_finished = fs::exists(train_path);
-          const bool other_partial = !other_finished && fs::exists(rdir / "checkpoint.pt") &&
-                                     fs::exists(rdir / "config.json") &&
-                                     withoutThreads({{"train", readJson(rdir / "config.json")}}) !=
-                                         withoutThreads({{"train", r.train.toJson()}});
-          if (other_finished || other_partial)
-            throw std::runtime_error(fmt::format("{} holds a run with another config; move it away or use another "
-                                                 "--output (nothing was overwritten)", rdir.string()));
-          const bool resume = fs::exists(rdir / "checkpoint.pt");
-          log(fmt::format("point {} seed {}: {} training ({} steps) in {}", p.label, seed,
-                          resume ? "resuming" : "starting", r.train.optim.max_steps, rdir.string()));
-          ensureDataset();
-          train::Trainer trainer(r.train, rdir.string(), resume);
-          const auto tr = trainer.run(o.stop);
-          if (tr.interrupted)
-          {
-            complete = false;
-            break;
-          }
-          tj = {{"config_hash", train_key}, {"seconds", tr.seconds}, {"steps", tr.steps}, {"final_losses", tr.final_losses}};
-          writeJsonAtomic(train_path, tj);
-        }
-        models[train_key] = model_dir;
-        // Another sweep's model may have been evaluated there with these very settings (by its own point or a sibling).
-        if (model_dir != rdir)
-          if (const auto it = reusable_evals.find(evalKey(model_dir, r.planner.toJson(), r.eval.toJson()));
-              it != reusable_evals.end() && it->second != eval_path)
-          {
-            reused_eval_path = it->second;
-            reused_eval = readJson(reused_eval_path);
-          }
-        if (!reused_eval.is_null())
-        {
-          ej = reused_eval;
-          ej["config_hash"] = hash;
-          ej["config"] = resolved;
-          ej["reused_from"] = reused_eval_path.string();
-          writeJsonAtomic(eval_path, ej);
-          log(fmt::format("point {} seed {}: its evaluation has the same settings too; reused, success {:.1f} %",
-                          p.label, seed, 100.0 * ej.at("success_rate").get<double>()));
-        }
-        else
-        {
-          auto lm = train::loadModel((model_dir / "checkpoint.pt").string());
-          const auto geometry = env::trainedGeometry(lm.meta.config);
-          std::unique_ptr<train::LocationProbe> probe;
-          if (fs::exists(model_dir / "probe.pt"))
-            probe = std::make_unique<train::LocationProbe>((model_dir / "probe.pt").string());
-          log(fmt::format("point {} seed {}: evaluating {} episodes", p.label, seed, r.eval.episodes));
-          // An evaluation can take many minutes (an ensemble's): report it as it goes, and let a stop request end it
-          // now rather than at its end (nothing of it is kept; the same command evaluates again).
-          struct EvalStopped
-          {
-          };
-          auto last_report = SteadyClock::now();
-          const auto progress = [&](int done, int total) {
-            if (o.stop && o.stop->load())
-              throw EvalStopped{};
-            if (SteadyClock::now() - last_report > std::chrono::seconds(60))
-            {
-              last_report = SteadyClock::now();
-              log(fmt::format("point {} seed {}: {}/{} episodes decided", p.label, seed, done, total));
-            }
-          };
-          EvalReport rep;
-          try
-          {
-            rep = evaluateTwoRooms(lm.model, lm.meta.normalizer, geometry, r.planner, r.eval, probe.get(), progress);
-          }
-          catch (const EvalStopped&)
-          {
-            log(fmt::format("point {} seed {}: stopped during its evaluation; run the same command to resume", p.label,
-                            seed));
-            complete = false;
-            break;
-          }
-          ej = rep.toJson();
-          ej["config_hash"] = hash;
-          ej["train_seconds"] = tj.at("seconds");
-          ej["model_dir"] = model_dir.string();
-          ej["config"] = resolved;
-          writeJsonAtomic(eval_path, ej);
-          log(fmt::format("point {} seed {}: success {:.1f} % ({}/{}), re-plan median {:.1f} ms", p.label, seed,
-                          100.0 * rep.success_rate, rep.successes, rep.episodes, rep.replanMsMedian()));
-        }
-      }
-      rates.push_back(ej.at("success_rate").get<double>());
-      replan.push_back(ej.at("replan_ms_median").get<double>());
-      train_s.push_back(ej.value("train_seconds", 0.0));
-      pj["runs"].push_back({{"seed", seed},
-                            {"success_rate", rates.back()},
-                            {"replan_ms_median", replan.back()},
-                            {"train_seconds", train_s.back()},
-                            {"dir", rdir.string()}});
+      if (auto pj = runPoint(st, m, i, mdir))
+        results["methods"][m]["points"].push_back(std::move(*pj));
+      results["points"] = results["methods"][0]["points"];
+      results["complete"] = st.complete && m + 1 == cfg.methods.size() && i + 1 == cfg.points.size();
+      writeJsonAtomic(out / "results.json", results);
     }
-    if (!rates.empty())
-    {
-      double mean = 0.0, var = 0.0;
-      for (double v : rates)
-        mean += v / rates.size();
-      for (double v : rates)
-        var += (v - mean) * (v - mean) / std::max<size_t>(1, rates.size() - 1);
-      pj["success_mean"] = mean;
-      pj["success_stderr"] = rates.size() > 1 ? std::sqrt(var / rates.size()) : 0.0;
-      pj["replan_ms_median"] = percentile(replan, 0.5);
-      pj["train_seconds_mean"] = [&] {
-        double s = 0.0;
-        for (double v : train_s)
-          s += v / train_s.size();
-        return s;
-      }();
-      results["points"].push_back(pj);
-    }
-    results["complete"] = complete && i + 1 == cfg.points.size();
-    writeJsonAtomic(out / "results.json", results);
   }
   return results;
 }
 
 std::string resultsMarkdown(const nlohmann::json& r)
 {
-  std::string s = fmt::format("| {} | PLDM here (mean ± s.e., {} seeds) | paper | train s | re-plan ms |\n|---|---|---|---|---|\n",
-                              r.value("knob", "point"), r.at("seeds").size());
-  for (const auto& p : r.at("points"))
-    s += fmt::format("| {} | {:.1f} ± {:.1f} % | {} | {:.0f} | {:.1f} |\n", p.at("label").get<std::string>(),
-                     100.0 * p.at("success_mean").get<double>(), 100.0 * p.at("success_stderr").get<double>(),
-                     p.value("paper", "-"), p.value("train_seconds_mean", 0.0), p.value("replan_ms_median", 0.0));
+  const auto methods = r.value("methods", nlohmann::json::array());
+  const bool several = methods.size() > 1;
+  std::string s = fmt::format("| {} |{} success (mean ± s.e., {} seeds) | paper | train s | re-plan ms |\n"
+                              "|---|{}---|---|---|---|\n",
+                              r.value("knob", "point"), several ? " method |" : "", r.at("seeds").size(),
+                              several ? "---|" : "");
+  const auto row = [&](const nlohmann::json& p, const std::string& method) {
+    s += fmt::format("| {} |{} {:.1f} ± {:.1f} % | {} | {:.0f} | {:.1f} |\n", p.at("label").get<std::string>(),
+                     several ? " " + method + " |" : "", 100.0 * p.at("success_mean").get<double>(),
+                     100.0 * p.at("success_stderr").get<double>(), p.value("paper", "-"),
+                     p.value("train_seconds_mean", 0.0), p.value("replan_ms_median", 0.0));
+  };
+  if (methods.empty())  // results.json of an older sweep
+    for (const auto& p : r.at("points"))
+      row(p, "");
+  for (const auto& m : methods)
+    for (const auto& p : m.at("points"))
+      row(p, m.at("name").get<std::string>());
   return s;
 }
 

@@ -367,152 +367,237 @@ MpcSettings MpcController::settings() const
   return settings_;
 }
 
-MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector<float>& proprio)
+/// What a tick reads from the controller, copied under mutex_ so that the rest of the tick runs without it.
+struct MpcController::TickContext
+{
+  std::shared_ptr<Session> session;
+  MpcSettings settings;
+  std::shared_ptr<const MppiConfig> planner_config;
+  uint64_t settings_version = 0;
+  Target target;
+};
+
+namespace
+{
+/// An inactive output that still reports the planner's size.
+MpcOutput emptyOutput(const MpcSettings& st)
 {
   MpcOutput out;
-  std::shared_ptr<Session> s;
-  MpcSettings st;
-  std::shared_ptr<const MppiConfig> pc;
-  uint64_t sv = 0;
-  Target tg;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    s = session_;
-    st = settings_;
-    pc = planner_config_;
-    sv = settings_version_;
-    tg = target_;
-  }
   out.samples = st.planner.num_samples;
   out.horizon = st.horizon;
+  return out;
+}
+
+/// Builds the session's planner on its first tick and applies newer settings to it afterwards.
+void syncPlanner(MpcController::Session& s, const MppiConfig& pc, uint64_t settings_version, int visualize_samples)
+{
+  if (!s.planner)
+  {
+    // Built once per loaded model; later settings are applied by configure() below.
+    s.planner = std::make_unique<MppiPlanner>(s.lm.model, s.lm.meta.normalizer, pc);
+    s.settings_version = settings_version;
+    s.mode_version = s.target_version = kNever;
+  }
+  else if (s.settings_version != settings_version)
+  {
+    s.planner->configure(pc);  // keeps the warm start, the targets and the random streams
+    s.settings_version = settings_version;
+  }
+  s.planner->setRecordSamples(s.probe ? visualize_samples : 0);
+}
+
+torch::Tensor encodeObservation(MpcController::Session& s, const uint8_t* obs, const std::vector<float>& proprio)
+{
+  const auto z = s.encode(obs, proprio);
+  if (!torch::isfinite(z).all().item<bool>())
+    throw std::runtime_error("the observation encodes to non-finite latents");
+  return z;
+}
+
+/// Plans from `z` when there is no plan yet, replan_every ticks have passed or the plan is used up.
+void replanIfDue(MpcController::Session& s, const MpcSettings& st, const torch::Tensor& z, SteadyClock::time_point t0,
+                 MpcOutput* out)
+{
+  const int plan_len = s.have_plan ? static_cast<int>(s.current.actions.size(1)) : 0;
+  if (!s.have_plan || s.since_plan >= st.replan_every || s.since_plan >= plan_len)
+  {
+    s.current = s.planner->plan(z, st.horizon, s.have_plan ? s.since_plan : 0);
+    s.have_plan = true;
+    s.since_plan = 0;
+    out->replanned = true;
+    out->replan_ms = msSince(t0);
+  }
+}
+
+/// The plan's next action, in env units and as the robot's command; the plan advances one step.
+void takeNextAction(MpcController::Session& s, MpcOutput* out)
+{
+  const auto a = s.current.actions[0][s.since_plan];
+  const auto a_cpu = a.to(torch::kDouble).contiguous();
+  out->action.assign(a_cpu.data_ptr<double>(), a_cpu.data_ptr<double>() + a_cpu.numel());
+  out->command = s.env->actionToCommand(out->action);
+  ++s.since_plan;
+  out->active = true;
+}
+
+/// Sampled rollouts of member 0 from the current latent, decoded through the probe.
+void addSamplePaths(MpcController::Session& s, const torch::Tensor& z, MpcOutput* out)
+{
+  const auto acts = s.current.sample_actions_normalized[0].transpose(0, 1).contiguous();  // [H, M, A]
+  const int64_t m = acts.size(1);
+  std::vector<int64_t> shape = {m};
+  for (auto d : s.lm.model->latentShape())
+    shape.push_back(d);
+  const auto z0 = z.expand(shape).contiguous();
+  const auto roll = s.lm.model->rollout(0, z0, acts);  // [H + 1, M, latent...]
+  const int64_t H1 = roll.size(0);
+  const auto px = s.probe->predict(roll.reshape({H1 * m, -1})).view({H1, m, 2});
+  for (int64_t j = 0; j < m; ++j)
+    out->sample_paths.push_back(toPath(px.select(1, j)));
+}
+
+/// What the probe reads from `z`: the position, its distance to the target and, on re-plan ticks, the paths.
+void probeOutputs(MpcController::Session& s, const std::optional<std::array<double, 2>>& target_px,
+                  const torch::Tensor& z, MpcOutput* out)
+{
+  const auto p = s.probe->predict(z.flatten(1));
+  out->probe_position = {p[0][0].item<double>(), p[0][1].item<double>()};
+  if (target_px)
+    out->probe_distance_m = s.env->metresPerUnit() * std::hypot(out->probe_position[0] - (*target_px)[0],
+                                                                out->probe_position[1] - (*target_px)[1]);
+  if (out->replanned)
+  {
+    out->planned_path = toPath(s.probe->predict(s.current.latents[0]));
+    if (s.current.sample_actions_normalized.defined())
+      addSamplePaths(s, z, out);
+  }
+}
+}  // namespace
+
+MpcController::TickContext MpcController::snapshot() const
+{
+  TickContext c;
+  std::lock_guard<std::mutex> lock(mutex_);
+  c.session = session_;
+  c.settings = settings_;
+  c.planner_config = planner_config_;
+  c.settings_version = settings_version_;
+  c.target = target_;
+  return c;
+}
+
+/// False if the tick cannot control: no model (an error), idle (none), or a bad observation or proprio input.
+bool MpcController::checkInput(const TickContext& c, const uint8_t* obs, size_t size, const std::vector<float>& proprio,
+                               MpcOutput* out)
+{
+  const auto& s = c.session;
   if (!s)
   {
-    out.error = "no checkpoint loaded";
-    return out;
+    out->error = "no checkpoint loaded";
+    return false;
   }
-  if (tg.mode == MpcMode::kIdle)
-    return out;
+  if (c.target.mode == MpcMode::kIdle)
+    return false;
   if (obs == nullptr || static_cast<int64_t>(size) != s->obsSize())
   {
-    out.error = fmt::format("observation has {} bytes; the model needs {}", size, s->shape());
-    return out;
+    out->error = fmt::format("observation has {} bytes; the model needs {}", size, s->shape());
+    return false;
   }
   if (static_cast<int>(proprio.size()) != s->env->proprioDim())
   {
-    out.error = fmt::format("{} proprio values given; the {} model needs {}", proprio.size(), s->env->name(),
-                            s->env->proprioDim());
-    return out;
+    out->error = fmt::format("{} proprio values given; the {} model needs {}", proprio.size(), s->env->name(),
+                             s->env->proprioDim());
+    return false;
   }
   for (float v : proprio)
     if (!std::isfinite(v))
     {
-      out.error = "a proprio input (velocity) is not finite";
-      return out;
+      out->error = "a proprio input (velocity) is not finite";
+      return false;
     }
-  try
+  return true;
+}
+
+/// A task change drops the plan and warm start; a new target observation is encoded and handed to the planner.
+void MpcController::syncTarget(const TickContext& c)
+{
+  Session& s = *c.session;
+  const Target& tg = c.target;
+  if (s.mode_version != tg.mode_version)
   {
-    std::lock_guard<std::mutex> lock(s->mutex);
-    torch::NoGradGuard ng;
-    if (!s->planner)
-    {
-      // Built once per loaded model; later settings are applied by configure() below.
-      s->planner = std::make_unique<MppiPlanner>(s->lm.model, s->lm.meta.normalizer, *pc);
-      s->settings_version = sv;
-      s->mode_version = s->target_version = kNever;
-    }
-    else if (s->settings_version != sv)
-    {
-      s->planner->configure(*pc);  // keeps the warm start, the targets and the random streams
-      s->settings_version = sv;
-    }
-    s->planner->setRecordSamples(s->probe ? st.visualize_samples : 0);
-    if (s->mode_version != tg.mode_version)
-    {
-      s->planner->reset(1);
-      s->have_plan = false;
-      s->mode_version = tg.mode_version;
-      s->target_version = kNever;
-    }
-    if (s->target_version != tg.target_version)
-    {
-      s->target_latent = s->encode(tg.observation.data());
-      if (tg.mode == MpcMode::kGoal)
-        s->planner->setGoal(s->target_latent);
-      else
-        s->planner->setAvoid(s->target_latent);
-      s->target_version = tg.target_version;
-    }
-    const auto t0 = SteadyClock::now();
-    const auto z = s->encode(obs, proprio);
-    if (!torch::isfinite(z).all().item<bool>())
-      throw std::runtime_error("the observation encodes to non-finite latents");
-    const int plan_len = s->have_plan ? static_cast<int>(s->current.actions.size(1)) : 0;
-    if (!s->have_plan || s->since_plan >= st.replan_every || s->since_plan >= plan_len)
-    {
-      s->current = s->planner->plan(z, st.horizon, s->have_plan ? s->since_plan : 0);
-      s->have_plan = true;
-      s->since_plan = 0;
-      out.replanned = true;
-      out.replan_ms = msSince(t0);
-    }
-    const auto a = s->current.actions[0][s->since_plan];
-    const auto a_cpu = a.to(torch::kDouble).contiguous();
-    out.action.assign(a_cpu.data_ptr<double>(), a_cpu.data_ptr<double>() + a_cpu.numel());
-    out.command = s->env->actionToCommand(out.action);
-    ++s->since_plan;
-    out.active = true;
-    out.latent_distance = (z.flatten(1) - s->target_latent.flatten(1)).pow(2).mean().item<double>();
-    if (s->probe)
-    {
-      const auto p = s->probe->predict(z.flatten(1));
-      out.probe_position = {p[0][0].item<double>(), p[0][1].item<double>()};
-      if (tg.position_px)
-        out.probe_distance_m = s->env->metresPerUnit() * std::hypot(out.probe_position[0] - (*tg.position_px)[0],
-                                                                   out.probe_position[1] - (*tg.position_px)[1]);
-      if (out.replanned)
-      {
-        out.planned_path = toPath(s->probe->predict(s->current.latents[0]));
-        if (s->current.sample_actions_normalized.defined())
-        {
-          // Sampled rollouts of member 0 from the current latent, decoded through the probe.
-          const auto acts = s->current.sample_actions_normalized[0].transpose(0, 1).contiguous();  // [H, M, A]
-          const int64_t m = acts.size(1);
-          std::vector<int64_t> shape = {m};
-          for (auto d : s->lm.model->latentShape())
-            shape.push_back(d);
-          const auto z0 = z.expand(shape).contiguous();
-          const auto roll = s->lm.model->rollout(0, z0, acts);  // [H + 1, M, latent...]
-          const int64_t H1 = roll.size(0);
-          const auto px = s->probe->predict(roll.reshape({H1 * m, -1})).view({H1, m, 2});
-          for (int64_t j = 0; j < m; ++j)
-            out.sample_paths.push_back(toPath(px.select(1, j)));
-        }
-      }
-    }
+    s.planner->reset(1);
+    s.have_plan = false;
+    s.mode_version = tg.mode_version;
+    s.target_version = kNever;
   }
-  catch (const std::exception& e)
+  if (s.target_version != tg.target_version)
   {
-    std::string what = e.what();
-    out = MpcOutput();
-    out.samples = st.planner.num_samples;
-    out.horizon = st.horizon;
-    out.error = fmt::format("control tick failed: {}", what.substr(0, what.find('\n')));
-    return out;
+    s.target_latent = s.encode(tg.observation.data());
+    if (tg.mode == MpcMode::kGoal)
+      s.planner->setGoal(s.target_latent);
+    else
+      s.planner->setAvoid(s.target_latent);
+    s.target_version = tg.target_version;
   }
-  const double tolerance = st.goal_tolerance_m > 0.0 ? st.goal_tolerance_m : s->env->defaultGoalTolerance();
+}
+
+/// Everything that runs the model, under the session's mutex (and never mutex_). Throws on any failure.
+void MpcController::controlStep(const TickContext& c, const uint8_t* obs, const std::vector<float>& proprio,
+                                MpcOutput* out)
+{
+  Session& s = *c.session;
+  std::lock_guard<std::mutex> lock(s.mutex);
+  torch::NoGradGuard ng;
+  syncPlanner(s, *c.planner_config, c.settings_version, c.settings.visualize_samples);
+  syncTarget(c);
+  const auto t0 = SteadyClock::now();  // replan_ms includes this encode
+  const auto z = encodeObservation(s, obs, proprio);
+  replanIfDue(s, c.settings, z, t0, out);
+  takeNextAction(s, out);
+  out->latent_distance = (z.flatten(1) - s.target_latent.flatten(1)).pow(2).mean().item<double>();
+  if (s.probe)
+    probeOutputs(s, c.target.position_px, z, out);
+}
+
+/// Counts the tick and latches goal-reached, unless the task changed while the tick ran.
+void MpcController::checkGoalReached(const TickContext& c, MpcOutput* out)
+{
+  const MpcSettings& st = c.settings;
+  const double tolerance = st.goal_tolerance_m > 0.0 ? st.goal_tolerance_m : c.session->env->defaultGoalTolerance();
   std::lock_guard<std::mutex> lock(mutex_);
-  if (target_.mode_version == tg.mode_version)
+  if (target_.mode_version == c.target.mode_version)
   {
     ++target_.steps;
     if (target_.mode == MpcMode::kGoal && !target_.reached)
     {
-      const bool close = std::isfinite(out.probe_distance_m) ? out.probe_distance_m < tolerance
-                                                             : out.latent_distance < st.latent_tolerance;
+      const bool close = std::isfinite(out->probe_distance_m) ? out->probe_distance_m < tolerance
+                                                              : out->latent_distance < st.latent_tolerance;
       target_.reached = close;
     }
-    out.goal_reached = target_.reached;
-    out.steps = target_.steps;
+    out->goal_reached = target_.reached;
+    out->steps = target_.steps;
   }
+}
+
+MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector<float>& proprio)
+{
+  const TickContext c = snapshot();
+  MpcOutput out = emptyOutput(c.settings);
+  if (!checkInput(c, obs, size, proprio, &out))
+    return out;
+  try
+  {
+    controlStep(c, obs, proprio, &out);
+  }
+  catch (const std::exception& e)
+  {
+    // A failed tick reports only why, never a partial command.
+    std::string what = e.what();
+    out = emptyOutput(c.settings);
+    out.error = fmt::format("control tick failed: {}", what.substr(0, what.find('\n')));
+    return out;
+  }
+  checkGoalReached(c, &out);
   return out;
 }
 

@@ -4,6 +4,9 @@
 #include <pldm/LoadCheckpoint.h>
 #include <pldm/TrainWorldModelAction.h>
 #include <ros/ros.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fmt/format.h>
 
 #include <filesystem>
 
@@ -11,6 +14,59 @@ namespace fs = std::filesystem;
 
 namespace pldm_ros
 {
+namespace
+{
+/// A parameter's value as YAML (the parameter server's types); `name` for the error.
+YAML::Node toYaml(XmlRpc::XmlRpcValue& v, const std::string& name)
+{
+  switch (v.getType())
+  {
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return YAML::Node(static_cast<bool>(v));
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return YAML::Node(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return YAML::Node(static_cast<double>(v));
+    case XmlRpc::XmlRpcValue::TypeString:
+      return YAML::Node(static_cast<std::string>(v));
+    case XmlRpc::XmlRpcValue::TypeArray:
+    {
+      YAML::Node seq(YAML::NodeType::Sequence);
+      for (int i = 0; i < v.size(); ++i)
+        seq.push_back(toYaml(v[i], name));
+      return seq;
+    }
+    case XmlRpc::XmlRpcValue::TypeStruct:
+    {
+      YAML::Node map(YAML::NodeType::Map);
+      for (auto& kv : v)
+        map[kv.first] = toYaml(kv.second, name + "/" + kv.first);
+      return map;
+    }
+    default:
+      throw pldm::ConfigError(fmt::format("~{}: the parameter's type (date or binary) cannot be an eval key", name));
+  }
+}
+
+/// The `eval:` section of the eval config `path`, or an empty one without a file.
+YAML::Node fileSection(const std::string& path)
+{
+  if (path.empty())
+    return YAML::Node(YAML::NodeType::Map);
+  pldm::ConfigNode::loadFile(path);  // names the file on I/O and syntax errors
+  const YAML::Node doc = YAML::LoadFile(path);
+  const YAML::Node eval = doc["eval"];
+  if (!eval)
+    return YAML::Node(YAML::NodeType::Map);
+  if (!eval.IsMap())
+    throw pldm::ConfigError(fmt::format("{}: eval is not a mapping", path));
+  return YAML::Clone(eval);
+}
+}  // namespace
+
+const std::set<std::string> kCheckpointParams = {"checkpoint", "train_config", "train_output", "train_max_steps",
+                                                 "trainer_action"};
+
 CheckpointSource checkpointSourceFromParams(const ros::NodeHandle& pnh)
 {
   CheckpointSource src;
@@ -82,6 +138,28 @@ bool loadIntoController(const std::string& controller, const std::string& path, 
   }
   *summary = nlohmann::json::parse(load.response.config_summary);  // throws on a malformed summary, as before
   return true;
+}
+
+EvalSection evalSectionFromParams(const ros::NodeHandle& pnh, const std::set<std::string>& runner_params)
+{
+  std::string path;
+  pnh.param<std::string>("eval_config", path, "");
+  YAML::Node section = fileSection(path);
+  XmlRpc::XmlRpcValue params;
+  if (ros::param::get(pnh.getNamespace(), params) && params.getType() == XmlRpc::XmlRpcValue::TypeStruct)
+    for (auto& kv : params)
+      if (kv.first != "eval_config" && runner_params.count(kv.first) == 0)
+        section[kv.first] = toYaml(kv.second, kv.first);
+  // Only `eval:` goes into the document: the rest of an eval config (planner:) is the controller's business.
+  YAML::Node doc(YAML::NodeType::Map);
+  doc["eval"] = section;
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << doc;
+  const std::string source =
+      fmt::format("{} with the parameters of {}", path.empty() ? "<defaults>" : path, pnh.getNamespace());
+  const std::string dir = fs::path(path).parent_path().string();
+  return {pldm::ConfigNode::loadString(out.c_str(), source), dir.empty() ? "." : dir};
 }
 
 }  // namespace pldm_ros

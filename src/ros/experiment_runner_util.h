@@ -1,8 +1,9 @@
 #pragma once
-// Steps shared by the experiment runners (pldm_experiment_runner, pldm_maze_experiment_runner): calling a node's
-// service once it is up, waiting on what the callbacks report, finding or training the checkpoint to evaluate and
-// loading it into pldm_controller, and main(). The runners differ in the environment they score, not in how they
-// talk to pldm_controller and world_model_trainer.
+// Steps of the experiment runner (pldm_experiment_runner): calling a node's service once it is up, waiting on what
+// the callbacks report, finding or training the checkpoint to evaluate and loading it into pldm_controller, the
+// eval section from the runner's parameters, and main(). Nothing here depends on the environment.
+
+#include "pldm/common/config.h"
 
 #include <nlohmann/json.hpp>
 #include <ros/console.h>
@@ -15,6 +16,7 @@
 
 #include <cstdint>
 #include <exception>
+#include <set>
 #include <string>
 
 namespace pldm_ros
@@ -70,6 +72,21 @@ std::string ensureCheckpoint(const CheckpointSource& src, const std::string& who
 /// config summary into `*summary`. False, logged as `who`, if the call or the load failed.
 bool loadIntoController(const std::string& controller, const std::string& path, const std::string& who,
                         double timeout_s, nlohmann::json* summary);
+
+/// The private parameters checkpointSourceFromParams reads.
+extern const std::set<std::string> kCheckpointParams;
+
+/// An eval config's `eval:` section, as a runner scores with it.
+struct EvalSection
+{
+  pldm::ConfigNode root;  ///< a document holding `eval:` alone, so that checkNoUnknownKeys() checks just it
+  std::string base_dir;   ///< resolves the section's relative paths (the eval config's folder, else ".")
+};
+
+/// The `eval:` section of ~eval_config (an eval config YAML, as pldm_eval takes; empty: the environment's defaults)
+/// with each private parameter of `pnh` that is not in `runner_params` (nor ~eval_config) overriding the eval key of
+/// its name (~episodes -> eval.episodes). Throws ConfigError on an unreadable file.
+EvalSection evalSectionFromParams(const ros::NodeHandle& pnh, const std::set<std::string>& runner_params);
 
 /// A runner's main(): starts ROS as node `name`, builds a `Runner(nh, pnh)` and returns its run() as the exit code
 /// (1 if construction or run() throws, logged as `name`).

@@ -1,22 +1,30 @@
-// pldm_experiment_runner: runs a Two-Rooms goal-reaching experiment through the ROS interfaces, the way a user
-// would: trains a model through the world_model_trainer action if no checkpoint exists, loads it into
-// pldm_controller, then for each of N seeded episodes teleports two_rooms_sim to the start, calls set_goal, and
-// scores the episode from the simulator's ground truth (odom) with the core's EpisodeTracker. Writes the same
-// JSON report as pldm_eval (and its trajectory PNG through pldm_plot), then shuts down.
+// pldm_experiment_runner: runs a goal-reaching experiment through the ROS interfaces, the way a user would, on the
+// environment the checkpoint was trained on (Two-Rooms, PointMaze or any registered one): trains a model through the
+// world_model_trainer action if no checkpoint exists, loads it into pldm_controller, then runs the environment's
+// evaluation tasks one by one: loads the task's layout into the simulator if it carries one, teleports the robot to
+// the start, calls set_goal, and scores the episode from the simulator's ground truth (odom) with the core's
+// EpisodeTracker. Writes pldm_eval's report (and its PNG through pldm_plot), then shuts down.
 //
-// An episode ends when the robot is within ~success_distance (px) of the goal, or after ~max_steps simulator
-// steps (odom messages); unlike pldm_eval, which always runs the full budget, so min/final distances may differ.
+// The tasks are those pldm_eval runs (envs::registry()): the `eval:` section of ~eval_config, each private parameter
+// other than the runner's own overriding the eval key of its name. An episode ends when the robot is within the
+// tasks' success distance of the goal, or after the section's max_steps simulator steps (odom messages); pldm_eval
+// runs the full budget unless stop_on_success, so min/final distances may differ.
 
 #include "experiment_runner_util.h"
 
+#include "pldm/builtins.h"
+#include "pldm/env/task_suite.h"
+#include "pldm/envs/registry.h"
 #include "pldm/eval/episode_tracker.h"
-#include "pldm/envs/two_rooms/eval.h"
-#include "pldm/envs/two_rooms/sim.h"
+#include "pldm/eval/report.h"
+#include "pldm/plan/mpc_env.h"
+#include "pldm/train/checkpoint.h"
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <pldm/ControllerStatus.h>
+#include <pldm/LoadLayout.h>
 #include <pldm/SetGoal.h>
 #include <pldm/Teleport.h>
 #include <ros/ros.h>
@@ -24,40 +32,78 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <mutex>
+#include <optional>
 
 namespace fs = std::filesystem;
 
 namespace pldm_ros
 {
+namespace
+{
+/// The runner's own private parameters besides the checkpoint's; every other one is an eval key.
+std::set<std::string> runnerParams()
+{
+  std::set<std::string> names = kCheckpointParams;
+  names.insert({"report", "plot", "controller", "sim", "metres_per_pixel"});
+  return names;
+}
+
+/// What the checkpoint's environment makes of the eval section.
+struct Experiment
+{
+  pldm::train::CheckpointMeta meta;
+  std::unique_ptr<pldm::env::TaskSuite> tasks;
+  pldm::env::EvalProtocol protocol;
+  nlohmann::json resolved = nlohmann::json::object();  ///< every eval key and the tasks' provenance
+  std::shared_ptr<const pldm::plan::MpcEnv> io;        ///< env units <-> map metres
+  int episodes = 0;                                    ///< all tasks, or the protocol's first max_episodes
+};
+
+/// The layout a task is run on, if it names one (the simulator loads it before the task starts).
+std::optional<std::string> layoutOf(const pldm::env::Task& task)
+{
+  const auto it = task.info.find("layout");
+  if (it == task.info.end() || !it->is_string())
+    return std::nullopt;
+  return it->get<std::string>();
+}
+
+geometry_msgs::PoseStamped mapPose(const Eigen::Vector2d& m)
+{
+  geometry_msgs::PoseStamped p;
+  p.header.frame_id = "map";
+  p.header.stamp = ros::Time::now();
+  p.pose.position.x = m.x();
+  p.pose.position.y = m.y();
+  p.pose.orientation.w = 1.0;
+  return p;
+}
+
+Eigen::Vector2d vec(const std::array<double, 2>& a) { return {a[0], a[1]}; }
+
+/// A node's name without its leading slash, for the report.
+std::string bareName(const std::string& node) { return node.substr(node.find_first_not_of('/')); }
+}  // namespace
+
 class ExperimentRunner
 {
 public:
-  explicit ExperimentRunner(ros::NodeHandle& nh, ros::NodeHandle& pnh)
-    : nh_(nh), training_(checkpointSourceFromParams(pnh))
+  ExperimentRunner(ros::NodeHandle& nh, ros::NodeHandle& pnh)
+    : pnh_(pnh), training_(checkpointSourceFromParams(pnh)), eval_(evalSectionFromParams(pnh, runnerParams()))
   {
-    pnh.param("episodes", cfg_.episodes, 10);
-    pnh.param<std::string>("level", cfg_.level, "easy");
-    pnh.param("max_steps", cfg_.max_steps, 50);
-    pnh.param("easy_span_steps", cfg_.easy_span_steps, cfg_.easy_span_steps);
-    int seed = 42;
-    pnh.param("seed", seed, seed);
-    cfg_.seed = static_cast<uint64_t>(std::max(0, seed));
-    pnh.param("success_distance", cfg_.success_distance, cfg_.success_distance);
-    pnh.param("record_paths", cfg_.record_paths, cfg_.record_paths);
     pnh.param<std::string>("report", report_, "experiment_report.json");
     pnh.param("plot", plot_, true);
-    pnh.param("metres_per_pixel", frame_.metres_per_pixel, 0.1);
     pnh.param<std::string>("controller", controller_, "/pldm_controller");
-    pnh.param<std::string>("sim", sim_, "/two_rooms_sim");
-    if (cfg_.episodes < 1 || cfg_.max_steps < 1 || (cfg_.level != "easy" && cfg_.level != "medium"))
-      throw std::invalid_argument("episodes and max_steps must be positive and level easy or medium");
-    frame_.validate();
-    odom_sub_ = nh.subscribe("odom", 50, &ExperimentRunner::onOdom, this);
+    pnh.param<std::string>("sim", sim_, "");
+    odom_sub_ = nh.subscribe("odom", 100, &ExperimentRunner::onOdom, this);
     status_sub_ = nh.subscribe(controller_ + "/status", 50, &ExperimentRunner::onStatus, this);
     path_sub_ = nh.subscribe(controller_ + "/planned_path", 5, &ExperimentRunner::onPath, this);
   }
@@ -70,124 +116,272 @@ public:
     nlohmann::json summary;
     if (!loadIntoController(controller_, ckpt, kLogName, kWaitS, &summary))
       return 1;
-    frame_.geometry = pldm::env::TwoRoomsGeometry::fromJson(summary.at("environment").at("geometry"));
-
-    pldm::Rng rng(cfg_.seed);
+    const Experiment ex = setUp(ckpt);
+    const auto t0 = std::chrono::steady_clock::now();
     std::vector<pldm::eval::EpisodeRecord> records;
     std::vector<double> seconds;
-    for (int e = 0; e < cfg_.episodes && ros::ok(); ++e)
+    for (int k = 0; k < ex.episodes && ros::ok(); ++k)
     {
-      const auto spec = pldm::env::sampleEpisode(frame_.geometry, cfg_.level, rng, cfg_.easy_span_steps);
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto rec = runEpisode(e, spec);
-      seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      ROS_INFO("runner: episode %d/%d: %s (min distance %.2f px, %d steps)", e + 1, cfg_.episodes,
-               rec.success ? "success" : "failure", rec.min_distance, rec.steps_to_success);
-      records.push_back(rec);
+      const auto t_episode = std::chrono::steady_clock::now();
+      records.push_back(runEpisode(ex, k));
+      seconds.push_back(secondsSince(t_episode));
     }
-    std::vector<double> latencies;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      latencies = replan_ms_;
-    }
-    const auto r = pldm::eval::summarizeEpisodes(records, latencies, seconds, 1);
-    writeReport(r, ckpt, summary);
-    ROS_INFO("runner: success %.1f %% (%d/%d); report %s", 100.0 * r.success_rate, r.successes, r.episodes,
-             report_.c_str());
+    const auto report = summarize(ex, std::move(records), seconds, secondsSince(t0));
+    writeReport(reportJson(ex, report, ckpt, summary), plotCommand(ex));
+    ROS_INFO("%s: success %.1f %% (%d/%d); report %s", kLogName, 100.0 * report.success_rate, report.successes,
+             report.episodes, report_.c_str());
     return 0;
   }
 
 private:
-  pldm::eval::EpisodeRecord runEpisode(int index, const pldm::env::EpisodeSpec& spec)
+  /// The checkpoint's environment's tasks, protocol and conventions, as pldm_eval builds them.
+  Experiment setUp(const std::string& ckpt)
+  {
+    Experiment ex;
+    ex.meta = pldm::train::readCheckpointMeta(ckpt);
+    const auto& environment = pldm::envs::registry().at(ex.meta.env);
+    if (sim_.empty())
+      sim_ = "/" + ex.meta.env + "_sim";  // the simulator node's conventional name
+    try
+    {
+      ex.tasks = environment.tasks(eval_.root.child("eval"), eval_.base_dir, ex.meta.config, ex.protocol, ex.resolved);
+      eval_.root.checkNoUnknownKeys();
+    }
+    catch (const pldm::ConfigError& e)
+    {
+      throw pldm::ConfigError(fmt::format("{} is a {} checkpoint: {}", ckpt, ex.meta.env, e.what()));
+    }
+    ex.io = environment.io(ex.meta.config, ex.meta.normalizer, units());
+    const int all = ex.tasks->numTasks();
+    ex.episodes = ex.protocol.max_episodes > 0 ? std::min(all, ex.protocol.max_episodes) : all;
+    ROS_INFO("%s: %d %s episodes of at most %d steps through %s and %s", kLogName, ex.episodes, ex.meta.env.c_str(),
+             ex.protocol.max_steps, sim_.c_str(), controller_.c_str());
+    return ex;
+  }
+
+  /// The map scale: ~metres_per_pixel, else the simulator's (positions must convert as the simulator's do).
+  pldm::plan::MpcUnits units() const
+  {
+    pldm::plan::MpcUnits u;
+    if (!pnh_.getParam("metres_per_pixel", u.metres_per_pixel))
+      ros::param::get(sim_ + "/metres_per_pixel", u.metres_per_pixel);
+    return u;
+  }
+
+  pldm::eval::EpisodeRecord runEpisode(const Experiment& ex, int k)
+  {
+    const pldm::env::Task& task = ex.tasks->task(k);
+    placeRobot(ex, task);
+    pldm::eval::EpisodeTracker tracker(task.start, task.goal, ex.tasks->successDistance(),
+                                       k < ex.protocol.record_paths);
+    observeStart(*ex.tasks, task, tracker);
+    startGoal(ex, task);
+    const int steps = followEpisode(ex, tracker);
+    pldm::eval::EpisodeRecord rec = finishEpisode(ex, task, tracker);
+    const std::string group = task.group.empty() ? "" : " (" + task.group + ")";
+    ROS_INFO("%s: episode %d/%d%s: %s (min distance %.2f, %d steps)", kLogName, k + 1, ex.episodes, group.c_str(),
+             rec.success ? "success" : "failure", rec.min_distance, steps);
+    return rec;
+  }
+
+  /// Idle controller, the task's layout in the simulator, the robot at the start.
+  void placeRobot(const Experiment& ex, const pldm::env::Task& task)
   {
     std_srvs::Trigger clear;
     waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
+    if (const auto layout = layoutOf(task))
+    {
+      pldm::LoadLayout ll;
+      ll.request.layout = *layout;
+      if (!waitAndCall(sim_ + "/load_layout", ll, kLogName, kWaitS) || !ll.response.success)
+        ROS_ERROR("%s: load_layout failed: %s", kLogName, ll.response.message.c_str());
+    }
+    const Eigen::Vector2d start = ex.io->envToMap(vec(task.start));
     pldm::Teleport tp;
-    tp.request.pose = toPose(spec.start);
+    tp.request.pose = mapPose(start);
     if (!waitAndCall(sim_ + "/teleport", tp, kLogName, kWaitS) || !tp.response.success)
-      ROS_ERROR("runner: teleport failed: %s", tp.response.message.c_str());
-    waitForPosition(spec.start);
-    pldm::eval::EpisodeTracker tracker({spec.start.x(), spec.start.y()}, {spec.goal.x(), spec.goal.y()},
-                                       cfg_.success_distance, index < cfg_.record_paths);
-    tracker.observe(0, {spec.start.x(), spec.start.y()});
+      ROS_ERROR("%s: teleport failed: %s", kLogName, tp.response.message.c_str());
+    waitForPosition(start);
+  }
+
+  /// The start is the episode's first position; the tracker would also score it, which a suite that counts
+  /// success only after a step (the maze) does not allow, so a start already within the goal is left out there.
+  static void observeStart(const pldm::env::TaskSuite& suite, const pldm::env::Task& task,
+                           pldm::eval::EpisodeTracker& tracker)
+  {
+    const double d = (vec(task.start) - vec(task.goal)).norm();
+    if (suite.successAtStart() || d >= suite.successDistance())
+      tracker.observe(0, task.start);
+  }
+
+  void startGoal(const Experiment& ex, const pldm::env::Task& task)
+  {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       planned_.clear();
     }
     pldm::SetGoal sg;
-    sg.request.goal = toPose(spec.goal);
+    sg.request.goal = mapPose(ex.io->envToMap(vec(task.goal)));
     if (!waitAndCall(controller_ + "/set_goal", sg, kLogName, kWaitS) || !sg.response.success)
-      ROS_ERROR("runner: set_goal failed: %s", sg.response.message.c_str());
-    {
-      // Steps count from the accepted goal on, so the time the goal takes to render is not charged.
-      std::lock_guard<std::mutex> lock(mutex_);
-      positions_.clear();
-      recording_ = true;
-    }
+      ROS_ERROR("%s: set_goal failed: %s", kLogName, sg.response.message.c_str());
+    // Steps count from the accepted goal on, so the time the goal takes to render is not charged.
+    std::lock_guard<std::mutex> lock(mutex_);
+    positions_.clear();
+    recording_ = true;
+  }
+
+  /// Scores odometry until success, max_steps or a stalled simulator; returns the steps observed.
+  int followEpisode(const Experiment& ex, pldm::eval::EpisodeTracker& tracker)
+  {
+    const int max_steps = ex.protocol.max_steps;
     int step = 0;
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(10.0 + cfg_.max_steps * 2.0);
-    while (ros::ok() && step < cfg_.max_steps && !tracker.success() && ros::WallTime::now() < deadline)
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(20.0 + max_steps * 2.0);
+    while (ros::ok() && step < max_steps && !tracker.success() && ros::WallTime::now() < deadline)
     {
       std::vector<Eigen::Vector2d> fresh;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         fresh.swap(positions_);
       }
-      for (const auto& p : fresh)
-        if (step < cfg_.max_steps && !tracker.success())
+      for (const auto& m : fresh)
+        if (step < max_steps && !tracker.success())
+        {
+          const Eigen::Vector2d p = ex.io->mapToEnv(m);
           tracker.observe(++step, {p.x(), p.y()});
+        }
       ros::WallDuration(0.005).sleep();
     }
+    return step;
+  }
+
+  /// Stops recording, keeps the first plan of the episode (if the controller published one) and idles the controller.
+  pldm::eval::EpisodeRecord finishEpisode(const Experiment& ex, const pldm::env::Task& task,
+                                          pldm::eval::EpisodeTracker& tracker)
+  {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       recording_ = false;
       if (!planned_.empty())
-        tracker.setPlannedPath(planned_);
+      {
+        std::vector<std::array<float, 2>> path;
+        for (const auto& m : planned_)
+        {
+          const Eigen::Vector2d p = ex.io->mapToEnv(m);
+          path.push_back({static_cast<float>(p.x()), static_cast<float>(p.y())});
+        }
+        tracker.setPlannedPath(path);
+      }
     }
+    std_srvs::Trigger clear;
     waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
-    return tracker.record();
+    pldm::eval::EpisodeRecord rec = tracker.record();
+    rec.group = task.group;
+    rec.info = task.info;
+    return rec;
   }
 
-  void waitForPosition(const Eigen::Vector2d& px)
+  void waitForPosition(const Eigen::Vector2d& map_xy)
   {
     const bool arrived = pollUntil(
         [&] {
           std::lock_guard<std::mutex> lock(mutex_);
-          return (last_px_ - px).norm() < 1e-3;
+          return (last_map_ - map_xy).norm() < 1e-4;
         },
         5.0);
     if (!arrived)
-      ROS_WARN("runner: the simulator did not report the start position within 5 s");
+      ROS_WARN("%s: the simulator did not report the start position within 5 s", kLogName);
   }
 
-  geometry_msgs::PoseStamped toPose(const Eigen::Vector2d& px) const
+  pldm::eval::EvalReport summarize(const Experiment& ex, std::vector<pldm::eval::EpisodeRecord> records,
+                                   const std::vector<double>& episode_seconds, double seconds)
   {
-    geometry_msgs::PoseStamped p;
-    p.header.frame_id = "map";
-    p.header.stamp = ros::Time::now();
-    const Eigen::Vector2d m = frame_.toMap(px);
-    p.pose.position.x = m.x();
-    p.pose.position.y = m.y();
-    p.pose.orientation.w = 1.0;
-    return p;
+    std::vector<double> latencies;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      latencies = replan_ms_;
+    }
+    auto r = pldm::eval::summarizeEpisodes(std::move(records), latencies, episode_seconds, 1);
+    r.env = ex.tasks->env();
+    r.method = ex.meta.method;
+    r.seconds = seconds;
+    // One robot: every re-plan is a single-environment one.
+    r.replan_ms_per_env = r.replan_ms;
+    r.single_env_replan_ms = r.replan_ms;
+    return r;
+  }
+
+  /// The run at the top level (as the single-run tools write it) and as pldm_eval's one-seed aggregate (`runs`),
+  /// with the tasks' provenance, the environment's conventions (e.g. metres_per_pixel) and the model.
+  nlohmann::json reportJson(const Experiment& ex, const pldm::eval::EvalReport& r, const std::string& ckpt,
+                            const nlohmann::json& summary) const
+  {
+    nlohmann::json run = r.toJson();
+    run["checkpoint"] = ckpt;
+    run["training_step"] = summary.value("step", 0);
+    nlohmann::json report = run;
+    for (auto it = ex.resolved.begin(); it != ex.resolved.end(); ++it)
+      if (it.key() != "eval")
+        report[it.key()] = it.value();
+    const nlohmann::json conventions = ex.io->summary();
+    for (auto it = conventions.begin(); it != conventions.end(); ++it)
+      if (!report.contains(it.key()))
+        report[it.key()] = it.value();
+    report["model"] = summary.value("model", nlohmann::json::object());
+    report["config"] = {{"eval", ex.resolved.value("eval", nlohmann::json::object())}, {"model", summary}};
+    report["runner"] = fmt::format("pldm_experiment_runner (ROS: {} + {})", bareName(sim_), bareName(controller_));
+    report["success_rate_stderr"] = 0.0;
+    report["success_rates"] = nlohmann::json::array({r.success_rate});
+    report["seeds"] = 1;
+    report["runs"] = nlohmann::json::array({run});
+    return report;
+  }
+
+  /// Tasks on layouts of their own are drawn over them (`pldm_plot maze`); the others over the fixed map.
+  static std::string plotCommand(const Experiment& ex)
+  {
+    for (int k = 0; k < ex.episodes; ++k)
+      if (layoutOf(ex.tasks->task(k)))
+        return "maze";
+    return "eval";
+  }
+
+  void writeReport(const nlohmann::json& report, const std::string& plot_command) const
+  {
+    const auto parent = fs::path(report_).parent_path();
+    if (!parent.empty())
+      fs::create_directories(parent);
+    std::ofstream(report_ + ".tmp") << report.dump(1) << "\n";
+    fs::rename(report_ + ".tmp", report_);
+    if (!plot_)
+      return;
+    const std::string png = fs::path(report_).replace_extension(".png").string();
+    const std::string cmd = fmt::format("rosrun pldm pldm_plot {} '{}' --out '{}'", plot_command, report_, png);
+    if (std::system(cmd.c_str()) != 0)
+      ROS_WARN("%s: `%s` failed (the report is written)", kLogName, cmd.c_str());
+  }
+
+  static double secondsSince(std::chrono::steady_clock::time_point t0)
+  {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
   void onOdom(const nav_msgs::Odometry& o)
   {
-    const Eigen::Vector2d px = frame_.toPixel({o.pose.pose.position.x, o.pose.pose.position.y});
+    const Eigen::Vector2d m(o.pose.pose.position.x, o.pose.pose.position.y);
     std::lock_guard<std::mutex> lock(mutex_);
-    last_px_ = px;
+    last_map_ = m;
     if (recording_)
-      positions_.push_back(px);
+      positions_.push_back(m);
   }
 
   void onStatus(const pldm::ControllerStatus& s)
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    // One latency per re-plan: the status repeats the last one until the next re-plan.
-    if (recording_ && s.mode == pldm::ControllerStatus::MODE_GOAL && s.replan_ms > 0.0 && s.steps != last_status_step_)
+    // One latency per re-plan: the status repeats the last one until the next re-plan (every tick or every
+    // replan_every ticks), so count changes.
+    if (recording_ && s.mode == pldm::ControllerStatus::MODE_GOAL && s.replan_ms > 0.0 && s.replan_ms != last_replan_)
       replan_ms_.push_back(s.replan_ms);
-    last_status_step_ = s.steps;
+    last_replan_ = s.replan_ms;
   }
 
   void onPath(const nav_msgs::Path& path)
@@ -196,62 +390,25 @@ private:
     if (!recording_ || !planned_.empty())
       return;  // the first plan of the episode only, as pldm_eval records
     for (const auto& ps : path.poses)
-    {
-      const Eigen::Vector2d px = frame_.toPixel({ps.pose.position.x, ps.pose.position.y});
-      planned_.push_back({static_cast<float>(px.x()), static_cast<float>(px.y())});
-    }
+      planned_.emplace_back(ps.pose.position.x, ps.pose.position.y);
   }
 
-  void writeReport(const pldm::eval::EvalReport& r, const std::string& ckpt, const nlohmann::json& summary)
-  {
-    nlohmann::json run = r.toJson();
-    run["checkpoint"] = ckpt;
-    run["training_step"] = summary.value("step", 0);
-    nlohmann::json report = {{"success_rate", r.success_rate},
-                             {"success_rate_stderr", 0.0},
-                             {"success_rates", {r.success_rate}},
-                             {"seeds", 1},
-                             {"episodes", r.episodes},
-                             {"mean_steps_to_success", r.mean_steps_to_success},
-                             {"replan_ms_median", r.replanMsMedian()},
-                             {"replan_ms_p95", r.replanMsP95()},
-                             {"threads", r.threads},
-                             {"eval_seed", cfg_.seed},
-                             {"config", {{"eval", cfg_.toJson()}, {"model", summary}}},
-                             {"runner", "pldm_experiment_runner (ROS: two_rooms_sim + pldm_controller)"},
-                             {"metres_per_pixel", frame_.metres_per_pixel},
-                             {"geometry", frame_.geometry.toJson()},
-                             {"runs", {run}}};
-    const auto parent = fs::path(report_).parent_path();
-    if (!parent.empty())
-      fs::create_directories(parent);
-    std::ofstream(report_ + ".tmp") << report.dump(1) << "\n";
-    fs::rename(report_ + ".tmp", report_);
-    if (plot_)
-    {
-      const std::string png = fs::path(report_).replace_extension(".png").string();
-      const std::string cmd = fmt::format("rosrun pldm pldm_plot eval '{}' --out '{}'", report_, png);
-      if (std::system(cmd.c_str()) != 0)
-        ROS_WARN("runner: `%s` failed (the report is written)", cmd.c_str());
-    }
-  }
-
-  ros::NodeHandle nh_;
   // The name this runner logs as, and how long it waits for a service or the trainer action.
   static constexpr const char* kLogName = "runner";
-  static constexpr double kWaitS = 30.0;
+  static constexpr double kWaitS = 60.0;
+  ros::NodeHandle pnh_;
   CheckpointSource training_;
+  EvalSection eval_;
   std::string report_, controller_, sim_;
   bool plot_ = true;
-  pldm::eval::EvalConfig cfg_;
-  pldm::env::TwoRoomsFrame frame_;
   ros::Subscriber odom_sub_, status_sub_, path_sub_;
+  // Filled by the callbacks (map frame), read by run().
   std::mutex mutex_;
-  Eigen::Vector2d last_px_{-1.0, -1.0};
+  Eigen::Vector2d last_map_{-1e9, -1e9};
   std::vector<Eigen::Vector2d> positions_;
-  std::vector<std::array<float, 2>> planned_;
+  std::vector<Eigen::Vector2d> planned_;
   std::vector<double> replan_ms_;
-  int64_t last_status_step_ = -1;
+  double last_replan_ = -1.0;
   bool recording_ = false;
 };
 
@@ -259,5 +416,6 @@ private:
 
 int main(int argc, char** argv)
 {
+  pldm::registerBuiltins();
   return pldm_ros::runExperiment<pldm_ros::ExperimentRunner>(argc, argv, "pldm_experiment_runner");
 }

@@ -7,7 +7,7 @@
 // metres_per_pixel, kappa, step_mean, step_std, step_min, step_max (px per step), reset_every, seed,
 // teleport_service.
 
-#include "conversions.h"
+#include "sim_node_util.h"
 
 #include "pldm/envs/two_rooms/sim.h"
 
@@ -25,21 +25,19 @@ public:
   RandomTeleopNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
   {
     double rate = 10.0;
-    pnh.param("rate", rate, rate);
+    readParam(pnh, "rate", &rate);
     pldm::env::TwoRoomsFrame frame;
-    pnh.param("metres_per_pixel", frame.metres_per_pixel, frame.metres_per_pixel);
+    readParam(pnh, "metres_per_pixel", &frame.metres_per_pixel);
     pldm::env::RandomWalkConfig c;
-    pnh.param("kappa", c.kappa, c.kappa);
-    pnh.param("step_mean", c.step_mean, c.step_mean);
-    pnh.param("step_std", c.step_std, c.step_std);
-    pnh.param("step_min", c.step_min, c.step_min);
-    pnh.param("step_max", c.step_max, c.step_max);
-    pnh.param("reset_every", c.reset_every, c.reset_every);
-    int seed = 0;
-    pnh.param("seed", seed, seed);
-    c.seed = static_cast<uint64_t>(std::max(0, seed));
-    std::string service;
-    pnh.param<std::string>("teleport_service", service, "/two_rooms_sim/teleport");
+    readParam(pnh, "kappa", &c.kappa);
+    readParam(pnh, "step_mean", &c.step_mean);
+    readParam(pnh, "step_std", &c.step_std);
+    readParam(pnh, "step_min", &c.step_min);
+    readParam(pnh, "step_max", &c.step_max);
+    readParam(pnh, "reset_every", &c.reset_every);
+    c.seed = seedParam(pnh);
+    std::string service = "/two_rooms_sim/teleport";
+    readParam(pnh, "teleport_service", &service);
     teleop_ = std::make_unique<pldm::env::RandomWalkTeleop>(frame, rate, c);  // throws with the reason
     reset_every_ = c.reset_every;
     pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10);
@@ -86,17 +84,5 @@ private:
 
 int main(int argc, char** argv)
 {
-  ros::init(argc, argv, "pldm_random_teleop");
-  ros::NodeHandle nh, pnh("~");
-  try
-  {
-    pldm_ros::RandomTeleopNode node(nh, pnh);
-    ros::spin();
-  }
-  catch (const std::exception& e)
-  {
-    ROS_FATAL("pldm_random_teleop: %s", e.what());
-    return 1;
-  }
-  return 0;
+  return pldm_ros::spinSimNode<pldm_ros::RandomTeleopNode>(argc, argv, "pldm_random_teleop");
 }

@@ -3,8 +3,17 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 
+#include <algorithm>
+
 namespace pldm_ros
 {
+uint64_t seedParam(const ros::NodeHandle& pnh)
+{
+  int seed = 0;
+  pnh.param("seed", seed, seed);
+  return static_cast<uint64_t>(std::max(0, seed));
+}
+
 ros::Time sendIdentityMapToOdom(tf2_ros::StaticTransformBroadcaster& static_tf, const std::string& map_frame,
                                 const std::string& odom_frame)
 {

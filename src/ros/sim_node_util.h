@@ -1,6 +1,6 @@
 #pragma once
-// Plumbing shared by the simulator nodes (two_rooms_sim, point_maze_sim). The simulators differ; what they publish
-// about the agent's state and how their pose-taking services answer do not, so it lives here once.
+// Plumbing shared by the simulator nodes (two_rooms_sim, point_maze_sim; SimNodeBase puts it together) and the
+// nodes around them: parameter reading, the agent's state messages, the pose-taking services' answers, main().
 
 #include "conversions.h"
 
@@ -15,11 +15,22 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <exception>
 #include <string>
 
 namespace pldm_ros
 {
+/// Overrides `*value` with the parameter `name` of `pnh` where it is set: `*value` is its own default.
+template <typename T>
+void readParam(const ros::NodeHandle& pnh, const std::string& name, T* value)
+{
+  pnh.param(name, *value, *value);
+}
+
+/// The random seed parameter `seed` (default 0; a negative value reads as 0).
+uint64_t seedParam(const ros::NodeHandle& pnh);
+
 /// Sends the static identity map->odom transform and returns its stamp. The simulators are exact, so odom never
 /// drifts from map (REP-105).
 ros::Time sendIdentityMapToOdom(tf2_ros::StaticTransformBroadcaster& static_tf, const std::string& map_frame,
@@ -70,8 +81,9 @@ bool answerPoseRequest(const geometry_msgs::PoseStamped& pose, const std::string
   return true;
 }
 
-/// A simulator's main(): starts ROS as node `name`, builds a `Node(nh, pnh)` and spins until shutdown. Returns 1
-/// (logged as `name`) if the node throws, e.g. on a bad parameter.
+/// A single-threaded node's main() (the simulators, pldm_random_teleop): starts ROS as node `name`, builds a
+/// `Node(nh, pnh)` and spins until shutdown. Returns 1 (logged as `name`) if the node throws, e.g. on a bad
+/// parameter.
 template <typename Node>
 int spinSimNode(int& argc, char** argv, const std::string& name)
 {

@@ -1,7 +1,8 @@
 // pldm_eval: evaluates checkpoints (one per training seed) of any registered method on the tasks of the
 // environment they were trained on: the Two-Rooms episodes, the maze's held-out or D_min trials. Writes one JSON
 // report: the success rate over seeds with its standard error, the re-plan latency, the resolved config, and one run
-// per checkpoint (every episode, hashes of the checkpoint and the tasks).
+// per checkpoint (every episode, hashes of the checkpoint and the tasks). With --planner-model simulator it runs the
+// eval config's planner through the environment's true simulator instead (no checkpoint): the planner's bound.
 
 #include "pldm/builtins.h"
 #include "pldm/eval/checkpoint_eval.h"
@@ -54,6 +55,25 @@ nlohmann::json aggregate(const nlohmann::json& runs, const std::string& config_p
       report[k] = first.at(k);
   return report;
 }
+
+/// One run of the planner through the true simulator.
+nlohmann::json runSimulator(const std::string& env, const pldm::ConfigNode& root, const std::string& base_dir,
+                            const pldm::eval::EvalOverrides& o, int threads)
+{
+  std::fprintf(stderr, "[pldm_eval] the planner through %s's true simulator, %d simulator threads\n", env.c_str(),
+               threads);
+  pldm::tools::ProgressLine progress("pldm_eval", "agent steps", 10.0);
+  int64_t last = -1;
+  auto run = pldm::eval::evaluateSimulator(env, root, base_dir, o, threads, [&](const pldm::eval::EvalProgress& p) {
+    if (p.steps != last)
+      progress(p.steps, p.total_steps);
+    last = p.steps;
+  });
+  std::fprintf(stderr, "[pldm_eval] simulator planner: success %.1f %% (%d/%d) in %.0f s\n",
+               100.0 * run["success_rate"].get<double>(), run["successes"].get<int>(), run["episodes"].get<int>(),
+               run.value("seconds", 0.0));
+  return run;
+}
 }  // namespace
 
 int main(int argc, char** argv)
@@ -61,28 +81,41 @@ int main(int argc, char** argv)
   CLI::App app{"Evaluate checkpoints on the tasks of the environment they were trained on (the env and the method "
                "come from the checkpoint)."};
   std::vector<std::string> checkpoints;
-  std::string config_path, output;
+  std::string config_path, output, planner_model = "learned", env_name;
   int threads = 1;
   pldm::eval::EvalOverrides o;
-  app.add_option("--checkpoint", checkpoints, "checkpoint.pt (repeat for several training seeds)")->required()->check(CLI::ExistingFile);
+  app.add_option("--checkpoint", checkpoints, "checkpoint.pt (repeat for several training seeds)")->check(CLI::ExistingFile);
   app.add_option("--config", config_path, "eval config YAML with planner: and eval: sections (default: the environment's "
                  "defaults), e.g. config/two_rooms/eval/fast.yaml, config/point_maze/eval/mpc_heldout.yaml")
       ->check(CLI::ExistingFile);
   app.add_option("--output", output, "report JSON path")->required();
+  app.add_option("--planner-model", planner_model, "learned: the checkpoints' models; simulator: the planner through "
+                 "the environment's true simulator (no checkpoint; needs --env)")
+      ->check(CLI::IsMember({"learned", "simulator"}));
+  app.add_option("--env", env_name, "the environment of a --planner-model simulator run");
   app.add_option("--episodes,--max-trials", o.max_episodes, "only the first N tasks")->check(CLI::PositiveNumber);
   app.add_option("--replan-every", o.replan_every, "override eval.replan_every")->check(CLI::PositiveNumber);
   app.add_option("--batch-envs", o.batch_envs, "override eval.batch_envs")->check(CLI::PositiveNumber);
   app.add_option("--samples", o.samples, "override planner.num_samples (reduced runs)")->check(CLI::PositiveNumber);
   app.add_option("--trials", o.trials, "override eval.trials (a trials JSON or a trial config YAML; the maze)")
       ->check(CLI::ExistingFile);
-  app.add_option("--threads", threads, "torch threads")->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "torch threads; with --planner-model simulator, simulator shards stepped in "
+                 "parallel (the planner keeps 1 torch thread)")->check(CLI::PositiveNumber);
   return pldm::tools::runTool("pldm_eval", app, argc, argv, [&]() {
     namespace fs = std::filesystem;
+    const bool simulator = planner_model == "simulator";
+    if (simulator && (env_name.empty() || !checkpoints.empty()))
+      throw CLI::ValidationError("--planner-model simulator", "needs --env and no --checkpoint");
+    if (!simulator && (checkpoints.empty() || !env_name.empty()))
+      throw CLI::ValidationError("--checkpoint", "is required (the env comes from the checkpoint; --env is for "
+                                 "--planner-model simulator)");
     pldm::registerBuiltins();
-    const auto info = pldm::runtime::initTorchRuntime({threads, true});
+    const auto info = pldm::runtime::initTorchRuntime({simulator ? 1 : threads, true});
     const auto root = pldm::eval::loadEvalConfig(config_path, o);
     const std::string base_dir = config_path.empty() ? "." : fs::path(config_path).parent_path().string();
     nlohmann::json runs = nlohmann::json::array();
+    if (simulator)
+      runs.push_back(runSimulator(env_name, root, base_dir, o, threads));
     std::string env;
     for (const auto& ck : checkpoints)
     {
@@ -103,7 +136,7 @@ int main(int argc, char** argv)
                    run["replan_ms_per_env_median"].get<double>(), run["single_env_replan_ms_median"].get<double>());
       runs.push_back(std::move(run));
     }
-    const auto report = aggregate(runs, config_path, info.threads);
+    const auto report = aggregate(runs, config_path, simulator ? threads : info.threads);
     const auto parent = fs::path(output).parent_path();
     if (!parent.empty())
       fs::create_directories(parent);

@@ -14,7 +14,7 @@
 
 int main(int argc, char** argv)
 {
-  CLI::App app{"Run a PLDM Two-Rooms sweep: train one model per point and seed, evaluate each, plot the results."};
+  CLI::App app{"Run a sweep: train one model per method, point and seed, evaluate each, plot the results."};
   std::string config_path, output;
   int threads = 1, episodes = 0;
   int64_t max_steps = 0;
@@ -41,21 +41,22 @@ int main(int argc, char** argv)
     if (output.empty())
       output = (fs::path("runs") / "experiments" / cfg.name).string();
     // Validate every run up front, so that a typo in the last point fails now and not after hours of training.
-    for (size_t i = 0; i < cfg.points.size(); ++i)
-      for (auto seed : cfg.seeds)
-      {
-        const auto r = pldm::eval::resolveRun(cfg, i, seed);
-        if (dry_run)
-          std::printf("%s\n", nlohmann::json({{"point", cfg.points[i].label},
-                                              {"seed", seed},
-                                              {"train", r.train.toJson()},
-                                              {"planner", r.planner.toJson()},
-                                              {"eval", r.eval.toJson()}})
-                                  .dump()
-                                  .c_str());
-      }
-    std::fprintf(stderr, "[pldm_experiment] %s: %zu points x %zu seeds, %d episodes each, into %s\n", cfg.name.c_str(),
-                 cfg.points.size(), cfg.seeds.size(), episodes > 0 ? episodes : cfg.episodes, output.c_str());
+    for (size_t m = 0; m < cfg.methods.size(); ++m)
+      for (size_t i = 0; i < cfg.points.size(); ++i)
+        for (auto seed : cfg.seeds)
+        {
+          const auto r = pldm::eval::resolveRun(cfg, m, i, seed);
+          if (dry_run)
+            std::printf("%s\n", nlohmann::json({{"method", r.method},
+                                                {"point", cfg.points[i].label},
+                                                {"seed", seed},
+                                                {"train", r.train.toJson()},
+                                                {"eval_settings", r.eval_settings}})
+                                    .dump()
+                                    .c_str());
+        }
+    std::fprintf(stderr, "[pldm_experiment] %s: %zu methods x %zu points x %zu seeds, %d episodes each, into %s\n",
+                 cfg.name.c_str(), cfg.methods.size(), cfg.points.size(), cfg.seeds.size(), episodes > 0 ? episodes : cfg.episodes, output.c_str());
     if (dry_run)
       return 0;
     const auto info = pldm::runtime::initTorchRuntime({threads, true});

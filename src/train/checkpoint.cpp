@@ -174,11 +174,14 @@ std::vector<std::string> jsonDifferences(const nlohmann::json& a, const nlohmann
   return out;
 }
 
-void saveCheckpoint(const std::string& path, model::WorldModel& model, model::JepaLoss* loss,
-                    torch::optim::Optimizer* optimizer, const CheckpointMeta& meta)
+void saveCheckpoint(const std::string& path, const CheckpointParts& parts, const CheckpointMeta& meta)
 {
   namespace fs = std::filesystem;
-  const auto tensors = namedTensors(*model);
+  std::vector<std::pair<std::string, torch::Tensor>> checked;
+  for (const auto& m : parts.modules)
+    if (m.checked)
+      for (auto& t : namedTensors(*m.module))
+        checked.push_back(std::move(t));
   nlohmann::json j = {{"step", meta.step},
                       {"total_steps", meta.total_steps},
                       {"config", meta.config},
@@ -186,24 +189,21 @@ void saveCheckpoint(const std::string& path, model::WorldModel& model, model::Je
                       {"losses", meta.losses},
                       {"env", meta.env},
                       {"method", meta.method},
-                      {"weights_checksum", std::to_string(checksum(tensors))}};
+                      {"weights_checksum", std::to_string(checksum(checked))}};
   torch::serialize::OutputArchive ar;
   ar.write("format_version", torch::tensor(static_cast<int64_t>(kCheckpointFormatVersion)));
   ar.write("meta", stringTensor(j.dump()));
-  torch::serialize::OutputArchive m;
-  writeModule(m, tensors);
-  ar.write("model", m);
-  if (loss)
+  for (const auto& m : parts.modules)
   {
-    torch::serialize::OutputArchive l;
-    writeModule(l, namedTensors(**loss));
-    ar.write("loss", l);
+    torch::serialize::OutputArchive a;
+    writeModule(a, namedTensors(*m.module));
+    ar.write(m.name, a);
   }
-  if (optimizer)
+  for (const auto& o : parts.optimizers)
   {
-    torch::serialize::OutputArchive o;
-    optimizer->save(o);
-    ar.write("optimizer", o);
+    torch::serialize::OutputArchive a;
+    o.second->save(a);
+    ar.write(o.first, a);
   }
   const fs::path final_path(path);
   if (final_path.has_parent_path())
@@ -232,6 +232,52 @@ void saveCheckpoint(const std::string& path, model::WorldModel& model, model::Je
     std::remove(tmp.c_str());
     throw CheckpointError(fmt::format("{}: cannot move the checkpoint into place: {}", path, ec.message()));
   }
+}
+
+void saveCheckpoint(const std::string& path, model::WorldModel& model, model::JepaLoss* loss,
+                    torch::optim::Optimizer* optimizer, const CheckpointMeta& meta)
+{
+  CheckpointParts parts;
+  parts.modules.push_back({"model", model.get(), true});
+  if (loss)
+    parts.modules.push_back({"loss", loss->get(), false});
+  if (optimizer)
+    parts.optimizers.emplace_back("optimizer", optimizer);
+  saveCheckpoint(path, parts, meta);
+}
+
+CheckpointMeta loadCheckpoint(const std::string& path, const CheckpointParts& parts, bool optimizers)
+{
+  auto ar = openArchive(path);
+  CheckpointMeta meta = parseMeta(ar, path);
+  std::vector<std::pair<std::string, torch::Tensor>> checked;
+  for (const auto& m : parts.modules)
+  {
+    torch::serialize::InputArchive a;
+    if (!ar.try_read(m.name, a))
+      throw CheckpointError(fmt::format("{}: the checkpoint holds no `{}` weights", path, m.name));
+    const auto tensors = namedTensors(*m.module);
+    readModule(a, tensors, path, m.name);
+    if (m.checked)
+      checked.insert(checked.end(), tensors.begin(), tensors.end());
+  }
+  if (std::to_string(checksum(checked)) != meta.weights_checksum)
+    throw CheckpointError(fmt::format("{}: the weights do not match their checksum (corrupt file)", path));
+  for (const auto& o : optimizers ? parts.optimizers : decltype(parts.optimizers)())
+  {
+    torch::serialize::InputArchive a;
+    if (!ar.try_read(o.first, a))
+      throw CheckpointError(fmt::format("{}: the checkpoint holds no `{}` state: it cannot be resumed", path, o.first));
+    try
+    {
+      o.second->load(a);
+    }
+    catch (const std::exception& e)
+    {
+      throw CheckpointError(fmt::format("{}: the `{}` state does not match the networks: {}", path, o.first, e.what()));
+    }
+  }
+  return meta;
 }
 
 CheckpointMeta readCheckpointMeta(const std::string& path)

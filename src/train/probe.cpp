@@ -32,6 +32,27 @@ torch::Tensor locations(model::WorldModel& m, const TrainBatch& b)
 }
 }  // namespace
 
+const Params<ProbeConfig>& ProbeConfig::params()
+{
+  using C = ProbeConfig;
+  static const auto table =
+      Params<C>()
+          .add("enabled", &C::enabled, true, "train a position probe on the frozen model after training")
+          .add("epochs", &C::epochs, 4, 1, 1000, "probe training epochs")
+          .add("batches_per_epoch", &C::batches_per_epoch, 156, 1, 1000000, "batches per probe epoch")
+          .add("eval_batches", &C::eval_batches, 16, 1, 100000, "batches the probe's per-step RMSE is measured on")
+          .add("lr", &C::lr, 2e-4, 1e-7, 1.0, "the probe's Adam learning rate")
+          .add("hidden", &C::hidden, 512, 8, 8192, "width of the probe MLP's hidden layer");
+  return table;
+}
+
+ProbeConfig ProbeConfig::fromConfig(const ConfigNode& node)
+{
+  ProbeConfig c;
+  params().read(node, c);
+  return c;
+}
+
 ProbeReport trainProbe(model::WorldModel& m, TrainingDataSource& loader, const ProbeConfig& cfg, bool channels_last,
                        const std::string& path)
 {

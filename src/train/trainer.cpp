@@ -1,7 +1,9 @@
 #include "pldm/train/trainer.h"
 
 #include "pldm/envs/registry.h"
+#include "pldm/methods/registry.h"
 #include "pldm/runtime/torch_runtime.h"
+#include "pldm/train/learner.h"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -10,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 namespace pldm
@@ -20,6 +23,8 @@ namespace fs = std::filesystem;
 
 namespace
 {
+using Clock = std::chrono::steady_clock;
+
 std::string resolvePath(const std::string& p, const std::string& base_dir)
 {
   if (p.empty() || fs::path(p).is_absolute())
@@ -28,14 +33,6 @@ std::string resolvePath(const std::string& p, const std::string& base_dir)
   if (fs::exists(rel))
     return rel.lexically_normal().string();
   return p;
-}
-
-void toChannelsLast(torch::nn::Module& m)
-{
-  torch::NoGradGuard ng;
-  for (auto& p : m.parameters())
-    if (p.dim() == 4)
-      p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
 }
 
 std::string formatDuration(double s)
@@ -51,6 +48,78 @@ std::string formatDuration(double s)
 }
 }  // namespace
 
+const Params<OptimConfig>& OptimConfig::params()
+{
+  using C = OptimConfig;
+  static const auto table =
+      Params<C>()
+          .add("base_lr", &C::base_lr, 0.0007, 1e-7, 10.0, "peak LR = base_lr * batch_size / 256")
+          .add("weight_decay", &C::weight_decay, 1e-6, 0.0, 1.0, "Adam's coupled L2 (not AdamW)")
+          .add("warmup_fraction", &C::warmup_fraction, 0.1, 0.0, 0.9,
+               "linear warm-up from 0 over this share of the schedule")
+          .add("final_lr_fraction", &C::final_lr_fraction, 0.001, 0.0, 1.0, "the cosine ends at this share of the peak")
+          .add("epochs", &C::epochs, 2, 1, 10000, "passes over the dataset")
+          .add("extra_epoch", &C::extra_epoch, true,
+               "reference: trains epochs + 1 epochs; the cosine rebounds in the last one")
+          .add("max_steps", &C::max_steps, 0, 0, 100000000,
+               "> 0: train exactly this many steps, schedule fitted to them (reduced-scale runs)");
+  return table;
+}
+
+OptimConfig OptimConfig::fromConfig(const ConfigNode& node)
+{
+  OptimConfig c;
+  params().read(node, c);
+  return c;
+}
+
+const Params<RunConfig>& RunConfig::params()
+{
+  using C = RunConfig;
+  static const auto table =
+      Params<C>()
+          .add("seed", &C::seed, 101, 0, std::numeric_limits<int64_t>::max(),
+               "the run's random streams (model init, the normaliser's frame sample)")
+          .add("threads", &C::threads, 1, 1, 256, "torch CPU threads")
+          .add("device", &C::device, "cpu", {},
+               "torch device (cpu, cuda, cuda:1); CUDA needs a CUDA build of libtorch")
+          .add("log_every", &C::log_every, 100, 1, 1000000, "steps between progress lines")
+          .add("checkpoint_every", &C::checkpoint_every, 1000, 1, 100000000, "steps between checkpoints")
+          .add("collapse_std", &C::collapse_std, 0.05, 0.0, 10.0,
+               "warn when the mean per-dim std of z_0 over the batch falls below this")
+          .add("channels_last", &C::channels_last, true,
+               "channels-last memory format for the model and its image batches")
+          .add("normalizer_frames", &C::normalizer_frames, 102400, 1, 100000000,
+               "frames sampled to fit the normaliser");
+  return table;
+}
+
+RunConfig RunConfig::fromConfig(const ConfigNode& node)
+{
+  RunConfig c;
+  params().read(node, c);
+  // Not a range: the device must parse, and CUDA must be usable by this libtorch.
+  try
+  {
+    const torch::Device dev(c.device);
+    if (dev.is_cuda() && !torch::cuda::is_available())
+      node.fail("device", fmt::format("= {}: this libtorch has no usable CUDA device (Debian's libtorch is CPU-only)",
+                                      c.device));
+  }
+  catch (const c10::Error&)
+  {
+    node.fail("device", fmt::format("= `{}` is not a torch device (expected cpu, cuda or cuda:N)", c.device));
+  }
+  return c;
+}
+
+nlohmann::json RunConfig::toJson() const
+{
+  nlohmann::json j = params().toJson(*this);
+  j["seed"] = seed;  // the table writes integers as int64; the stored JSON has always held the seed unsigned
+  return j;
+}
+
 TrainConfig TrainConfig::fromFile(const std::string& path)
 {
   ConfigNode root = ConfigNode::loadFile(path);
@@ -64,6 +133,7 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
   TrainConfig c;
   c.name = root.getString("name", c.name);
   c.env = root.getString("env", c.env);
+  c.method = root.getString("method", c.method);
   const ConfigNode d = root.child("data");
   c.dataset = resolvePath(d.getString("dataset", ""), base_dir);
   c.generate = resolvePath(d.getString("generate", ""), base_dir);
@@ -71,54 +141,20 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
   if (c.dataset.empty() && c.generate.empty())
     d.fail("dataset", "and data.generate are both empty: name a dataset file or a dataset config to generate");
   c.loader = data::LoaderConfig::fromConfig(root.child("loader"));
-  c.model = model::ModelConfig::fromConfig(root.child("model"));
-  c.loss = model::LossConfig::fromConfig(root.child("loss"));
-  const ConfigNode o = root.child("optim");
-  c.optim.base_lr = o.getDouble("base_lr", c.optim.base_lr, 1e-7, 10.0);
-  c.optim.weight_decay = o.getDouble("weight_decay", c.optim.weight_decay, 0.0, 1.0);
-  c.optim.warmup_fraction = o.getDouble("warmup_fraction", c.optim.warmup_fraction, 0.0, 0.9);
-  c.optim.final_lr_fraction = o.getDouble("final_lr_fraction", c.optim.final_lr_fraction, 0.0, 1.0);
-  c.optim.epochs = static_cast<int>(o.getInt("epochs", c.optim.epochs, 1, 10000));
-  c.optim.extra_epoch = o.getBool("extra_epoch", c.optim.extra_epoch);
-  c.optim.max_steps = o.getInt("max_steps", c.optim.max_steps, 0, 100000000);
-  const ConfigNode r = root.child("run");
-  c.run.seed = static_cast<uint64_t>(r.getInt("seed", static_cast<int64_t>(c.run.seed), 0, std::numeric_limits<int64_t>::max()));
-  c.run.threads = static_cast<int>(r.getInt("threads", c.run.threads, 1, 256));
-  c.run.device = r.getString("device", c.run.device);
-  try
-  {
-    const torch::Device dev(c.run.device);
-    if (dev.is_cuda() && !torch::cuda::is_available())
-      r.fail("device", fmt::format("= {}: this libtorch has no usable CUDA device (Debian's libtorch is CPU-only)",
-                                   c.run.device));
-  }
-  catch (const c10::Error&)
-  {
-    r.fail("device", fmt::format("= `{}` is not a torch device (expected cpu, cuda or cuda:N)", c.run.device));
-  }
-  c.run.log_every = static_cast<int>(r.getInt("log_every", c.run.log_every, 1, 1000000));
-  c.run.checkpoint_every = static_cast<int>(r.getInt("checkpoint_every", c.run.checkpoint_every, 1, 100000000));
-  c.run.collapse_std = r.getDouble("collapse_std", c.run.collapse_std, 0.0, 10.0);
-  c.run.channels_last = r.getBool("channels_last", c.run.channels_last);
-  c.run.normalizer_frames = r.getInt("normalizer_frames", c.run.normalizer_frames, 1, 100000000);
-  const ConfigNode p = root.child("probe");
-  c.probe.enabled = p.getBool("enabled", c.probe.enabled);
-  c.probe.epochs = static_cast<int>(p.getInt("epochs", c.probe.epochs, 1, 1000));
-  c.probe.batches_per_epoch = static_cast<int>(p.getInt("batches_per_epoch", c.probe.batches_per_epoch, 1, 1000000));
-  c.probe.eval_batches = static_cast<int>(p.getInt("eval_batches", c.probe.eval_batches, 1, 100000));
-  c.probe.lr = p.getDouble("lr", c.probe.lr, 1e-7, 1.0);
-  c.probe.hidden = static_cast<int>(p.getInt("hidden", c.probe.hidden, 8, 8192));
-  if ((c.loader.window - 1) % c.model.action_chunk != 0)
-    root.child("model").fail("action_chunk", fmt::format("= {} does not divide the {} actions of a training window "
-                                                         "(loader.window - 1 = {})", c.model.action_chunk,
-                                                         c.loader.window - 1, c.loader.window - 1));
-  // The environment's own checks (which encoders can read its observations, which loader settings fit its data).
-  const envs::EnvEntry* e = envs::registry().find(c.env);
-  if (!e)
+  c.optim = OptimConfig::fromConfig(root.child("optim"));
+  c.run = RunConfig::fromConfig(root.child("run"));
+  if (!envs::registry().find(c.env))
     root.fail("env", fmt::format("= {} is not a registered environment (registered: {})", c.env,
                                  envs::registry().listing()));
-  if (e->check_training)
-    e->check_training(c, root);
+  const methods::MethodEntry* m = methods::registry().find(c.method);
+  if (!m)
+    root.fail("method", fmt::format("= {} is not a registered method (registered: {})", c.method,
+                                    methods::registry().listing()));
+  if (!m->make_learner)
+    root.fail("method", fmt::format("= {} is not a trained method", c.method));
+  // The method's own sections (PLDM: model, loss, probe), read after the generic ones they may depend on.
+  if (m->read_training)
+    m->read_training(root, c);
   return c;
 }
 
@@ -126,23 +162,14 @@ nlohmann::json TrainConfig::toJson() const
 {
   return {{"name", name},
           {"env", env},
+          {"method", method},
           {"data", {{"dataset", dataset}, {"generate", generate}, {"transitions", generate_transitions}}},
-          {"loader",
-           {{"window", loader.window}, {"batch_size", loader.batch_size}, {"shuffle", loader.shuffle},
-            {"drop_last", loader.drop_last}, {"seed", loader.seed}, {"normalize", loader.normalize}}},
+          {"loader", loader.toJson()},
           {"model", model.toJson()},
           {"loss", loss.toJson()},
-          {"optim",
-           {{"base_lr", optim.base_lr}, {"weight_decay", optim.weight_decay}, {"warmup_fraction", optim.warmup_fraction},
-            {"final_lr_fraction", optim.final_lr_fraction}, {"epochs", optim.epochs}, {"extra_epoch", optim.extra_epoch},
-            {"max_steps", optim.max_steps}}},
-          {"run",
-           {{"seed", run.seed}, {"threads", run.threads}, {"device", run.device}, {"log_every", run.log_every},
-            {"checkpoint_every", run.checkpoint_every}, {"collapse_std", run.collapse_std},
-            {"channels_last", run.channels_last}, {"normalizer_frames", run.normalizer_frames}}},
-          {"probe",
-           {{"enabled", probe.enabled}, {"epochs", probe.epochs}, {"batches_per_epoch", probe.batches_per_epoch},
-            {"eval_batches", probe.eval_batches}, {"lr", probe.lr}, {"hidden", probe.hidden}}}};
+          {"optim", optim.toJson()},
+          {"run", run.toJson()},
+          {"probe", probe.toJson()}};
 }
 
 double learningRate(const OptimConfig& o, int batch_size, int64_t step, int64_t schedule_steps)
@@ -162,9 +189,7 @@ struct Trainer::State
   TrainConfig cfg;
   std::string out_dir;
   std::unique_ptr<TrainingDataSource> data;
-  model::WorldModel model{nullptr};
-  model::JepaLoss loss{nullptr};
-  std::unique_ptr<torch::optim::Adam> optimizer;
+  std::unique_ptr<Learner> learner;
   int64_t step = 0, schedule_steps = 0, run_steps = 0, steps_per_epoch = 0;
   std::vector<std::string> csv_columns;
 };
@@ -190,22 +215,15 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const 
   if (resume && prior.env != s.cfg.env)
     throw CheckpointError(fmt::format("{}: a checkpoint for env `{}`, but the config trains env `{}`", ckpt, prior.env,
                                       s.cfg.env));
+  if (resume && prior.method != s.cfg.method)
+    throw CheckpointError(fmt::format("{}: a checkpoint of method `{}`, but the config trains method `{}`", ckpt,
+                                      prior.method, s.cfg.method));
   s.data = (data ? data : DataSourceFactory(envs::registry().at(s.cfg.env).data_source))(
       s.cfg, s.out_dir, resume ? &prior : nullptr);
-  s.data->checkModel(s.cfg.model);
-
-  torch::manual_seed(s.cfg.run.seed);
-  s.model = model::makeWorldModel(s.cfg.model);
-  s.loss = model::JepaLoss(s.cfg.loss, s.model->latentShape(), s.cfg.model.action_dim);
-  s.model->to(torch::Device(s.cfg.run.device));
-  s.loss->to(torch::Device(s.cfg.run.device));
-  if (s.cfg.run.channels_last)
-    toChannelsLast(*s.model);
-  std::vector<torch::Tensor> params = s.model->parameters();
-  for (auto& p : s.loss->trainableParameters())
-    params.push_back(p);
-  s.optimizer = std::make_unique<torch::optim::Adam>(
-      params, torch::optim::AdamOptions(s.cfg.optim.base_lr).weight_decay(s.cfg.optim.weight_decay));
+  const auto& method = methods::registry().at(s.cfg.method);
+  if (!method.make_learner)
+    throw std::invalid_argument(fmt::format("method `{}` is not a trained method", s.cfg.method));
+  s.learner = method.make_learner(s.cfg, *s.data);
 
   s.steps_per_epoch = s.data->batchesPerEpoch();
   if (s.cfg.optim.max_steps > 0)
@@ -217,11 +235,7 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const 
   }
   if (resume)
   {
-    const CheckpointMeta m = restoreTraining(ckpt, s.cfg.model, s.model, s.loss, *s.optimizer);
-    const auto diff = jsonDifferences(m.config.at("loss"), s.cfg.loss.toJson(), "loss");
-    if (!diff.empty())
-      spdlog::warn("resuming with a different loss config than the checkpoint's: {}", fmt::join(diff, ", "));
-    s.step = m.step;
+    s.step = s.learner->restore(ckpt).step;
     spdlog::info("resuming {} at step {}/{}", ckpt, s.step, s.run_steps);
   }
   std::ofstream(fs::path(s.out_dir) / "config.json") << s.cfg.toJson().dump(2) << "\n";
@@ -234,167 +248,225 @@ std::string Trainer::checkpointPath() const
   return (fs::path(s_->out_dir) / "checkpoint.pt").string();
 }
 
-TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void(const TrainProgress&)>& on_progress)
+struct Trainer::Run
 {
-  State& s = *s_;
-  using Clock = std::chrono::steady_clock;
-  const auto t_start = Clock::now();
-  TrainResult result;
-  result.checkpoint = checkpointPath();
-  const int B = s.cfg.loader.batch_size, T = s.cfg.loader.window;
-  const torch::Device device(s.cfg.run.device);
-  std::vector<int64_t> zshape = {T, B};
-  for (auto d : s.model->latentShape())
-    zshape.push_back(d);
+  using ProgressFn = std::function<void(const TrainProgress&)>;
 
-  // Losses CSV: on resume keep only the rows up to the checkpoint, so no step appears twice.
-  const fs::path csv_path = fs::path(s.out_dir) / "losses.csv";
-  std::vector<std::string> kept;
-  if (s.step > 0 && fs::exists(csv_path))
+  Run(State& state, std::string checkpoint)
+    : s(state), batch_size(state.cfg.loader.batch_size), device(state.cfg.run.device)
   {
-    std::ifstream in(csv_path);
-    std::string line;
-    while (std::getline(in, line))
-    {
-      if (kept.empty())
-      {
-        kept.push_back(line);
-        continue;
-      }
-      if (std::stoll(line.substr(0, line.find(','))) <= s.step)
-        kept.push_back(line);
-    }
+    result.checkpoint = std::move(checkpoint);
   }
-  std::ofstream csv(csv_path, std::ios::trunc);
-  for (const auto& l : kept)
-    csv << l << "\n";
-  bool header_written = !kept.empty();
 
-  int64_t epoch = s.step / s.steps_per_epoch;
-  s.data->startEpoch(epoch);
-  s.data->skipBatches(s.step % s.steps_per_epoch);
-  s.model->train();
+  State& s;
+  const int batch_size;
+  const torch::Device device;
+  TrainResult result;
+  std::ofstream csv;
+  bool header_written = false;
+  int64_t epoch = 0;
   TrainBatch batch;
+  double lr = 0.0;
+  // The logging window: loss sums since the last progress line.
   std::map<std::string, double> window_sum;
   int window_n = 0;
-  auto t_window = Clock::now();
-  int64_t window_first = s.step;
-  double last_std = 0.0, lr = 0.0;
+  Clock::time_point t_window;
+  int64_t window_first = 0;
   CheckpointMeta meta;
-  meta.total_steps = s.run_steps;
-  meta.config = s.cfg.toJson();
-  const nlohmann::json info = s.data->checkpointInfo();
-  for (const auto& kv : info.items())
-    meta.config[kv.key()] = kv.value();  // e.g. the layout(s) the model saw, for evaluators
-  meta.normalizer = s.data->normalizer();
-  meta.env = s.data->env();
 
-  auto save = [&]() {
-    meta.step = s.step;
-    meta.losses = result.final_losses;
-    saveCheckpoint(checkpointPath(), s.model, &s.loss, s.optimizer.get(), meta);
-  };
-
-  while (s.step < s.run_steps)
+  /// Opens losses.csv. On resume it keeps only the rows up to the checkpoint, so no step appears twice.
+  void prepareLossLog()
   {
-    if (stop && stop->load())
+    const fs::path csv_path = fs::path(s.out_dir) / "losses.csv";
+    std::vector<std::string> kept;
+    if (s.step > 0 && fs::exists(csv_path))
     {
-      result.interrupted = true;
-      break;
+      std::ifstream in(csv_path);
+      std::string line;
+      while (std::getline(in, line))
+      {
+        if (kept.empty())
+        {
+          kept.push_back(line);
+          continue;
+        }
+        if (std::stoll(line.substr(0, line.find(','))) <= s.step)
+          kept.push_back(line);
+      }
     }
+    csv.open(csv_path, std::ios::trunc);
+    for (const auto& l : kept)
+      csv << l << "\n";
+    header_written = !kept.empty();
+  }
+
+  /// Puts the data source where the step count says (exact resume).
+  void seekToStep()
+  {
+    epoch = s.step / s.steps_per_epoch;
+    s.data->startEpoch(epoch);
+    s.data->skipBatches(s.step % s.steps_per_epoch);
+  }
+
+  void startWindow()
+  {
+    window_sum.clear();
+    window_n = 0;
+    t_window = Clock::now();
+    window_first = s.step;
+  }
+
+  /// What every checkpoint of the run records besides its step and losses.
+  void prepareMeta()
+  {
+    meta.total_steps = s.run_steps;
+    meta.config = s.cfg.toJson();
+    const nlohmann::json info = s.data->checkpointInfo();
+    for (const auto& kv : info.items())
+      meta.config[kv.key()] = kv.value();  // e.g. the layout(s) the model saw, for evaluators
+    meta.normalizer = s.data->normalizer();
+    meta.env = s.data->env();
+    meta.method = s.learner->method();
+  }
+
+  /// The next batch, rolling over into the next epoch at the end of one.
+  void nextBatch()
+  {
     if (!s.data->next(batch, device, s.cfg.run.channels_last))
     {
       s.data->startEpoch(++epoch);
       if (!s.data->next(batch, device, s.cfg.run.channels_last))
         throw std::runtime_error("Trainer: the data source yields no batch in a fresh epoch");
     }
-    const auto& acts = batch.actions;
-    auto z = s.model->encode(batch.obs, batch.proprio).view(zshape);
-    auto zhat = s.model->rolloutAll(z[0], acts);
-    auto out = s.loss->forward(z, zhat, acts);
+  }
 
-    lr = learningRate(s.cfg.optim, B, s.step, s.schedule_steps);
-    for (auto& g : s.optimizer->param_groups())
-      static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
-    s.optimizer->zero_grad();
-    out.total.backward();
-    s.optimizer->step();
+  /// One optimisation step at the scheduled LR; its loss terms join the window.
+  LossTerms trainStep()
+  {
+    lr = learningRate(s.cfg.optim, batch_size, s.step, s.schedule_steps);
+    LossTerms terms = s.learner->step(batch, lr);
     ++s.step;
-
-    for (const auto& kv : out.terms)
+    for (const auto& kv : terms)
       window_sum[kv.first] += kv.second.item<double>();
     ++window_n;
+    return terms;
+  }
 
+  /// The window's rates and average losses (these become the final losses), and the embedding health figure.
+  TrainProgress windowAverages(std::optional<double>* embedding_std)
+  {
+    TrainProgress p;
+    p.step = s.step;
+    p.total_steps = s.run_steps;
+    const double el = std::chrono::duration<double>(Clock::now() - t_window).count();
+    p.steps_per_s = el > 0 ? (s.step - window_first) / el : 0.0;
+    p.eta_s = p.steps_per_s > 0 ? (s.run_steps - s.step) / p.steps_per_s : 0.0;
+    p.lr = lr;
+    *embedding_std = s.learner->embeddingStd();
+    p.embedding_std = embedding_std->value_or(0.0);
+    for (const auto& kv : window_sum)
+      p.losses[kv.first] = kv.second / window_n;
+    result.final_losses = p.losses;
+    return p;
+  }
+
+  // The progress line and the CSV row read p.losses with operator[], so a term missing from the window reads as 0
+  // (and is then in p.losses for on_progress too).
+  void printProgress(TrainProgress& p, const LossTerms& terms)
+  {
+    std::string line;
+    for (const auto& kv : terms)
+      if (kv.first != "total")
+        line += fmt::format(" {} {:.4g}", kv.first, p.losses[kv.first]);
+    std::fprintf(stderr, "[pldm_train] step %lld/%lld (%.1f%%) loss %.4g |%s | lr %.2e | %.2f steps/s | ETA %s | z-std %.3f\n",
+                 static_cast<long long>(s.step), static_cast<long long>(s.run_steps), 100.0 * s.step / s.run_steps,
+                 p.losses["total"], line.c_str(), lr, p.steps_per_s, formatDuration(p.eta_s).c_str(), p.embedding_std);
+  }
+
+  /// One losses.csv row; the columns are the first logged step's terms, the header is written once per file.
+  void writeCsvRow(TrainProgress& p, const LossTerms& terms)
+  {
+    if (s.csv_columns.empty())
+      for (const auto& kv : terms)
+        s.csv_columns.push_back(kv.first);
+    if (!header_written)
+    {
+      csv << "step,lr,steps_per_s,embedding_std";
+      for (const auto& c : s.csv_columns)
+        csv << "," << c;
+      csv << "\n";
+      header_written = true;
+    }
+    csv << s.step << "," << lr << "," << p.steps_per_s << "," << p.embedding_std;
+    for (const auto& c : s.csv_columns)
+      csv << "," << p.losses[c];
+    csv << "\n" << std::flush;
+  }
+
+  /// Closes the logging window: the progress line, the collapse warning, the CSV row and on_progress.
+  void logProgress(const LossTerms& terms, const ProgressFn& on_progress)
+  {
+    std::optional<double> embedding_std;
+    TrainProgress p = windowAverages(&embedding_std);
+    printProgress(p, terms);
+    if (embedding_std && p.embedding_std < s.cfg.run.collapse_std)
+      spdlog::warn("embedding collapse: the mean per-dimension std of z_0 over the batch is {:.4f} < {} "
+                   "(run.collapse_std); check the variance/covariance coefficients", p.embedding_std,
+                   s.cfg.run.collapse_std);
+    writeCsvRow(p, terms);
+    if (on_progress)
+      on_progress(p);
+    startWindow();
+  }
+
+  void save()
+  {
+    meta.step = s.step;
+    meta.losses = result.final_losses;
+    s.learner->save(result.checkpoint, meta);
+  }
+
+  /// After the loop: an interrupted run saves where it stopped; a finished one lets the learner finish (the probe).
+  TrainResult wrapUp(Clock::time_point t_start)
+  {
+    if (result.interrupted)
+    {
+      save();
+      spdlog::info("interrupted: checkpoint saved at step {} ({}); continue with --resume", s.step, result.checkpoint);
+    }
+    result.steps = s.step;
+    result.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+    if (!result.interrupted)
+      s.learner->finish(*s.data, s.out_dir);
+    return std::move(result);
+  }
+};
+
+TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void(const TrainProgress&)>& on_progress)
+{
+  State& s = *s_;
+  const auto t_start = Clock::now();
+  Run r(s, checkpointPath());
+  r.prepareLossLog();
+  r.seekToStep();
+  r.startWindow();
+  r.prepareMeta();
+  while (s.step < s.run_steps)
+  {
+    if (stop && stop->load())
+    {
+      r.result.interrupted = true;
+      break;
+    }
+    r.nextBatch();
+    const LossTerms terms = r.trainStep();
     const bool last = s.step == s.run_steps;
     if (s.step % s.cfg.run.log_every == 0 || last)
-    {
-      TrainProgress p;
-      p.step = s.step;
-      p.total_steps = s.run_steps;
-      const double el = std::chrono::duration<double>(Clock::now() - t_window).count();
-      p.steps_per_s = el > 0 ? (s.step - window_first) / el : 0.0;
-      p.eta_s = p.steps_per_s > 0 ? (s.run_steps - s.step) / p.steps_per_s : 0.0;
-      p.lr = lr;
-      {
-        torch::NoGradGuard ng;
-        last_std = z[0].flatten(1).std(0).mean().item<double>();
-      }
-      p.embedding_std = last_std;
-      for (const auto& kv : window_sum)
-        p.losses[kv.first] = kv.second / window_n;
-      result.final_losses = p.losses;
-      std::string terms;
-      for (const auto& kv : out.terms)
-        if (kv.first != "total")
-          terms += fmt::format(" {} {:.4g}", kv.first, p.losses[kv.first]);
-      std::fprintf(stderr, "[pldm_train] step %lld/%lld (%.1f%%) loss %.4g |%s | lr %.2e | %.2f steps/s | ETA %s | z-std %.3f\n",
-                   static_cast<long long>(s.step), static_cast<long long>(s.run_steps), 100.0 * s.step / s.run_steps,
-                   p.losses["total"], terms.c_str(), lr, p.steps_per_s, formatDuration(p.eta_s).c_str(), last_std);
-      if (last_std < s.cfg.run.collapse_std)
-        spdlog::warn("embedding collapse: the mean per-dimension std of z_0 over the batch is {:.4f} < {} "
-                     "(run.collapse_std); check the variance/covariance coefficients", last_std, s.cfg.run.collapse_std);
-      if (s.csv_columns.empty())
-        for (const auto& kv : out.terms)
-          s.csv_columns.push_back(kv.first);
-      if (!header_written)
-      {
-        csv << "step,lr,steps_per_s,embedding_std";
-        for (const auto& c : s.csv_columns)
-          csv << "," << c;
-        csv << "\n";
-        header_written = true;
-      }
-      csv << s.step << "," << lr << "," << p.steps_per_s << "," << last_std;
-      for (const auto& c : s.csv_columns)
-        csv << "," << p.losses[c];
-      csv << "\n" << std::flush;
-      if (on_progress)
-        on_progress(p);
-      window_sum.clear();
-      window_n = 0;
-      t_window = Clock::now();
-      window_first = s.step;
-    }
+      r.logProgress(terms, on_progress);
     if (s.step % s.cfg.run.checkpoint_every == 0 || last)
-      save();
+      r.save();
   }
-  if (result.interrupted)
-  {
-    save();
-    spdlog::info("interrupted: checkpoint saved at step {} ({}); continue with --resume", s.step, checkpointPath());
-  }
-  result.steps = s.step;
-  result.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
-  if (!result.interrupted && s.cfg.probe.enabled)
-  {
-    const auto report = trainProbe(s.model, *s.data, s.cfg.probe, s.cfg.run.channels_last,
-                                   (fs::path(s.out_dir) / "probe.pt").string());
-    nlohmann::json j = {{"rmse_px_per_step", report.rmse_px}};
-    std::ofstream(fs::path(s.out_dir) / "probe.json") << j.dump(2) << "\n";
-    spdlog::info("probe RMSE (env units) at prediction step 0 / last: {:.3f} / {:.3f}", report.rmse_px.front(),
-                 report.rmse_px.back());
-  }
-  return result;
+  return r.wrapUp(t_start);
 }
 
 }  // namespace train

@@ -21,6 +21,12 @@ TwoRoomsDatasetConfig loadConfig(const std::string& rel)
   return c;
 }
 
+/// The statistics of a dataset generated from `c`.
+DatasetStats statsOf(const TwoRoomsDatasetConfig& c)
+{
+  return computeStats(generateTwoRoomsDataset(c), c.geometry);
+}
+
 std::string configError(const std::string& yaml)
 {
   try
@@ -63,9 +69,9 @@ TEST(Generator, RandomDataIsLessSpread)
 {
   auto c = loadConfig("config/two_rooms/datasets/random.yaml");
   c.transitions = 2048 * 90;
-  const auto s = computeStats(generateTwoRoomsDataset(c), c.geometry);
-  EXPECT_GT(s.mean_max_pairwise_distance_px, 9.0);
-  EXPECT_LT(s.mean_max_pairwise_distance_px, 13.5);
+  const auto spread = statsOf(c).mean_max_pairwise_distance_px;
+  EXPECT_GT(spread, 9.0);
+  EXPECT_LT(spread, 13.5);
 }
 
 TEST(Generator, TrajectoriesObeyTheRejectDynamics)
@@ -131,9 +137,9 @@ TEST(Generator, DoorCrossingConstructionDrivesDoorPassing)
   auto c = loadConfig("config/two_rooms/datasets/good_quality.yaml");
   c.transitions = 2048 * 90;
   c.door_crossing_rate = 0.0;
-  const double none = computeStats(generateTwoRoomsDataset(c), c.geometry).door_passing_fraction;
+  const double none = statsOf(c).door_passing_fraction;
   c.door_crossing_rate = 1.0;
-  const double all = computeStats(generateTwoRoomsDataset(c), c.geometry).door_passing_fraction;
+  const double all = statsOf(c).door_passing_fraction;
   EXPECT_LT(none, 0.12);  // kappa-5 walks rarely pass the 9 px door by themselves
   EXPECT_GT(all, 0.45);
 }
@@ -142,14 +148,14 @@ TEST(Generator, WallCrossingSelectionIsExact)
 {
   auto c = loadConfig("config/two_rooms/datasets/wc0.yaml");
   c.transitions = 1000 * 90;
-  const auto s0 = computeStats(generateTwoRoomsDataset(c), c.geometry);
+  const auto s0 = statsOf(c);
   EXPECT_EQ(s0.trajectories, 1000);
   EXPECT_EQ(s0.door_passing_fraction, 0.0);
   // No trajectory passes, yet both rooms' trajectories still reach into the doorway (what lets a model join them).
   EXPECT_GT(s0.doorway_entering_fraction, 0.03);
   EXPECT_GT(s0.doorway_state_fraction, 0.0);
   c.wall_crossing_rate = 0.5;
-  EXPECT_DOUBLE_EQ(computeStats(generateTwoRoomsDataset(c), c.geometry).door_passing_fraction, 0.5);
+  EXPECT_DOUBLE_EQ(statsOf(c).door_passing_fraction, 0.5);
 }
 
 TEST(Generator, DoorwayStatisticsCountByHand)
@@ -174,11 +180,11 @@ TEST(Generator, NonRandomFractionMixesTheGenerators)
   auto c = loadConfig("config/two_rooms/datasets/non_random_0d16.yaml");
   EXPECT_DOUBLE_EQ(c.non_random_fraction, 0.16);
   c.transitions = 2000 * 90;
-  const auto mix = computeStats(generateTwoRoomsDataset(c), c.geometry).mean_max_pairwise_distance_px;
+  const auto mix = statsOf(c).mean_max_pairwise_distance_px;
   c.non_random_fraction = 0.0;
-  const auto rnd = computeStats(generateTwoRoomsDataset(c), c.geometry).mean_max_pairwise_distance_px;
+  const auto rnd = statsOf(c).mean_max_pairwise_distance_px;
   c.non_random_fraction = 1.0;
-  const auto good = computeStats(generateTwoRoomsDataset(c), c.geometry).mean_max_pairwise_distance_px;
+  const auto good = statsOf(c).mean_max_pairwise_distance_px;
   // The spread of a mix is the mix of the spreads.
   EXPECT_NEAR(mix, 0.16 * good + 0.84 * rnd, 0.8);
 }

@@ -39,16 +39,33 @@ TEST(Tools, GenerateThenStats)
 TEST(Tools, BadInputFailsWithAMessage)
 {
   test::TempDir dir;
-  std::ofstream(dir.file("bad.yaml")) << "transitions: 1000\nactions: {good_kappa: -1}\n";
+  std::ofstream(dir.file("bad.yaml")) << "env: two_rooms\ntransitions: 1000\nactions: {good_kappa: -1}\n";
   auto r = test::run(test::bin("pldm_generate") + " --config " + dir.file("bad.yaml") + " --output " + dir.file("o.npz"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("actions.good_kappa"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir.file("o.npz")));
 
-  std::ofstream(dir.file("typo.yaml")) << "transitons: 1000\n";
-  r = test::run(test::bin("pldm_generate") + " --config " + dir.file("typo.yaml") + " --output " + dir.file("o.npz"));
+  std::ofstream(dir.file("typo.yaml")) << "transitons: 1000\n";  // no env: --env names it
+  r = test::run(test::bin("pldm_generate") + " --config " + dir.file("typo.yaml") + " --env two_rooms --output " +
+                dir.file("o.npz"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("unknown config key(s): transitons"), std::string::npos) << r.output;
+
+  // The environment comes from the config's env: or --env, and the two must agree.
+  r = test::run(test::bin("pldm_generate") + " --config " + dir.file("typo.yaml") + " --output " + dir.file("o.npz"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("env is missing: name the environment (two_rooms, point_maze)"), std::string::npos)
+      << r.output;
+  r = test::run(test::bin("pldm_generate") + " --config " + test::source("config/two_rooms/datasets/random.yaml") +
+                " --env point_maze --output " + dir.file("o.npz"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("env = two_rooms, but --env point_maze"), std::string::npos) << r.output;
+  std::ofstream(dir.file("store.yaml")) << "env: two_rooms\ntransitions: 900\n";
+  r = test::run(test::bin("pldm_generate") + " --config " + dir.file("store.yaml") + " --store-images --output " +
+                dir.file("o.npz"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--store-images does not apply"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o.npz")));
 
   r = test::run(test::bin("pldm_dataset_stats") + " " + dir.file("nothing.npz"));
   EXPECT_EQ(r.exit_code, 1);

@@ -4,6 +4,7 @@
 #include "pldm/envs/two_rooms/stream_dataset.h"
 #include "pldm/envs/two_rooms/generator.h"
 #include "pldm/envs/two_rooms/sim.h"
+#include "robot_sim_test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -63,7 +64,7 @@ TEST(TwoRoomsSim, StepsTheCommandAndTheWatchdogStopsIt)
   ASSERT_TRUE(sim.setCommand({0.5, 0.0}, 1.0).accepted);  // 0.5 m/s east = 0.5 px per step
   info = sim.step(1.1);
   EXPECT_FALSE(info.watchdog_stopped);
-  EXPECT_TRUE(info.action_px.isApprox(Eigen::Vector2d(0.5, 0.0)));
+  EXPECT_TRUE(info.action.isApprox(Eigen::Vector2d(0.5, 0.0)));
   EXPECT_TRUE(sim.positionPx().isApprox(Eigen::Vector2d(16.5, 32.0)));
   EXPECT_TRUE(sim.lastVelocity().isApprox(Eigen::Vector2d(0.5, 0.0)));
   sim.step(1.5);  // 0.5 s old: still fresh
@@ -85,13 +86,13 @@ TEST(TwoRoomsSim, RejectsNonFiniteAndClampsLargeCommands)
   r = sim.setCommand({0.0, std::numeric_limits<double>::infinity()}, 0.1);
   EXPECT_FALSE(r.accepted);
   auto info = sim.step(0.2);  // the last valid command stays
-  EXPECT_TRUE(info.action_px.isApprox(Eigen::Vector2d(0.1, 0.0)));
+  EXPECT_TRUE(info.action.isApprox(Eigen::Vector2d(0.1, 0.0)));
   r = sim.setCommand({30.0, 40.0}, 0.3);  // 50 m/s: 50 px per step, bound 2 px
   EXPECT_TRUE(r.accepted);
   EXPECT_TRUE(r.clamped);
   info = sim.step(0.35);
-  EXPECT_NEAR(info.action_px.norm(), 2.0, 1e-12);
-  EXPECT_TRUE(info.action_px.normalized().isApprox(Eigen::Vector2d(0.6, -0.8)));  // direction kept
+  EXPECT_NEAR(info.action.norm(), 2.0, 1e-12);
+  EXPECT_TRUE(info.action.normalized().isApprox(Eigen::Vector2d(0.6, -0.8)));  // direction kept
   EXPECT_NEAR(sim.config().maxSpeed(), 2.0, 1e-12);
 }
 
@@ -120,6 +121,50 @@ TEST(TwoRoomsSim, TeleportResetAndRenderValidatePositions)
   bad = config();
   bad.rate_hz = 0.0;
   EXPECT_THROW(TwoRoomsSim{bad}, std::invalid_argument);
+}
+
+TEST(TwoRoomsSim, ClampsRejectsAndStopsThroughTheRobotSimInterface)
+{
+  TwoRoomsSim two_rooms(config());
+  RobotSim& sim = two_rooms;  // what the generic simulator node sees
+  test::expectIdleBeforeAnyCommand(sim, 10.0);
+
+  // 50 m/s north-east-ish: clamped to the 2 m/s bound (2 px per step), direction kept.
+  auto r = test::expectAcceptedClamped(sim.setCommand({30.0, 40.0}, 1.0));
+  EXPECT_NE(r.message.find("clamped"), std::string::npos) << r.message;
+  auto info = sim.step(1.1);
+  EXPECT_FALSE(info.watchdog_stopped);
+  EXPECT_TRUE(sim.appliedCommand().isApprox(Eigen::Vector2d(1.2, 1.6))) << "m/s, map frame";
+  EXPECT_TRUE(sim.lastVelocity().isApprox(sim.appliedCommand()));
+  EXPECT_TRUE(sim.positionMap().isApprox(Eigen::Vector2d(1.6 + 0.12, 3.2 + 0.16)));
+
+  // NaN is refused and the clamped command stays in force.
+  r = sim.setCommand({std::nan(""), 0.0}, 1.2);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.message.find("non-finite"), std::string::npos) << r.message;
+  EXPECT_TRUE(sim.step(1.3).action.isApprox(Eigen::Vector2d(1.2, -1.6))) << "px, image rows down";
+
+  // Past the timeout the watchdog holds the robot still.
+  const Eigen::Vector2d p = sim.positionMap();
+  info = sim.step(1.6);
+  EXPECT_TRUE(info.watchdog_stopped);
+  EXPECT_EQ(info.action.norm(), 0.0);
+  EXPECT_EQ(sim.appliedCommand().norm(), 0.0);
+  EXPECT_TRUE(sim.positionMap().isApprox(p));
+  EXPECT_EQ(info.step, 4);
+
+  EXPECT_THROW(sim.teleport({10.0, 3.0}), std::invalid_argument);
+  sim.reset();
+  EXPECT_TRUE(sim.positionMap().isApprox(Eigen::Vector2d(1.6, 3.2)));
+  const ObservationSpec spec = sim.observationSpec();
+  EXPECT_EQ(spec.channels, 2);
+  EXPECT_EQ(spec.height, 65);
+  EXPECT_EQ(static_cast<int64_t>(sim.observation().size()), spec.size());
+  const std::vector<double> state = sim.state();  // the position in pixels
+  ASSERT_EQ(state.size(), 2u);
+  EXPECT_NEAR(state[0], 16.0, 1e-9);
+  EXPECT_NEAR(state[1], 32.0, 1e-9);
+  EXPECT_NE(sim.describe().find("65 px world"), std::string::npos) << sim.describe();
 }
 
 TEST(RandomWalkTeleop, HasTheGeneratorsStepStatisticsAndRestartsInFreeSpace)

@@ -8,10 +8,12 @@
 #include "pldm/common/rng.h"
 #include "pldm/envs/registry.h"
 #include "pldm/eval/checkpoint_eval.h"
+#include "pldm/eval/experiment.h"
 #include "pldm/methods/registry.h"
 #include "pldm/plan/mpc_env.h"
 #include "pldm/train/checkpoint.h"
 #include "pldm/train/data_source.h"
+#include "pldm/train/learner.h"
 #include "pldm/train/trainer.h"
 #include "../core/test_util.h"
 
@@ -227,11 +229,55 @@ envs::EnvEntry planeEntry()
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-// The toy method, "straight_line": no learning; each step it heads for the goal (it reads positions, which the
-// plane's observations are).
+// The toy method, "straight_line": a 2 x 2 gain W, trained so that W (o_{t+1} - o_t) predicts the action a_t (a
+// linear inverse model, near the identity on the open plane); its agent steps by W (goal - position), which heads
+// for the goal. It reads positions, which the plane's observations are.
+struct GainNet : torch::nn::Module
+{
+  GainNet() { w = register_parameter("w", torch::zeros({2, 2})); }
+  torch::Tensor w;
+};
+
+class StraightLineLearner : public train::Learner
+{
+public:
+  StraightLineLearner() : optimizer_(net_.parameters(), torch::optim::AdamOptions(0.01)) {}
+  std::string method() const override { return "straight_line"; }
+  train::LossTerms step(const train::TrainBatch& b, double lr) override
+  {
+    const int64_t T = b.actions.size(0) + 1, B = b.actions.size(1);
+    const auto o = b.obs.view({T, B, 2});
+    const auto moved = o.slice(0, 1) - o.slice(0, 0, T - 1);
+    auto loss = (torch::matmul(moved, net_.w.t()) - b.actions).pow(2).mean();
+    for (auto& g : optimizer_.param_groups())
+      static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+    optimizer_.zero_grad();
+    loss.backward();
+    optimizer_.step();
+    return {{"total", loss.detach()}};
+  }
+  void save(const std::string& path, const train::CheckpointMeta& meta) override
+  {
+    train::saveCheckpoint(path, parts(), meta);
+  }
+  train::CheckpointMeta restore(const std::string& path) override { return train::loadCheckpoint(path, parts(), true); }
+
+private:
+  train::CheckpointParts parts() { return {{{"policy", &net_, true}}, {{"optimizer", &optimizer_}}}; }
+  GainNet net_;
+  torch::optim::Adam optimizer_;
+};
+
 class StraightLine : public agent::Agent
 {
 public:
+  explicit StraightLine(const std::string& checkpoint)
+  {
+    GainNet net;
+    train::loadCheckpoint(checkpoint, {{{"policy", &net, true}}, {}}, false);
+    const auto w = net.w.detach();
+    w_ << w[0][0].item<double>(), w[0][1].item<double>(), w[1][0].item<double>(), w[1][1].item<double>();
+  }
   std::string method() const override { return "straight_line"; }
   void reset(const std::vector<uint64_t>&) override {}
   void setGoals(const agent::ObservationBatch& g) override { goals_ = g.proprio; }
@@ -240,8 +286,10 @@ public:
     env::BatchMatrix a(obs.n, 2);
     for (int i = 0; i < obs.n; ++i)
     {
-      const Eigen::Vector2d d = clampStep(goals_[2 * i] - obs.proprio[2 * i], goals_[2 * i + 1] - obs.proprio[2 * i + 1]);
-      a(i, 0) = d.x(), a(i, 1) = d.y();
+      const Eigen::Vector2d to_goal(goals_[2 * i] - obs.proprio[2 * i], goals_[2 * i + 1] - obs.proprio[2 * i + 1]);
+      const Eigen::Vector2d d = w_ * to_goal;
+      const Eigen::Vector2d step = clampStep(d.x(), d.y());
+      a(i, 0) = step.x(), a(i, 1) = step.y();
     }
     return a;
   }
@@ -253,17 +301,27 @@ public:
     goals_ = kept;
   }
   const agent::ActTiming& lastTiming() const override { return timing_; }
-  nlohmann::json describe() const override { return {{"method", "straight_line"}}; }
+  nlohmann::json describe() const override
+  {
+    return {{"method", "straight_line"}, {"gain", {w_(0, 0), w_(0, 1), w_(1, 0), w_(1, 1)}}};
+  }
 
 private:
+  Eigen::Matrix2d w_;
   std::vector<float> goals_;
   agent::ActTiming timing_;
 };
 
 const bool kToysRegistered = [] {
   envs::registry().add(planeEntry());
-  methods::registry().add({"straight_line", "head for the goal (test toy)",
-                           [](const methods::AgentRequest&) { return std::make_unique<StraightLine>(); }});
+  methods::MethodEntry line;
+  line.name = "straight_line";
+  line.summary = "head for the goal through a learnt gain (test toy)";
+  line.make_agent = [](const methods::AgentRequest& r) { return std::make_unique<StraightLine>(r.checkpoint); };
+  line.make_learner = [](const train::TrainConfig&, train::TrainingDataSource&) {
+    return std::make_unique<StraightLineLearner>();
+  };
+  methods::registry().add(line);
   return true;
 }();
 
@@ -310,31 +368,106 @@ TEST(Architecture, AToyEnvironmentTrainsPlansAndEvaluatesThroughTheGenericStages
   EXPECT_EQ(report.at("episode_results")[0].at("path").size(), 31u);
 }
 
-TEST(Architecture, AMethodOfItsOwnRunsThroughTheSameEvaluator)
+train::TrainConfig lineConfig()
+{
+  auto root = ConfigNode::loadString(R"(
+name: line
+env: plane
+method: straight_line
+data: {generate: in-memory}
+loader: {window: 4, batch_size: 16}
+optim: {base_lr: 0.8, epochs: 1, extra_epoch: false, max_steps: 200}   # a peak LR of 0.05 at batch 16
+run: {seed: 1, threads: 1, log_every: 100, checkpoint_every: 100}
+)", "line.yaml");
+  auto c = train::TrainConfig::fromConfig(root, ".");
+  root.checkNoUnknownKeys();
+  return c;
+}
+
+TEST(Architecture, AMethodOfItsOwnTrainsAndRunsThroughTheSameTrainerAndEvaluator)
 {
   test::TempDir dir;
-  // A checkpoint records its method; the evaluator builds that method's agent, and the PLDM loader refuses it.
-  train::CheckpointMeta meta;
-  meta.env = "plane";
-  meta.method = "straight_line";
-  auto cfg = planeConfig();
-  meta.config = cfg.toJson();
-  auto m = model::makeWorldModel(cfg.model);
-  train::saveCheckpoint(dir.file("line.pt"), m, nullptr, nullptr, meta);
-  const auto loaded = test::errorOf([&] { train::loadModel(dir.file("line.pt")); });
+  // The generic trainer runs the method's learner: its schedule, logs and checkpoints, with the method recorded.
+  train::Trainer trainer(lineConfig(), dir.file("line"), false);
+  const auto result = trainer.run();
+  EXPECT_EQ(result.steps, 200);
+  EXPECT_LT(result.final_losses.at("total"), 0.01);
+  const std::string ck = dir.file("line/checkpoint.pt");
+  EXPECT_EQ(train::readCheckpointMeta(ck).method, "straight_line");
+  const auto loaded = test::errorOf([&] { train::loadModel(ck); });
   EXPECT_NE(loaded.find("method `straight_line`"), std::string::npos) << loaded;
+  // Resuming it as another method is refused by name.
+  const auto other = test::errorOf([&] { train::Trainer(planeConfig(), dir.file("line"), true); });
+  EXPECT_NE(other.find("a checkpoint of method `straight_line`, but the config trains method `pldm`"),
+            std::string::npos) << other;
 
+  // The evaluator builds the method's agent from its checkpoint; the learnt gain is near the identity.
   const auto root = ConfigNode::loadString("eval: {episodes: 16, max_steps: 30}\n", "line_eval.yaml");
-  const auto report = eval::evaluateCheckpoint(dir.file("line.pt"), root, ".", {});
+  const auto report = eval::evaluateCheckpoint(ck, root, ".", {});
   EXPECT_EQ(report.at("method"), "straight_line");
+  const auto gain = report.at("agent").at("gain");
+  EXPECT_NEAR(gain[0].get<double>(), 1.0, 0.1);
+  EXPECT_NEAR(gain[1].get<double>(), 0.0, 0.1);
   EXPECT_DOUBLE_EQ(report.at("success_rate").get<double>(), 1.0);  // the plane has no walls
   EXPECT_EQ(report.at("replan_calls").get<int>(), 0);                // a policy plans nothing
   // A key the method does not read (it has no planner) is rejected before anything runs.
   const auto stray = test::errorOf([&] {
-    eval::evaluateCheckpoint(dir.file("line.pt"), ConfigNode::loadString(kPlaneEval, "e.yaml"), ".", {});
+    eval::evaluateCheckpoint(ck, ConfigNode::loadString(kPlaneEval, "e.yaml"), ".", {});
   });
   EXPECT_NE(stray.find("planner"), std::string::npos) << stray;
   EXPECT_NE(stray.find("is a plane checkpoint of straight_line"), std::string::npos) << stray;
+}
+
+TEST(Architecture, ASweepComparesMethodsOnAnyEnvironment)
+{
+  test::TempDir dir;
+  std::ofstream(dir.file("pldm.yaml")) << "env: plane\ndata: {generate: in-memory}\nloader: {window: 6, batch_size: 32}\n"
+                                          "model: {encoder: ant_mlp, predictor: ant_mlp, proprio_dim: 0, action_dim: 2, "
+                                          "hidden: 64}\noptim: {base_lr: 0.003, epochs: 1, extra_epoch: false}\n"
+                                          "run: {channels_last: false}\nprobe: {enabled: false}\n";
+  std::ofstream(dir.file("line.yaml")) << "env: plane\nmethod: straight_line\ndata: {generate: in-memory}\n"
+                                          "loader: {window: 4, batch_size: 16}\noptim: {base_lr: 0.8, epochs: 1, "
+                                          "extra_epoch: false}\n";
+  std::ofstream(dir.file("pldm_eval.yaml")) << kPlaneEval;
+  std::ofstream(dir.file("line_eval.yaml")) << "eval: {episodes: 16, max_steps: 30}\n";
+  std::ofstream(dir.file("compare.yaml"))
+      << "name: compare\nknob: training steps\nseeds: [3]\nepisodes: 8\n"
+         "methods:\n  - {name: pldm, train: pldm.yaml, eval: pldm_eval.yaml}\n"
+         "  - {name: straight_line, train: line.yaml, eval: line_eval.yaml}\n"
+         "points:\n  - {label: \"200\", train: {optim: {max_steps: 200}}}\n";
+  eval::SweepOptions o;
+  o.output_dir = dir.file("out");
+  const auto r = eval::runSweep(eval::ExperimentConfig::fromFile(dir.file("compare.yaml")), o);
+  ASSERT_TRUE(r.at("complete").get<bool>());
+  ASSERT_EQ(r.at("methods").size(), 2u);
+  EXPECT_EQ(r.at("methods")[1].at("name"), "straight_line");
+  EXPECT_DOUBLE_EQ(r.at("methods")[1].at("points")[0].at("success_mean").get<double>(), 1.0);
+  EXPECT_EQ(r.at("points"), r.at("methods")[0].at("points"));
+  for (const char* m : {"pldm", "straight_line"})
+  {
+    const auto ej = nlohmann::json::parse(std::ifstream(dir.file(std::string("out/") + m + "/200/seed3/eval.json")));
+    EXPECT_EQ(ej.at("method"), m);
+    EXPECT_EQ(ej.at("episodes"), 8);
+  }
+  EXPECT_NE(eval::resultsMarkdown(r).find("| 200 | straight_line | 100.0"), std::string::npos)
+      << eval::resultsMarkdown(r);
+  // A method whose training config trains another one is named.
+  std::ofstream(dir.file("bad.yaml")) << "name: bad\nknob: k\nmethods:\n  - {name: pldm, train: line.yaml, eval: "
+                                         "line_eval.yaml}\npoints:\n  - {label: a}\n";
+  const auto bad = test::errorOf([&] { eval::ExperimentConfig::fromFile(dir.file("bad.yaml")); });
+  EXPECT_NE(bad.find("trains method straight_line"), std::string::npos) << bad;
+}
+
+TEST(Architecture, ATrainingConfigNamesARegisteredTrainedMethod)
+{
+  const auto error = [](const std::string& method) {
+    return test::errorOf([&] {
+      train::TrainConfig::fromConfig(ConfigNode::loadString("env: plane\nmethod: " + method +
+                                                            "\ndata: {generate: x}\n", "m.yaml"), ".");
+    });
+  };
+  EXPECT_NE(error("gcbc").find("method = gcbc is not a registered method (registered: pldm"), std::string::npos)
+      << error("gcbc");
 }
 
 TEST(Architecture, UnregisteredNamesAreNamedWithTheRegisteredOnes)

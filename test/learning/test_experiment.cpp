@@ -46,10 +46,10 @@ TEST(Experiment, PointsOverrideTheBaseConfigs)
   EXPECT_EQ(a.train.model.hidden, 64);  // from the base config
   EXPECT_EQ(a.train.optim.max_steps, 30);  // the experiment-wide override
   EXPECT_EQ(b.train.run.seed, 9u);
-  EXPECT_EQ(a.planner.num_samples, 100);
-  EXPECT_EQ(b.planner.num_samples, 50);
-  EXPECT_EQ(b.eval.episodes, 2);
-  EXPECT_EQ(b.eval.level, "easy");
+  EXPECT_EQ(a.method, "pldm");
+  EXPECT_EQ(a.eval_settings.at("planner").at("num_samples"), 100);
+  EXPECT_EQ(b.eval_settings.at("planner").at("num_samples"), 50);
+  EXPECT_EQ(b.eval_settings.at("eval").at("level"), "easy");
   // The base config's relative dataset path still resolves against the base config's folder.
   EXPECT_TRUE(fs::exists(a.train.generate)) << a.train.generate;
 }
@@ -119,12 +119,12 @@ TEST(Experiment, EveryShippedSweepPointRunsSomethingDifferent)
       nlohmann::json data = train["data"];
       if (!r.train.generate.empty())
       {
-        data = generatedDatasetConfig(r.train).toJson();
+        data = generatedDatasetConfig(r.train);
         data.erase("name");  // a name is not a dataset property
       }
       train.erase("data");
       const std::string key =
-          nlohmann::json({{"data", data}, {"train", train}, {"planner", r.planner.toJson()}, {"eval", r.eval.toJson()}})
+          nlohmann::json({{"data", data}, {"train", train}, {"settings", r.eval_settings}})
               .dump();
       const auto [it, fresh] = seen.emplace(key, cfg.points[i].label);
       EXPECT_TRUE(fresh) << "point " << cfg.points[i].label << " runs exactly what point " << it->second << " runs";
@@ -168,9 +168,9 @@ TEST(Experiment, GeneratedDatasetConfigAppliesTheSizeOverride)
   train::TrainConfig t;
   EXPECT_THROW(generatedDatasetConfig(t), std::invalid_argument);
   t.generate = test::source("config/two_rooms/datasets/size_634.yaml");
-  EXPECT_EQ(generatedDatasetConfig(t).transitions, 634);
+  EXPECT_EQ(generatedDatasetConfig(t).at("transitions"), 634);
   t.generate_transitions = 5000;
-  EXPECT_EQ(generatedDatasetConfig(t).transitions, 5000);
+  EXPECT_EQ(generatedDatasetConfig(t).at("transitions"), 5000);
 }
 
 TEST(Experiment, TinySweepRunsAndResumesWithoutRedoingWork)

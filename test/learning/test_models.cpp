@@ -2,12 +2,16 @@
 // gradient flow into the encoder and the predictor.
 
 #include "pldm/model/losses.h"
+#include "pldm/model/registry.h"
 #include "pldm/model/world_model.h"
 #include "../core/test_util.h"
+#include "model_test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <set>
 
 namespace pldm
 {
@@ -44,21 +48,9 @@ TEST(Models, MazeFaithfulParameterCountsMatchThePaper)
 
 namespace
 {
-/// The shipped spatial maze models' architecture (spatial_5maps.yaml, spatial_pool_5maps.yaml).
-/// A small model on 3 x 64 x 64 maze frames with the 2 velocities.
-ModelConfig mazeImageConfig(const std::string& encoder, const std::string& predictor)
-{
-  ModelConfig c;
-  c.encoder = encoder;
-  c.predictor = predictor;
-  c.input_channels = 3;
-  c.image_size = 64;
-  c.proprio_dim = 2;
-  c.fast_channels = 16;
-  c.hidden = 16;
-  return c;
-}
+using test::mazeImageConfig;
 
+/// The shipped spatial maze models' architecture (spatial_5maps.yaml, spatial_pool_5maps.yaml).
 ModelConfig mazeSpatialConfig(const std::string& predictor, const std::string& pool)
 {
   ModelConfig c = mazeImageConfig("maze_spatial", predictor);
@@ -256,14 +248,64 @@ TEST(Models, BadArchitectureIsRejected)
   EXPECT_THROW(ModelConfig::fromConfig(cfg2.child("model")), ConfigError);
 }
 
+TEST(Models, EveryRegisteredEncoderBuildsWithItsPredictors)
+{
+  // Parameter counts (encoder, whole model) of every pairing a config may choose, on small shapes, as the
+  // architectures had them before the registries; a change here changes checkpoints.
+  const std::map<std::string, std::pair<int64_t, int64_t>> expected = {
+      {"impala/gru", {263536, 276592}},          {"impala/mlp", {263536, 362928}},
+      {"fast_cnn/gru", {210448, 223504}},        {"fast_cnn/mlp", {210448, 309840}},
+      {"menet6/conv", {33296, 53666}},           {"maze_cnn/mlp", {22560, 23474}},
+      {"maze_spatial/cell_conv", {4810, 5758}},  {"maze_spatial/cell_pool", {4810, 6462}},
+      {"maze_glimpse/glimpse", {21259, 23039}},  {"ant_mlp/ant_mlp", {9120, 48854}},
+  };
+  ModelConfig flat;  // 2 x 65 x 65 Two-Rooms frames
+  flat.latent_dim = 64;
+  ModelConfig maze = mazeImageConfig("", "");
+  maze.latent_dim = 16;
+  maze.spatial_channels = 2;
+  ModelConfig ant;
+  ant.proprio_dim = 27;
+  ant.action_dim = 8;
+  ant.hidden = 32;
+  ant.ensemble = 2;
+  std::set<std::string> built;
+  for (const auto& encoder : encoderRegistry().names())
+    for (const auto& predictor : encoderRegistry().at(encoder).predictors)
+    {
+      const std::string pair = encoder + "/" + predictor;
+      SCOPED_TRACE(pair);
+      ASSERT_NE(predictorRegistry().find(predictor), nullptr);
+      const auto it = expected.find(pair);
+      ASSERT_NE(it, expected.end()) << "no expected parameter counts for " << pair;
+      ModelConfig c = encoder == "ant_mlp" ? ant : (encoder == "impala" || encoder == "fast_cnn") ? flat : maze;
+      c.encoder = encoder;
+      c.predictor = predictor;
+      const auto m = makeWorldModel(c);
+      EXPECT_EQ(m->encoderParameters(), it->second.first);
+      EXPECT_EQ(m->totalParameters(), it->second.second);
+      built.insert(pair);
+    }
+  EXPECT_EQ(built.size(), expected.size());
+  // Unregistered names and pairings are errors that list what is registered.
+  ModelConfig unknown;
+  unknown.encoder = "resnet";
+  const std::string err = test::errorOf<ConfigError>([&] { makeWorldModel(unknown); });
+  EXPECT_NE(err.find("unknown encoder `resnet`"), std::string::npos) << err;
+  EXPECT_NE(err.find(encoderRegistry().listing()), std::string::npos) << err;
+  auto bad_predictor = ConfigNode::loadString("model: {predictor: resnet}\n", "m.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { ModelConfig::fromConfig(bad_predictor.child("model")); })
+                .find(predictorRegistry().listing()),
+            std::string::npos);
+  auto bad_pair = ConfigNode::loadString("model: {encoder: maze_cnn, predictor: gru}\n", "m.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { ModelConfig::fromConfig(bad_pair.child("model")); })
+                .find("maze_cnn takes mlp"),
+            std::string::npos);
+}
+
 TEST(Models, ActionChunkedPredictorPredictsEveryCthStep)
 {
-  ModelConfig c;
-  c.encoder = "fast_cnn";
-  c.predictor = "mlp";
-  c.latent_dim = 8;
-  c.hidden = 16;
-  c.fast_channels = 8;
+  ModelConfig c = test::tinyTwoRoomsModelConfig();
   c.action_chunk = 3;
   torch::manual_seed(0);
   auto m = makeWorldModel(c);

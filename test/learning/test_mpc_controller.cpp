@@ -8,6 +8,7 @@
 #include "pldm/plan/planner.h"
 #include "pldm/train/checkpoint.h"
 #include "../core/test_util.h"
+#include "model_test_util.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -25,12 +26,7 @@ namespace
 /// An untrained small model saved as a checkpoint (what is tested here is the plumbing, not planning quality).
 std::string saveRandomModel(const std::string& path, int latent = 16)
 {
-  model::ModelConfig mc;
-  mc.encoder = "fast_cnn";
-  mc.predictor = "mlp";
-  mc.latent_dim = latent;
-  mc.hidden = 32;
-  mc.fast_channels = 8;
+  const model::ModelConfig mc = test::tinyTwoRoomsModelConfig(latent, /*hidden=*/32);
   torch::manual_seed(0);
   auto m = model::makeWorldModel(mc);
   train::CheckpointMeta meta;
@@ -257,13 +253,7 @@ TEST(MpcController, AvoidModeAndMovingTargets)
 
 TEST(MppiPlanner, RecordsSampledActionSequencesOnRequest)
 {
-  model::ModelConfig mc;
-  mc.encoder = "fast_cnn";
-  mc.predictor = "mlp";
-  mc.latent_dim = 8;
-  mc.hidden = 16;
-  mc.fast_channels = 4;
-  auto m = model::makeWorldModel(mc);
+  auto m = model::makeWorldModel(test::tinyTwoRoomsModelConfig(/*latent=*/8, /*hidden=*/16, /*fast_channels=*/4));
   MppiConfig pc;
   pc.num_samples = 20;
   MppiPlanner p(m, data::Normalizer(), pc);

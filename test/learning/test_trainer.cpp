@@ -258,5 +258,56 @@ TEST(Trainer, BadTrainingConfigsNameTheKey)
                 "action_chunk: 5}\n"), "");
 }
 
+TEST(Trainer, EverySettingIsDeclaredOnceWithADocAndARange)
+{
+  auto checkRows = [](const auto& rows, size_t n, const char* table) {
+    EXPECT_EQ(rows.size(), n) << table;
+    for (const auto& r : rows)
+    {
+      EXPECT_FALSE(r.doc.empty()) << table << "." << r.name;
+      EXPECT_EQ(r.why(r.def), "") << table << "." << r.name;
+    }
+  };
+  checkRows(OptimConfig::params().all(), 7u, "optim");
+  checkRows(RunConfig::params().all(), 8u, "run");
+  checkRows(ProbeConfig::params().all(), 6u, "probe");
+  checkRows(data::LoaderConfig::params().all(), 6u, "loader");
+
+  // The stored JSON keeps its types: checkpoints hold it and sweeps hash it, so the seeds stay unsigned.
+  const auto j = tinyConfig().toJson();
+  EXPECT_TRUE(j.at("run").at("seed").is_number_unsigned());
+  EXPECT_TRUE(j.at("loader").at("seed").is_number_unsigned());
+  EXPECT_TRUE(j.at("run").at("normalizer_frames").is_number_integer());
+  EXPECT_TRUE(j.at("optim").at("base_lr").is_number_float());
+  EXPECT_TRUE(j.at("probe").at("enabled").is_boolean());
+  EXPECT_EQ(j.at("run").size(), RunConfig::params().all().size());
+  EXPECT_EQ(j.at("optim").size(), OptimConfig::params().all().size());
+  EXPECT_EQ(j.at("probe").size(), ProbeConfig::params().all().size());
+  EXPECT_EQ(j.at("loader").size(), data::LoaderConfig::params().all().size());
+
+  // Reading a section's JSON back gives the same settings.
+  RunConfig r;
+  r.seed = static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
+  r.normalizer_frames = 777;
+  const auto back = RunConfig::fromConfig(ConfigNode::loadString(r.toJson().dump(), "run.json"));
+  EXPECT_EQ(back.seed, r.seed);
+  EXPECT_EQ(back.toJson(), r.toJson());
+  ProbeConfig p;
+  p.hidden = 64;
+  EXPECT_EQ(ProbeConfig::fromConfig(ConfigNode::loadString(p.toJson().dump(), "probe.json")).hidden, 64);
+
+  // A value out of a row's range names the key.
+  test::TempDir dir;
+  auto err = [&](const std::string& yaml) {
+    std::ofstream(dir.file("c.yaml")) << yaml;
+    return errorOf([&] { TrainConfig::fromFile(dir.file("c.yaml")); });
+  };
+  EXPECT_NE(err("data: {generate: x.yaml}\nrun: {threads: 0}\n").find("run.threads"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\nrun: {seed: -1}\n").find("run.seed"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\noptim: {epochs: 0}\n").find("optim.epochs"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\nprobe: {hidden: 4}\n").find("probe.hidden"), std::string::npos);
+  EXPECT_NE(err("data: {generate: x.yaml}\nloader: {window: 1}\n").find("loader.window"), std::string::npos);
+}
+
 }  // namespace train
 }  // namespace pldm

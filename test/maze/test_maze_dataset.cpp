@@ -183,14 +183,14 @@ TEST(MazeDataset, ShippedConfigsLoadAndBadValuesNameTheKnob)
 TEST(MazeTools, GenerateAndTrialToolsRun)
 {
   test::TempDir dir;
-  auto r = test::run(test::bin("pldm_generate_maze") + " --config " +
+  auto r = test::run(test::bin("pldm_generate") + " --config " +
                      test::source("config/point_maze/datasets/maze_5maps_tiny.yaml") + " --transitions 1000 --output " +
                      dir.file("d.npz"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("\"episodes\":10"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("[pldm_generate_maze] 10/10 episodes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[pldm_generate] 10/10 episodes"), std::string::npos) << r.output;
   EXPECT_EQ(loadMazeDataset(dir.file("d.npz")).numTransitions(), 1000);
-  r = test::run(test::bin("pldm_generate_maze") + " --config " +
+  r = test::run(test::bin("pldm_generate") + " --config " +
                 test::source("config/point_maze/datasets/maze_5maps_tiny.yaml") + " --transitions 999 --output " +
                 dir.file("e.npz"));
   EXPECT_EQ(r.exit_code, 1);

@@ -372,7 +372,7 @@ TEST(PointMazeRender, CropCameraEqualsTheReferenceFullFrameCentre)
 TEST(PointMazeRender, MissingOsmesaIsAClearError)
 {
   // In a child process, so that this process's already-loaded OSMesa does not mask the failure.
-  const auto r = test::run("PLDM_OSMESA_LIBRARY=/nonexistent/libOSMesa.so " + test::bin("pldm_generate_maze") +
+  const auto r = test::run("PLDM_OSMESA_LIBRARY=/nonexistent/libOSMesa.so " + test::bin("pldm_generate") +
                            " --config " + test::source("config/point_maze/datasets/maze_5maps_tiny.yaml") +
                            " --transitions 500 --store-images --output /tmp/pldm_never_written.npz");
   EXPECT_EQ(r.exit_code, 1) << r.output;

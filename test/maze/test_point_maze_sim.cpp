@@ -2,6 +2,7 @@
 // rendering, the map frame).
 
 #include "pldm/envs/point_maze/sim.h"
+#include "robot_sim_test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -52,12 +53,12 @@ TEST(PointMazeSim, CommandsAreClippedAndNonFiniteOnesRejected)
   PointMazeSim sim(config());
   auto r = sim.setCommand({0.5, -0.25}, 0.0);
   EXPECT_TRUE(r.accepted);
-  EXPECT_FALSE(r.clipped);
+  EXPECT_FALSE(r.clamped);
   EXPECT_TRUE(sim.step(0.01).action.isApprox(Eigen::Vector2d(0.5, -0.25)));
 
   r = sim.setCommand({3.0, -7.0}, 0.02);
   EXPECT_TRUE(r.accepted);
-  EXPECT_TRUE(r.clipped);
+  EXPECT_TRUE(r.clamped);
   EXPECT_NE(r.message.find("[-1, 1]"), std::string::npos) << r.message;
   EXPECT_TRUE(sim.step(0.03).action.isApprox(Eigen::Vector2d(1.0, -1.0))) << "per component, as d4rl";
 
@@ -94,18 +95,18 @@ TEST(PointMazeSim, WatchdogBrakesToRestWhenCommandsStop)
   for (int t = 0; t < 4; ++t, now += 0.04)
   {
     sim.setCommand({0.0, 1.0}, now);
-    EXPECT_FALSE(sim.step(now).watchdog_braking);
+    EXPECT_FALSE(sim.step(now).watchdog_stopped);
   }
   const double v0 = sim.velocity().norm();
   ASSERT_GT(v0, 1.5);
   // Within the timeout the last command still applies.
-  EXPECT_FALSE(sim.step(now + 0.3).watchdog_braking);
+  EXPECT_FALSE(sim.step(now + 0.3).watchdog_stopped);
   // Past it the agent is braked: the velocity falls to rest within a few steps, without reversing.
   double t = now + 0.6;
   for (int k = 0; k < 10; ++k, t += 0.04)
   {
     const auto info = sim.step(t);
-    EXPECT_TRUE(info.watchdog_braking);
+    EXPECT_TRUE(info.watchdog_stopped);
     EXPECT_GE(sim.velocity().y(), -0.2);
   }
   EXPECT_LT(sim.velocity().norm(), 0.05) << "from " << v0;
@@ -115,7 +116,7 @@ TEST(PointMazeSim, WatchdogBrakesToRestWhenCommandsStop)
   // Without any command the agent stays where it is.
   PointMazeSim idle(config());
   const Eigen::Vector2d p = idle.positionMap();
-  EXPECT_TRUE(idle.step(0.0).watchdog_braking);
+  EXPECT_TRUE(idle.step(0.0).watchdog_stopped);
   EXPECT_TRUE(idle.positionMap().isApprox(p));
 }
 
@@ -128,7 +129,7 @@ TEST(PointMazeSim, TeleportChecksTheLayoutAndStopsTheAgent)
   EXPECT_TRUE(sim.positionMap().isApprox(Eigen::Vector2d(5.0, 5.0)));
   EXPECT_EQ(sim.velocity().norm(), 0.0);
   EXPECT_EQ(sim.steps(), 0);
-  EXPECT_TRUE(sim.step(0.02).watchdog_braking) << "the command was cleared";
+  EXPECT_TRUE(sim.step(0.02).watchdog_stopped) << "the command was cleared";
 
   auto expectRejected = [&](const Eigen::Vector2d& p, const std::string& words) {
     try
@@ -172,6 +173,45 @@ TEST(PointMazeSim, RendersAtAPoseWithoutMovingAndLoadsLayouts)
   EXPECT_TRUE(s2.positionMap().isApprox(Eigen::Vector2d(2.0, 4.0)));
   s2.loadLayout(MazeLayout::parse("O###/O###/OOO#/#OOO"));  // (1, 3) is a wall there
   EXPECT_TRUE(s2.positionMap().isApprox(Eigen::Vector2d(2.0, 2.0)));
+}
+
+TEST(PointMazeSim, ClipsRejectsAndBrakesThroughTheRobotSimInterface)
+{
+  PointMazeSim maze(config());
+  RobotSim& sim = maze;  // what the generic simulator node sees
+  test::expectIdleBeforeAnyCommand(sim, 25.0);
+
+  // +y along the open corridor of row 1, clipped per component to [-1, 1].
+  auto r = test::expectAcceptedClamped(sim.setCommand({0.0, 3.0}, 1.0));
+  for (int k = 0; k < 3; ++k)
+    EXPECT_FALSE(sim.step(1.0 + 0.04 * k).watchdog_stopped);
+  EXPECT_TRUE(sim.appliedCommand().isApprox(Eigen::Vector2d(0.0, 1.0)));
+  EXPECT_TRUE(sim.lastVelocity().isApprox(maze.velocity())) << "odometry reports qvel";
+  EXPECT_GT(sim.lastVelocity().y(), 1.5);
+
+  // NaN is refused and the clipped command stays in force.
+  r = sim.setCommand({kNaN, 0.0}, 1.1);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.message.find("non-finite"), std::string::npos) << r.message;
+  EXPECT_TRUE(sim.step(1.12).action.isApprox(Eigen::Vector2d(0.0, 1.0)));
+
+  // Past the timeout the watchdog brakes: the applied control opposes the motion.
+  const auto info = sim.step(1.6);
+  EXPECT_TRUE(info.watchdog_stopped);
+  EXPECT_LT(sim.appliedCommand().y(), 0.0);
+  EXPECT_EQ(info.step, 6);
+
+  EXPECT_THROW(sim.teleport({3.0, 2.0}), std::invalid_argument);
+  sim.reset();
+  EXPECT_TRUE(sim.positionMap().isApprox(Eigen::Vector2d(2.0, 2.0), 1e-12));
+  EXPECT_EQ(sim.lastVelocity().norm(), 0.0);
+  const ObservationSpec spec = sim.observationSpec();
+  EXPECT_EQ(spec.channels, 3);
+  EXPECT_EQ(spec.height, 64);
+  EXPECT_EQ(static_cast<int64_t>(sim.observation().size()), spec.size());
+  EXPECT_EQ(sim.state().size(), 4u);
+  EXPECT_NE(sim.describe().find("layout " + MazeLayout::parse(kLayout).compact()), std::string::npos)
+      << sim.describe();
 }
 
 TEST(PointMazeSim, BadLayoutsAndConfigsAreNamed)

@@ -7,6 +7,7 @@
 #include "pldm/envs/point_maze/entry.h"
 #include "pldm/plan/mpc_controller.h"
 #include "pldm/train/checkpoint.h"
+#include "../learning/model_test_util.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -17,24 +18,9 @@ namespace pldm
 {
 namespace
 {
-/// A tiny maze_cnn + mlp architecture (untrained weights are enough for the controller's plumbing).
-model::ModelConfig tinyMazeModelConfig()
-{
-  model::ModelConfig mc;
-  mc.encoder = "maze_cnn";
-  mc.predictor = "mlp";
-  mc.input_channels = 3;
-  mc.image_size = 64;
-  mc.proprio_dim = 2;
-  mc.latent_dim = 8;
-  mc.hidden = 16;
-  mc.fast_channels = 8;
-  return mc;
-}
-
 std::string saveMazeModel(const std::string& path)
 {
-  const model::ModelConfig mc = tinyMazeModelConfig();
+  const model::ModelConfig mc = test::tinyMazeModelConfig();
   torch::manual_seed(0);
   auto m = model::makeWorldModel(mc);
   train::CheckpointMeta meta;
@@ -49,12 +35,7 @@ std::string saveMazeModel(const std::string& path)
 
 std::string saveTwoRoomsModel(const std::string& path)
 {
-  model::ModelConfig mc;
-  mc.encoder = "fast_cnn";
-  mc.predictor = "mlp";
-  mc.latent_dim = 8;
-  mc.hidden = 16;
-  mc.fast_channels = 8;
+  const model::ModelConfig mc = test::tinyTwoRoomsModelConfig();
   auto m = model::makeWorldModel(mc);
   train::CheckpointMeta meta;
   meta.config = {{"model", mc.toJson()}, {"geometry", env::TwoRoomsGeometry().toJson()}};
@@ -166,7 +147,7 @@ TEST(MazeMpcController, BadMazeCheckpointsKeepThePreviousModel)
   plan::MpcController c(mazeSettings());
   ASSERT_TRUE(c.loadCheckpoint(saveMazeModel(dir.file("maze.pt"))).success);
   // A maze checkpoint without its physics section.
-  const model::ModelConfig mc = tinyMazeModelConfig();
+  const model::ModelConfig mc = test::tinyMazeModelConfig();
   auto m = model::makeWorldModel(mc);
   train::CheckpointMeta meta;
   meta.env = "point_maze";

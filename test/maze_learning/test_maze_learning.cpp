@@ -9,6 +9,7 @@
 #include "pldm/train/checkpoint.h"
 #include "pldm/envs/registry.h"
 #include "pldm/train/trainer.h"
+#include "../learning/model_test_util.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -327,12 +328,7 @@ TEST(MazeTrainer, BadConfigsAndMismatchedCheckpointsFailClearly)
   EXPECT_NE(unknown.find("env = moon_base is not a registered environment"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("point_maze"), std::string::npos) << unknown;
   // Resuming a maze config from a Two-Rooms checkpoint.
-  model::ModelConfig mc;
-  mc.encoder = "fast_cnn";
-  mc.predictor = "mlp";
-  mc.latent_dim = 8;
-  mc.hidden = 16;
-  mc.fast_channels = 8;
+  const model::ModelConfig mc = test::tinyTwoRoomsModelConfig();
   auto m = model::makeWorldModel(mc);
   train::CheckpointMeta meta;
   meta.env = "two_rooms";
@@ -389,17 +385,8 @@ private:
 
 model::WorldModel tinyMazeModel()
 {
-  model::ModelConfig mc;
-  mc.encoder = "maze_cnn";
-  mc.predictor = "mlp";
-  mc.input_channels = 3;
-  mc.image_size = 64;
-  mc.proprio_dim = 2;
-  mc.latent_dim = 8;
-  mc.hidden = 16;
-  mc.fast_channels = 8;
   torch::manual_seed(0);
-  return model::makeWorldModel(mc);
+  return model::makeWorldModel(test::tinyMazeModelConfig());
 }
 
 std::vector<env::MazeTrial> corridorTrials()

@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
+#include <fstream>
 
 namespace pldm
 {
@@ -138,6 +141,36 @@ TEST(MazeOracle, BadSettingsAreRejected)
   const auto node = ConfigNode::loadString("cost: manhattan\n", "oracle.yaml");
   EXPECT_NE(test::errorOf<ConfigError>([&] { eval::MazeOracleConfig::fromConfig(node); }).find("cost"),
             std::string::npos);
+}
+
+TEST(MazeOracle, PldmEvalRunsThePlannerThroughTheSimulator)
+{
+  test::TempDir dir;
+  const std::string base = test::bin("pldm_eval") + " --planner-model simulator --config " +
+                           test::source("config/point_maze/eval/mpc_heldout.yaml") + " --output " + dir.file("r.json");
+  auto r = test::run(base + " --env point_maze --max-trials 2 --samples 50 --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto report = nlohmann::json::parse(std::ifstream(dir.file("r.json")));
+  EXPECT_EQ(report.at("method"), "simulator_mppi");
+  EXPECT_EQ(report.at("episodes"), 2);
+  EXPECT_EQ(report.at("threads"), 2);
+  const auto& run = report.at("runs").at(0);
+  EXPECT_EQ(run.at("oracle").at("cost"), "squared");
+  EXPECT_EQ(run.at("agent").at("planner").at("num_samples"), 50);
+  EXPECT_EQ(run.at("episode_results").size(), 2u);
+  EXPECT_FALSE(run.contains("checkpoint"));
+  EXPECT_TRUE(run.contains("trials_hash"));
+
+  // Misuse names itself: no --env, a checkpoint beside it, an environment without a simulator planner.
+  r = test::run(base);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("needs --env and no --checkpoint"), std::string::npos) << r.output;
+  r = test::run(test::bin("pldm_eval") + " --planner-model simulator --env two_rooms --output " + dir.file("t.json"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("env `two_rooms` has no simulator planner"), std::string::npos) << r.output;
+  r = test::run(test::bin("pldm_eval") + " --output " + dir.file("t.json"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--checkpoint"), std::string::npos) << r.output;
 }
 
 }  // namespace

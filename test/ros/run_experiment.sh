@@ -14,6 +14,7 @@ assert r["episodes"] == 2, r["episodes"]
 eps = r["runs"][0]["episode_results"]
 assert len(eps) == 2 and all("path" in e and len(e["path"]) >= 2 for e in eps), eps
 assert 0.0 <= r["success_rate"] <= 1.0
+assert r["env"] == "two_rooms" and len(r["episode_results"]) == 2 and "geometry" in r and "metres_per_pixel" in r, r.keys()
 print("report ok:", r["success_rate"], r["replan_ms_median"])
 PY
 pldm_test_check_bag /odom /applied_cmd /observation /cmd_vel /pldm_controller/status

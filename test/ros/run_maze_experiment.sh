@@ -15,6 +15,7 @@ ts = r["episode_results"]
 assert len(ts) == 2 and all(t["layout"] == ts[0]["layout"] and len(t["path"]) >= 2 for t in ts), ts
 assert ts[0]["layout"].split("\\")[1:5] == ["#OOOO#", "##O#O#", "##O#O#", "#OOOO#"], ts[0]["layout"]  # eval_40 #4
 assert 0.0 <= r["success_rate"] <= 1.0 and r["replan_calls"] > 0, r
+assert r["env"] == "point_maze" and r["trials_mode"] == "layout" and r["runs"][0]["episodes"] == 2, r.keys()
 print("report ok:", r["success_rate"], r["replan_ms_median"])
 PY
 pldm_test_check_bag /odom /applied_cmd /observation /cmd_accel /point_maze_sim/layout /pldm_controller/status

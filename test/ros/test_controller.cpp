@@ -210,27 +210,26 @@ TEST_F(ControllerTest, RejectsBadGoals)
   r = setGoal(pose(1.6, 3.2, "base_link"));
   EXPECT_FALSE(r.success);
   EXPECT_NE(r.message.find("frame"), std::string::npos) << r.message;
-  sensor_msgs::Image wrong;
-  wrong.encoding = "mono8";
-  wrong.width = wrong.height = 65;
-  wrong.step = 65;
-  wrong.data.assign(65 * 65, 0);
-  r = setGoal(pose(1.6, 3.2), wrong);
-  EXPECT_FALSE(r.success);
-  EXPECT_NE(r.message.find("8UC2"), std::string::npos) << r.message;
-  wrong.encoding = "8UC2";
-  wrong.width = wrong.height = 32;
-  wrong.step = 64;
-  wrong.data.assign(32 * 64, 0);
-  r = setGoal(pose(1.6, 3.2), wrong);
-  EXPECT_FALSE(r.success);
-  EXPECT_NE(r.message.find("32x32"), std::string::npos) << r.message;
-  wrong.width = wrong.height = 65;
-  wrong.step = 130;
-  wrong.data.assign(65 * 130, 0);  // right size, but no robot in the agent channel
-  r = setGoal(pose(1.6, 3.2), wrong);
-  EXPECT_FALSE(r.success);
-  EXPECT_NE(r.message.find("empty"), std::string::npos) << r.message;
+  // All-zero goal images: the wrong encoding, the wrong size, and the right size with no robot in the agent channel.
+  struct BadImage
+  {
+    const char* encoding;
+    uint32_t side, step;
+    const char* error;
+  };
+  for (const BadImage& b : {BadImage{"mono8", 65, 65, "8UC2"}, BadImage{"8UC2", 32, 64, "32x32"},
+                            BadImage{"8UC2", 65, 130, "empty"}})
+  {
+    SCOPED_TRACE(b.error);
+    sensor_msgs::Image wrong;
+    wrong.encoding = b.encoding;
+    wrong.width = wrong.height = b.side;
+    wrong.step = b.step;
+    wrong.data.assign(b.side * b.step, 0);
+    r = setGoal(pose(1.6, 3.2), wrong);
+    EXPECT_FALSE(r.success);
+    EXPECT_NE(r.message.find(b.error), std::string::npos) << r.message;
+  }
   const size_t n = statusCount();
   EXPECT_TRUE(waitFor([&] { return statusCount() > n + 2; }, 5.0)) << "the controller stopped after bad goals";
   EXPECT_EQ(lastStatus().mode, pldm::ControllerStatus::MODE_IDLE);

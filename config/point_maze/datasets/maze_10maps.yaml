@@ -1,5 +1,6 @@
 # Paper dataset: 10 training layouts x 1000 episodes x 100 steps = 1M transitions.
 # Reference: pldm_envs/diverse_maze data_generation/generate_data.py (UniformDataGenerator), docs/reference_implementation.md section 5.4.
+env: point_maze                 # pldm_generate takes the environment from here
 name: maze_10maps
 layouts: ../layouts/train_10.yaml   # layout file, relative to this file
 num_layouts: 0               # first N layouts of the file (0 = all)

@@ -1,5 +1,6 @@
 # CPU-scale 40-layout set: 40 x 25 episodes x 100 steps = 100k transitions (a tenth of the paper's).
 # Reference: pldm_envs/diverse_maze data_generation/generate_data.py (UniformDataGenerator), docs/reference_implementation.md section 5.4.
+env: point_maze                 # pldm_generate takes the environment from here
 name: maze_40maps_cpu
 layouts: ../layouts/train_40.yaml   # layout file, relative to this file
 num_layouts: 0               # first N layouts of the file (0 = all)

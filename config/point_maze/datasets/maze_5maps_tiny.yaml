@@ -1,5 +1,6 @@
 # Smoke-test set: 5 x 10 episodes x 100 steps = 5k transitions (seconds to generate).
 # Reference: pldm_envs/diverse_maze data_generation/generate_data.py (UniformDataGenerator), docs/reference_implementation.md section 5.4.
+env: point_maze                 # pldm_generate takes the environment from here
 name: maze_5maps_tiny
 layouts: ../layouts/train_5.yaml   # layout file, relative to this file
 num_layouts: 0               # first N layouts of the file (0 = all)

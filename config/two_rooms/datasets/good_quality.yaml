@@ -1,6 +1,7 @@
 # Two-Rooms good-quality dataset: the paper's best case (T = 91, 3M transitions, ~35 % door-passing).
 # Reference: pldm_envs/wall/configs/good_quality_data.yaml + generate_data.py --num_transitions 3000000
 # (the reference rounds up to whole 1024-trajectory batches: 3,041,280 rows; we store round(3M / 90) = 33,333 trajectories).
+env: two_rooms                  # pldm_generate takes the environment from here
 name: good_quality
 transitions: 3000000      # rows; the dataset holds round(transitions / (episode_length - 1)) trajectories
 seed: 0

@@ -1,4 +1,5 @@
 # Two-Rooms sequence-length sweep: episodes of 65 states, 3M transitions (reference len=65.yaml; the paper calls it 64).
+env: two_rooms                  # pldm_generate takes the environment from here
 name: len65
 transitions: 3000000      # rows; the dataset holds round(transitions / (episode_length - 1)) trajectories
 seed: 0

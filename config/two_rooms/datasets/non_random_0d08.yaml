@@ -1,4 +1,5 @@
 # Two-Rooms non-random-fraction sweep: 0.08 of the trajectories good quality, the rest uniform random (reference combine_two_datasets.py --fraction 0.08).
+env: two_rooms                  # pldm_generate takes the environment from here
 name: non_random_0d08
 transitions: 3000000      # rows; the dataset holds round(transitions / (episode_length - 1)) trajectories
 seed: 0

@@ -1,4 +1,5 @@
 # Two-Rooms uniform-random dataset (0 % non-random; reference random_trajectories.yaml, config noise0).
+env: two_rooms                  # pldm_generate takes the environment from here
 name: random
 transitions: 3000000      # rows; the dataset holds round(transitions / (episode_length - 1)) trajectories
 seed: 0

@@ -1,4 +1,5 @@
 # Two-Rooms dataset-size sweep: 1.5M transitions of good-quality data.
+env: two_rooms                  # pldm_generate takes the environment from here
 name: size_1500k
 transitions: 1500000      # rows; the dataset holds round(transitions / (episode_length - 1)) trajectories
 seed: 0

@@ -1,4 +1,5 @@
 # Two-Rooms dataset-size sweep: 325k transitions of good-quality data.
+env: two_rooms                  # pldm_generate takes the environment from here
 name: size_325k
 transitions: 325000      # rows; the dataset holds round(transitions / (episode_length - 1)) trajectories
 seed: 0

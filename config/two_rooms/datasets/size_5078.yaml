@@ -1,4 +1,5 @@
 # Two-Rooms dataset-size sweep: 5078 transitions of good-quality data (paper Fig. dataset size).
+env: two_rooms                  # pldm_generate takes the environment from here
 name: size_5078
 transitions: 5078      # rows; the dataset holds round(transitions / (episode_length - 1)) trajectories
 seed: 0

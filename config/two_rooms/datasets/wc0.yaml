@@ -1,4 +1,5 @@
 # Two-Rooms 'no door-passing' dataset: 0 % door-passing trajectories, 3M transitions (reference select_wc.py --wc_rate 0).
+env: two_rooms                  # pldm_generate takes the environment from here
 name: wc0
 transitions: 3000000      # rows; the dataset holds round(transitions / (episode_length - 1)) trajectories
 seed: 0

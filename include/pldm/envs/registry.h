@@ -21,6 +21,10 @@
 namespace pldm
 {
 class ConfigNode;
+namespace agent
+{
+class Agent;
+}
 namespace data
 {
 struct Normalizer;
@@ -44,6 +48,29 @@ class TrainingDataSource;
 
 namespace envs
 {
+/// What `pldm_generate` asks of an environment: a dataset written from the dataset config `config`.
+struct GenerateRequest
+{
+  const ConfigNode* config = nullptr;  ///< the dataset config's root (its `env:` key already read)
+  std::string config_file;             ///< recorded in the dataset's metadata
+  std::string base_dir;                ///< resolves the config's relative paths
+  std::string output;                  ///< the .npz to write (atomically)
+  int64_t seed = -1;                   ///< >= 0: overrides the config's seed
+  int64_t transitions = -1;            ///< > 0: overrides the config's transition count
+  bool store_images = false;           ///< also store rendered frames (environments that render on load)
+  std::function<void(int64_t done, int64_t total)> progress;  ///< in the unit `EnvEntry::generate_unit` names
+  std::function<void(const std::string& line)> log;           ///< what is about to be generated (may be null)
+};
+
+/// What an environment's planner-with-the-true-simulator is made from (`pldm_eval --planner-model simulator`).
+struct SimulatorRequest
+{
+  const ConfigNode* config = nullptr;      ///< the eval config's root: `planner:` and the environment's own sections
+  const env::TaskSuite* tasks = nullptr;   ///< the tasks it will run (made by `tasks` with no checkpoint config)
+  int replan_every = 1;
+  int threads = 1;                         ///< simulator shards stepped in parallel
+};
+
 /// Everything the generic stages need from one environment.
 struct EnvEntry
 {
@@ -62,12 +89,24 @@ struct EnvEntry
                                                     const data::Normalizer& normalizer, const plan::MpcUnits& units)>
       io;
   /// The evaluation tasks of an eval config's `eval:` section (`base_dir` resolves its relative paths) for a model
-  /// trained with `checkpoint_config`; fills `protocol` (the section's run settings, with the environment's
+  /// trained with `checkpoint_config` (null for a run with no model: the environment's defaults); fills `protocol` (the section's run settings, with the environment's
   /// defaults) and `resolved` (every key, for the report). Leaves unknown keys to the caller's check.
   std::function<std::unique_ptr<env::TaskSuite>(const ConfigNode& eval, const std::string& base_dir,
                                                 const nlohmann::json& checkpoint_config, env::EvalProtocol& protocol,
                                                 nlohmann::json& resolved)>
       tasks;
+  /// Writes a dataset from a dataset config (`pldm_generate`); returns a summary for the tool's JSON line.
+  std::function<nlohmann::json(const GenerateRequest& request)> generate;
+  /// The resolved dataset config `generate` would write from (the request's seed and transitions applied), without
+  /// generating anything: what a sweep compares to tell whether two runs train on the same data.
+  std::function<nlohmann::json(const GenerateRequest& request)> dataset_config;
+  /// The unit `generate` reports progress in ("trajectories", "episodes").
+  std::string generate_unit = "episodes";
+  /// Optional: MPC through the true simulator instead of a learned model, the planner's bound. May adjust the
+  /// protocol (its batching, early stop) and add to `resolved`. Null when the environment offers none.
+  std::function<std::unique_ptr<agent::Agent>(const SimulatorRequest& request, env::EvalProtocol& protocol,
+                                              nlohmann::json& resolved)>
+      simulator_agent;
 };
 
 using EnvRegistry = Registry<EnvEntry>;

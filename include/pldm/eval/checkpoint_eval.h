@@ -37,5 +37,13 @@ nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNod
                                   const EvalOverrides& overrides,
                                   const std::function<void(const EvalProgress&)>& progress = nullptr);
 
+/// The planner of the eval config through environment `env`'s true simulator instead of a learned model
+/// (`pldm_eval --planner-model simulator`): the bound a perfect model would give this planner. Throws for an
+/// environment without one. `threads` simulator shards step in parallel. Returns the same report as
+/// evaluateCheckpoint, without the checkpoint's fields.
+nlohmann::json evaluateSimulator(const std::string& env, const ConfigNode& root, const std::string& base_dir,
+                                 const EvalOverrides& overrides, int threads,
+                                 const std::function<void(const EvalProgress&)>& progress = nullptr);
+
 }  // namespace eval
 }  // namespace pldm

@@ -1,17 +1,17 @@
 #pragma once
 /// @file experiment.h
-/// Sweeps behind the paper's Two-Rooms figures (`pldm_experiment`): one knob varied over a list of points; at each
-/// point the dataset is generated once, one model is trained per seed, and each model is evaluated with the MPC
-/// protocol. Results are written after every run, so an interrupted sweep resumes where it stopped.
+/// Sweeps behind the paper's figures (`pldm_experiment`): one knob varied over a list of points, for one method or
+/// several side by side (`methods:`), on any registered environment. At each point the dataset is generated once,
+/// one model is trained per seed, and each model is evaluated on its environment's tasks through the one evaluator.
+/// Results are written after every run, so an interrupted sweep resumes where it stopped.
 
 #include "pldm/common/config.h"
-#include "pldm/envs/two_rooms/generator.h"
-#include "pldm/envs/two_rooms/eval.h"
 #include "pldm/train/trainer.h"
 
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -29,15 +29,23 @@ struct SweepPoint
   YAML::Node eval;     ///< merged into the base evaluation config
 };
 
+/// One method of a sweep and its base configs.
+struct SweepMethod
+{
+  std::string name;                   ///< its registry name (the training config's `method:`)
+  std::string train_file, eval_file;  ///< base configs (absolute)
+};
+
 /// An experiment file (config/experiments/*.yaml).
 struct ExperimentConfig
 {
   std::string name;
   std::string knob;                 ///< x-axis label
   bool log_x = false;               ///< plot the x-axis on a log scale (dataset sizes)
-  std::string train_file, eval_file;  ///< base configs (absolute)
+  /// The methods compared: `methods: [{name, train, eval}, ...]`, or the one of the top-level `train:` and `eval:`.
+  std::vector<SweepMethod> methods;
   std::vector<uint64_t> seeds = {101, 102, 103};  ///< training seeds (run.seed)
-  int episodes = 100;               ///< evaluation episodes per trained model
+  int episodes = 100;               ///< evaluation episodes per trained model (the environment's first N tasks)
   int64_t max_steps = 0;            ///< > 0 overrides optim.max_steps of every point (CPU scale)
   int64_t transitions = 0;          ///< > 0 overrides the generated dataset size of every point
   std::vector<SweepPoint> points;
@@ -48,21 +56,29 @@ struct ExperimentConfig
   static ExperimentConfig fromFile(const std::string& path);
 };
 
-/// The fully resolved configs of one (point, seed) run.
+/// The fully resolved configs of one (method, point, seed) run.
 struct ResolvedRun
 {
+  std::string method;
   train::TrainConfig train;
-  plan::MppiConfig planner;
-  EvalConfig eval;
+  /// Every evaluation setting, resolved and validated: the method's sections (PLDM: `planner`) and the
+  /// environment's `eval`.
+  nlohmann::json eval_settings = nlohmann::json::object();
+  std::string eval_yaml;      ///< the merged eval config, for the evaluator
+  std::string eval_base_dir;  ///< where its relative paths resolve
+  std::string eval_source;    ///< names the experiment, point and base file in errors
 };
 
-/// Resolves one point: base configs + the point's overrides + the experiment-wide overrides + the seed. Every key
+/// Resolves one run: base configs + the point's overrides + the experiment-wide overrides + the seed. Every key
 /// is validated as in the single-run tools, and an unknown key names the experiment file and the point.
+ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t method, size_t point, uint64_t seed);
+/// The first method's run.
 ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t point, uint64_t seed);
 
-/// The dataset the sweep runner generates for a run: the run's generator file (`data.generate`) with its
-/// `data.transitions` override applied (0 keeps the file's own size). Throws if the run names no generator.
-data::TwoRoomsDatasetConfig generatedDatasetConfig(const train::TrainConfig& train);
+/// The dataset the sweep runner generates for a run, resolved by its environment: the run's generator file
+/// (`data.generate`) with its `data.transitions` override applied (0 keeps the file's own size). Throws if the run
+/// names no generator.
+nlohmann::json generatedDatasetConfig(const train::TrainConfig& train);
 
 /// Options of a sweep run.
 struct SweepOptions
@@ -79,8 +95,9 @@ struct SweepOptions
   std::vector<std::string> reuse_dirs;
 };
 
-/// Runs (or resumes) the sweep and returns results.json's content: per point the per-seed success rates, their
-/// mean and standard error, the re-plan latency, training time, and the configs' hashes.
+/// Runs (or resumes) the sweep and returns results.json's content: per method (`methods`) and point the per-seed
+/// success rates, their mean and standard error, the re-plan latency, training time, and the configs' hashes; the
+/// first method's points are also `points`.
 nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& options);
 
 /// A Markdown table of a results.json (ours beside the paper's numbers).

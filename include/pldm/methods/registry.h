@@ -7,6 +7,8 @@
 
 #include "pldm/common/registry.h"
 
+#include <nlohmann/json.hpp>
+
 #include <functional>
 #include <memory>
 #include <string>
@@ -23,6 +25,12 @@ namespace plan
 {
 class MpcEnv;
 }
+namespace train
+{
+struct TrainConfig;
+class Learner;
+class TrainingDataSource;
+}  // namespace train
 
 namespace methods
 {
@@ -40,6 +48,16 @@ struct MethodEntry
   std::string name;     ///< as checkpoints record it (`method`)
   std::string summary;  ///< one line for listings and errors
   std::function<std::unique_ptr<agent::Agent>(const AgentRequest& request)> make_agent;
+  /// The method's own sections of an eval config, resolved and validated without a checkpoint (PLDM: `planner`),
+  /// as {section: settings}; a sweep validates and keys its runs with them before anything is trained. Null: none.
+  std::function<nlohmann::json(const ConfigNode& root)> resolve_eval;
+  /// Reads the method's own sections of a training config (PLDM: model, loss, probe) into `cfg`, with its checks;
+  /// the config's generic sections (data, loader, optim, run) are already read. Null: the method reads none.
+  std::function<void(const ConfigNode& root, train::TrainConfig& cfg)> read_training;
+  /// The method's learner for a training run on `data` (`pldm_train` trains the config's `method:`). Null: the
+  /// method is not trained (an oracle, a scripted agent).
+  std::function<std::unique_ptr<train::Learner>(const train::TrainConfig& cfg, train::TrainingDataSource& data)>
+      make_learner;
 };
 
 using MethodRegistry = Registry<MethodEntry>;

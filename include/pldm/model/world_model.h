@@ -28,6 +28,9 @@ public:
   /// Leading values of a flattened latent that planning costs compare; the rest is context that the predictor
   /// carries unchanged (maze_glimpse's wall map), equal in every sample, so it would only cost time. 0 = all.
   virtual int64_t costDims() const { return 0; }
+  /// The module, registered in this encoder, that predictors reuse as their output normalisation (the final
+  /// LayerNorm under ModelConfig::tie_ln; ant_mlp's partial LayerNorm); null if there is none.
+  virtual std::shared_ptr<torch::nn::Module> sharedOutputNorm() const { return nullptr; }
 };
 
 /// One step of the latent dynamics.
@@ -38,7 +41,8 @@ public:
   virtual torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& a) = 0;
 };
 
-/// Architecture of a world model. Every field is a named, bounded YAML key under `model:`.
+/// Architecture of a world model. Every field is a named, bounded YAML key under `model:`. The encoder and predictor
+/// names are those of the registries in pldm/model/registry.h.
 struct ModelConfig
 {
   /// impala (paper, Two-Rooms) | fast_cnn (ours, Two-Rooms) | menet6 (paper, maze) | maze_cnn (ours, maze) |

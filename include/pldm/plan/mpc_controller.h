@@ -146,6 +146,17 @@ private:
   MpcResult setTarget(MpcMode mode, const std::vector<uint8_t>& observation,
                       const std::optional<std::array<double, 2>>& position_px, bool update_only);
 
+  // tick()'s stages (mpc_controller.cpp). A tick reads a TickContext under mutex_, controls under the session's
+  // mutex alone, and takes mutex_ again only to count the step and latch the goal.
+  struct TickContext;
+  TickContext snapshot() const;
+  static bool checkInput(const TickContext& c, const uint8_t* observation, size_t size,
+                         const std::vector<float>& proprio, MpcOutput* out);
+  static void controlStep(const TickContext& c, const uint8_t* observation, const std::vector<float>& proprio,
+                          MpcOutput* out);
+  static void syncTarget(const TickContext& c);
+  void checkGoalReached(const TickContext& c, MpcOutput* out);
+
   std::mutex load_mutex_;     // one checkpoint load at a time (never taken by tick)
   mutable std::mutex mutex_;  // guards everything below; never held while the model runs
   std::shared_ptr<Session> session_;

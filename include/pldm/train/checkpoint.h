@@ -13,6 +13,8 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace pldm
 {
@@ -41,7 +43,30 @@ struct CheckpointMeta
   std::string weights_checksum;  ///< FNV-1a of every weight, checked on load
 };
 
-/// Writes `path` atomically (temporary sibling, fsync, rename). `optimizer` may be null (e.g. exported models).
+/// What a method's checkpoint holds besides its metadata: named modules (parameters and buffers) and named
+/// optimisers. The weights checksum covers the modules marked `checked` (a method's networks; not, say, PLDM's
+/// IDM head, which only training uses).
+struct CheckpointParts
+{
+  struct Module
+  {
+    std::string name;
+    torch::nn::Module* module = nullptr;
+    bool checked = true;
+  };
+  std::vector<Module> modules;
+  std::vector<std::pair<std::string, torch::optim::Optimizer*>> optimizers;
+};
+
+/// Writes `path` atomically (temporary sibling, fsync, rename): the format version, `meta` and every part.
+void saveCheckpoint(const std::string& path, const CheckpointParts& parts, const CheckpointMeta& meta);
+
+/// Reads every module of `parts` (each tensor's name and shape checked, then the checksum) and, with
+/// `optimizers`, every optimiser (a checkpoint without one cannot be resumed). Returns the metadata.
+CheckpointMeta loadCheckpoint(const std::string& path, const CheckpointParts& parts, bool optimizers);
+
+/// A world model's checkpoint (PLDM): the parts "model" (checked), "loss" and "optimizer". `loss` and `optimizer`
+/// may be null (e.g. exported models).
 void saveCheckpoint(const std::string& path, model::WorldModel& model, model::JepaLoss* loss,
                     torch::optim::Optimizer* optimizer, const CheckpointMeta& meta);
 

@@ -4,6 +4,7 @@
 /// model (the reference's Prober) and used to draw planned paths and to score the controller's goal check. The probe
 /// is a diagnostic: no planner cost reads it.
 
+#include "pldm/common/params.h"
 #include "pldm/model/world_model.h"
 
 #include <torch/torch.h>
@@ -17,15 +18,22 @@ namespace train
 {
 class TrainingDataSource;
 
-/// Probe settings (`probe:`): an MLP from latent to (x, y) on the frozen model (reference Prober).
+/// Probe settings (`probe:`): an MLP from latent to (x, y) on the frozen model (reference Prober). The knobs are
+/// declared once, in params() (probe.cpp).
 struct ProbeConfig
 {
-  bool enabled = true;
-  int epochs = 4;
-  int batches_per_epoch = 156;
-  int eval_batches = 16;
-  double lr = 2e-4;
-  int hidden = 512;
+  ProbeConfig() { params().defaults(*this); }
+  bool enabled;
+  int epochs;
+  int batches_per_epoch;
+  int eval_batches;
+  double lr;
+  int hidden;
+
+  static const Params<ProbeConfig>& params();
+  /// Reads `probe:`; a bad value throws ConfigError naming it.
+  static ProbeConfig fromConfig(const ConfigNode& node);
+  nlohmann::json toJson() const { return params().toJson(*this); }
 };
 
 /// Per-step probe RMSE in the env's position units (Two-Rooms: pixels; maze: qpos) (index 0 = the encoded z_0,

@@ -4,6 +4,7 @@
 /// decay, LR scaled by batch/256 with a linear warm-up and a cosine decay, fixed seeds, progress lines, a CSV
 /// loss log, atomic periodic checkpoints and exact resume after a kill.
 
+#include "pldm/common/params.h"
 #include "pldm/data/loader_config.h"
 #include "pldm/data/normalizer.h"
 #include "pldm/model/losses.h"
@@ -21,29 +22,41 @@ namespace pldm
 {
 namespace train
 {
-/// Optimisation schedule (`optim:`).
+/// Optimisation schedule (`optim:`). The knobs are declared once, in params() (trainer.cpp).
 struct OptimConfig
 {
-  double base_lr = 0.0007;        ///< peak LR = base_lr * batch_size / 256
-  double weight_decay = 1e-6;     ///< Adam's coupled L2 (not AdamW)
-  double warmup_fraction = 0.1;   ///< linear warm-up from 0 over this share of the schedule
-  double final_lr_fraction = 0.001;  ///< the cosine ends at this share of the peak
-  int epochs = 2;
-  bool extra_epoch = true;        ///< reference: trains epochs + 1 epochs; the cosine rebounds in the last one
-  int64_t max_steps = 0;          ///< > 0: train exactly this many steps, schedule fitted to them (reduced-scale runs)
+  OptimConfig() { params().defaults(*this); }
+  double base_lr;            ///< peak LR = base_lr * batch_size / 256
+  double weight_decay;       ///< Adam's coupled L2 (not AdamW)
+  double warmup_fraction;    ///< linear warm-up from 0 over this share of the schedule
+  double final_lr_fraction;  ///< the cosine ends at this share of the peak
+  int epochs;
+  bool extra_epoch;          ///< reference: trains epochs + 1 epochs; the cosine rebounds in the last one
+  int64_t max_steps;         ///< > 0: train exactly this many steps, schedule fitted to them (reduced-scale runs)
+
+  static const Params<OptimConfig>& params();
+  static OptimConfig fromConfig(const ConfigNode& node);
+  nlohmann::json toJson() const { return params().toJson(*this); }
 };
 
-/// Run settings (`run:`).
+/// Run settings (`run:`). The knobs are declared once, in params() (trainer.cpp).
 struct RunConfig
 {
-  uint64_t seed = 101;
-  int threads = 1;
-  std::string device = "cpu";  ///< torch device ("cpu", "cuda", "cuda:1"); CUDA needs a CUDA build of libtorch
-  int log_every = 100;
-  int checkpoint_every = 1000;
-  double collapse_std = 0.05;  ///< warn when the mean per-dim std of z_0 over the batch falls below this
-  bool channels_last = true;
-  int64_t normalizer_frames = 102400;
+  RunConfig() { params().defaults(*this); }
+  uint64_t seed;           ///< up to int64 max
+  int threads;
+  std::string device;      ///< torch device ("cpu", "cuda", "cuda:1"); CUDA needs a CUDA build of libtorch
+  int log_every;
+  int checkpoint_every;
+  double collapse_std;     ///< warn when the mean per-dim std of z_0 over the batch falls below this
+  bool channels_last;
+  int64_t normalizer_frames;
+
+  static const Params<RunConfig>& params();
+  /// Reads `run:`, then checks that `device` is a torch device this libtorch can use.
+  static RunConfig fromConfig(const ConfigNode& node);
+  /// Every knob; `seed` stays an unsigned JSON integer (checkpoints store this, sweeps hash it).
+  nlohmann::json toJson() const;
 };
 
 /// A whole training config file (config/two_rooms/train/*.yaml).
@@ -51,14 +64,16 @@ struct TrainConfig
 {
   std::string name = "pldm";
   std::string env = "two_rooms";  ///< a registered environment (envs/registry.h)
+  std::string method = "pldm";    ///< a registered, trained method (methods/registry.h); reads its own sections
   std::string dataset;            ///< an .npz to train on; if empty, one is generated from `generate`
   std::string generate;           ///< dataset config to generate from (relative to this config's folder or cwd)
   int64_t generate_transitions = 0;  ///< > 0 overrides the dataset config's size
   data::LoaderConfig loader;
-  model::ModelConfig model;
-  model::LossConfig loss;
   OptimConfig optim;
   RunConfig run;
+  // PLDM's sections (methods/pldm/pldm_learner.h reads them; the environments' data sources check the model).
+  model::ModelConfig model;
+  model::LossConfig loss;
   ProbeConfig probe;
 
   static TrainConfig fromFile(const std::string& path);
@@ -104,6 +119,8 @@ public:
 
 private:
   struct State;
+  /// One call of run(): the loss log, the data position, the logging window and run()'s named steps.
+  struct Run;
   std::unique_ptr<State> s_;
 };
 

@@ -1,5 +1,6 @@
 #include "pldm/envs/point_maze/eval.h"
 
+#include "pldm/envs/point_maze/sim.h"
 #include "pldm/envs/point_maze/tasks.h"
 #include "pldm/methods/pldm/pldm_agent.h"
 #include "pldm/envs/point_maze/entry.h"
@@ -10,19 +11,40 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 namespace pldm
 {
 namespace eval
 {
-MazeEvalConfig MazeEvalConfig::fromConfig(const ConfigNode& n, const std::string& base_dir)
+namespace
+{
+/// `p` against `base_dir` when it names a file or folder there; otherwise as given.
+std::string resolveAgainst(const std::string& base_dir, const std::string& p)
 {
   namespace fs = std::filesystem;
+  if (p.empty() || fs::path(p).is_absolute() || base_dir.empty() || !fs::exists(fs::path(base_dir) / p))
+    return p;
+  return (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+/// A layout string, or SET:INDEX naming layout INDEX of the shipped set `dir`/SET.yaml.
+env::MazeLayout layoutOfSpec(const std::string& spec, const std::string& dir)
+{
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos)
+    return env::MazeLayout::parse(spec);
+  const std::string index = spec.substr(colon + 1);
+  if (index.empty() || index.find_first_not_of("0123456789") != std::string::npos)
+    throw ConfigError(fmt::format("eval.layout = {}: SET:INDEX needs a non-negative index", spec));
+  return env::shippedLayout(dir, spec.substr(0, colon), std::stoi(index));
+}
+}  // namespace
+
+MazeEvalConfig MazeEvalConfig::fromConfig(const ConfigNode& n, const std::string& base_dir)
+{
   MazeEvalConfig c;
-  c.trials = n.getString("trials", c.trials);
-  if (!c.trials.empty() && !fs::path(c.trials).is_absolute() && !base_dir.empty() &&
-      fs::exists(fs::path(base_dir) / c.trials))
-    c.trials = (fs::path(base_dir) / c.trials).lexically_normal().string();
+  c.trials = resolveAgainst(base_dir, n.getString("trials", c.trials));
   c.trials_seed = n.getInt("trials_seed", c.trials_seed, -1, std::numeric_limits<int64_t>::max());
   c.max_trials = static_cast<int>(n.getInt("max_trials", c.max_trials, 0, 1000000));
   c.max_steps = static_cast<int>(n.getInt("max_steps", c.max_steps, 1, 100000));
@@ -30,6 +52,12 @@ MazeEvalConfig MazeEvalConfig::fromConfig(const ConfigNode& n, const std::string
   c.batch_envs = static_cast<int>(n.getInt("batch_envs", c.batch_envs, 1, 100000));
   c.record_paths = static_cast<int>(n.getInt("record_paths", c.record_paths, 0, 1000000));
   c.single_env_timing = static_cast<int>(n.getInt("single_env_timing", c.single_env_timing, 0, 10000));
+  c.layout = n.getString("layout", c.layout);
+  c.layouts_dir = resolveAgainst(base_dir, n.getString("layouts_dir", c.layouts_dir));
+  c.train_layouts = n.getString("train_layouts", c.train_layouts);
+  c.success_distance = n.getDouble("success_distance", c.success_distance, 0.0, 10.0);
+  if (!c.layout.empty() && c.max_trials == 0)
+    n.fail("max_trials", "must be > 0 with `layout`: it is the number of trials generated on the layout");
   return c;
 }
 
@@ -37,7 +65,9 @@ nlohmann::json MazeEvalConfig::toJson() const
 {
   return {{"trials", trials},         {"trials_seed", trials_seed},   {"max_trials", max_trials},
           {"max_steps", max_steps},   {"replan_every", replan_every}, {"batch_envs", batch_envs},
-          {"record_paths", record_paths}, {"single_env_timing", single_env_timing}};
+          {"record_paths", record_paths}, {"single_env_timing", single_env_timing},
+          {"layout", layout},         {"layouts_dir", layouts_dir},   {"train_layouts", train_layouts},
+          {"success_distance", success_distance}};
 }
 
 EvalProtocol MazeEvalConfig::protocol() const
@@ -49,6 +79,24 @@ EvalProtocol MazeEvalConfig::protocol() const
   p.record_paths = record_paths;
   p.max_episodes = max_trials;
   p.single_env_timing = single_env_timing;
+  return p;
+}
+
+env::MazeTrialSet MazeEvalConfig::trialSet() const
+{
+  if (layout.empty())
+    return env::loadTrialSet(trials, trials_seed);
+  namespace fs = std::filesystem;
+  const auto on = layoutOfSpec(layout, layouts_dir);
+  const auto train = env::loadLayoutFile((fs::path(layouts_dir) / (train_layouts + ".yaml")).string());
+  return env::trialsOnLayout(on, train, max_trials, static_cast<uint64_t>(std::max<int64_t>(0, trials_seed)));
+}
+
+env::PointMazePhysics MazeEvalConfig::physics(const env::PointMazePhysics& trained) const
+{
+  env::PointMazePhysics p = trained;
+  if (success_distance > 0.0)
+    p.success_distance = success_distance;
   return p;
 }
 

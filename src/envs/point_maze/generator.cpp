@@ -12,6 +12,7 @@ namespace data
 MazeDatasetConfig MazeDatasetConfig::fromConfig(const ConfigNode& root, const std::string& config_dir)
 {
   MazeDatasetConfig c;
+  root.getEnum("env", "point_maze", {"point_maze"});  // pldm_generate's choice of environment
   c.name = root.getString("name", c.name);
   const std::string rel = root.getString("layouts", "");
   if (rel.empty())

@@ -55,12 +55,9 @@ void MazeWindowLoader::skipBatches(int64_t n)
 
 bool MazeWindowLoader::next(MazeWindowBatch& out)
 {
-  const int64_t remaining = total_windows_ - cursor_;
-  if (remaining <= 0 || (cfg_.drop_last && remaining < cfg_.batch_size))
+  std::vector<int64_t> ids;
+  if (!data::nextBatchIds(cfg_, order_, total_windows_, cursor_, ids))
     return false;
-  const int b = static_cast<int>(std::min<int64_t>(cfg_.batch_size, remaining));
-  std::vector<int64_t> ids(order_.begin() + cursor_, order_.begin() + cursor_ + b);
-  cursor_ += b;
   fill(ids, out);
   return true;
 }

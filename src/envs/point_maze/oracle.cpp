@@ -367,6 +367,13 @@ std::unique_ptr<agent::Agent> makeMazeOracleAgent(const std::vector<env::MazeTri
                                           opts);
 }
 
+void applyOracleProtocol(const MazeOracleConfig& oracle, env::EvalProtocol& protocol)
+{
+  protocol.batch_envs = oracle.batch_envs;
+  protocol.single_env_timing = 0;
+  protocol.stop_on_success = true;  // a decided trial only costs simulator time (success and steps are unchanged)
+}
+
 EvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const MazeEvalConfig& cfg,
                               const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
                               const env::PointMazePhysics& physics, int threads,
@@ -379,9 +386,7 @@ EvalReport evaluateMazeOracle(const std::vector<env::MazeTrial>& trials, const M
   auto agent = makeMazeOracleAgent(trials, planner, oracle, physics, cfg.replan_every, threads);
   const envs::PointMazeTasks tasks(trials, physics, env::MazeCameraConfig());
   auto protocol = cfg.protocol();
-  protocol.batch_envs = oracle.batch_envs;
-  protocol.single_env_timing = 0;
-  protocol.stop_on_success = true;  // a decided trial only costs simulator time (success and steps are unchanged)
+  applyOracleProtocol(oracle, protocol);
   int64_t last = -1;
   EvalReport report = evaluate(*agent, tasks, protocol, [&](const EvalProgress& p) {
     if (progress && p.steps != last)

@@ -102,61 +102,40 @@ Eigen::Vector2d PointMazeSim::startFor(const MazeLayout& layout) const
   return mazeQposToMap(cellCentre(layout.openCells().front()));
 }
 
-MazeCommandResult PointMazeSim::setCommand(const Eigen::Vector2d& u, double now_s)
+Eigen::Vector2d PointMazeSim::limitCommand(const Eigen::Vector2d& u, CommandResult* r) const
 {
-  MazeCommandResult r;
-  if (!std::isfinite(u.x()) || !std::isfinite(u.y()))
-  {
-    r.message = fmt::format("ignored a non-finite command ({}, {})", u.x(), u.y());
-    return r;
-  }
   // Per component, as d4rl clips its actions (the action space is the box [-1, 1]^2).
   const Eigen::Vector2d c = u.cwiseMax(-1.0).cwiseMin(1.0);
   if (c != u)
   {
-    r.clipped = true;
-    r.message = fmt::format("clipped the command ({:.3f}, {:.3f}) to ({:.3f}, {:.3f}): controls are in [-1, 1]",
-                            u.x(), u.y(), c.x(), c.y());
+    r->clamped = true;
+    r->message = fmt::format("clipped the command ({:.3f}, {:.3f}) to ({:.3f}, {:.3f}): controls are in [-1, 1]",
+                             u.x(), u.y(), c.x(), c.y());
   }
-  r.accepted = true;
-  command_ = c;
-  command_time_s_ = now_s;
-  has_command_ = true;
-  return r;
+  return c;
 }
 
-bool PointMazeSim::watchdogActive(double now_s) const
+Eigen::Vector2d PointMazeSim::advance(const Eigen::Vector2d& control, bool watchdog_stopped)
 {
-  return !has_command_ || now_s - command_time_s_ > cfg_.command_timeout_s;
-}
-
-MazeSimStepInfo PointMazeSim::step(double now_s)
-{
-  MazeSimStepInfo info;
-  info.watchdog_braking = watchdogActive(now_s);
   // One unit of control changes the velocity by gear / mass * 0.04 s = 0.95 m/s per step, so -v brakes to rest.
-  info.action = info.watchdog_braking ? (-velocity()).cwiseMax(-1.0).cwiseMin(1.0).eval() : command_;
+  const Eigen::Vector2d u = watchdog_stopped ? (-velocity()).cwiseMax(-1.0).cwiseMin(1.0).eval() : control;
   BatchMatrix a(1, 2);
-  a << info.action.x(), info.action.y();
+  a << u.x(), u.y();
   env_->step(a);
-  last_action_ = info.action;
-  info.step = ++steps_;
-  return info;
+  return u;
 }
 
-void PointMazeSim::teleport(const Eigen::Vector2d& map_xy)
+std::string PointMazeSim::checkPosition(const Eigen::Vector2d& map_xy) const
 {
-  const std::string why = checkMazePosition(layout(), map_xy, cfg_.physics.agent_radius);
-  if (!why.empty())
-    throw std::invalid_argument(why);
+  return checkMazePosition(layout(), map_xy, cfg_.physics.agent_radius);
+}
+
+void PointMazeSim::placeAt(const Eigen::Vector2d& map_xy)
+{
   const Eigen::Vector2d q = mazeMapToQpos(map_xy);
   BatchMatrix s(1, 4);
   s << q.x(), q.y(), 0.0, 0.0;
   env_->reset(s);
-  has_command_ = false;
-  command_.setZero();
-  last_action_.setZero();
-  steps_ = 0;
 }
 
 void PointMazeSim::reset()
@@ -187,15 +166,23 @@ std::vector<uint8_t> PointMazeSim::observation() const
   return out;
 }
 
-std::vector<uint8_t> PointMazeSim::renderAt(const Eigen::Vector2d& map_xy) const
+std::vector<double> PointMazeSim::state() const
 {
-  const std::string why = checkMazePosition(layout(), map_xy, cfg_.physics.agent_radius);
-  if (!why.empty())
-    throw std::invalid_argument(why);
+  const auto& s = env_->states();
+  return {s(0, 0), s(0, 1), s(0, 2), s(0, 3)};
+}
+
+void PointMazeSim::renderPose(const Eigen::Vector2d& map_xy, uint8_t* out) const
+{
   const Eigen::Vector2d q = mazeMapToQpos(map_xy);
-  std::vector<uint8_t> out(static_cast<size_t>(observationSize()));
-  env_->renderAt(0, q.x(), q.y(), out.data());
-  return out;
+  env_->renderAt(0, q.x(), q.y(), out);
+}
+
+std::string PointMazeSim::describe() const
+{
+  const double real_time = cfg_.rate_hz * cfg_.physics.timestep * cfg_.physics.action_repeat;
+  return fmt::format("layout {}, {:.1f} agent steps/s ({:.1f}x real time), watchdog {:.2f} s, {} renderer",
+                     layout().compact(), cfg_.rate_hz, real_time, cfg_.command_timeout_s, toString(cfg_.backend));
 }
 
 }  // namespace env

@@ -79,6 +79,22 @@ MazeTrialSet loadTrialSet(const std::string& path, int64_t seed_override)
   return set;
 }
 
+MazeTrialSet trialsOnLayout(const MazeLayout& layout, const std::vector<MazeLayout>& train, int n, uint64_t seed)
+{
+  if (n < 1)
+    throw ConfigError(fmt::format("trials on layout {}: {} trials requested", layout.compact(), n));
+  TrialGeneratorConfig tc;
+  tc.trials_per_layout = n;
+  Rng rng(seed);
+  MazeTrialSet set;
+  set.mode = "layout";
+  set.seed = seed;
+  set.source = "layout " + layout.compact();
+  set.trial_config = tc.toJson();
+  set.trials = generateTrials({layout}, train, tc, "layout", rng);
+  return set;
+}
+
 nlohmann::json trialSetToJson(const MazeTrialSet& set)
 {
   return {{"mode", set.mode},

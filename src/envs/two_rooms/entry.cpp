@@ -3,11 +3,15 @@
 #include "pldm/envs/two_rooms/entry.h"
 
 #include "pldm/common/config.h"
+#include "pldm/envs/two_rooms/dataset_stats.h"
+#include "pldm/envs/two_rooms/generator.h"
 #include "pldm/envs/two_rooms/tasks.h"
 #include "pldm/envs/two_rooms/eval.h"
 #include "pldm/train/trainer.h"
 
 #include <fmt/format.h>
+
+#include <stdexcept>
 
 namespace pldm
 {
@@ -36,6 +40,34 @@ std::unique_ptr<env::TaskSuite> makeTasks(const ConfigNode& node, const std::str
   resolved = {{"eval", cfg.toJson()}, {"eval_seed", cfg.seed}, {"geometry", env::trainedGeometry(config).toJson()}};
   return std::make_unique<TwoRoomsTasks>(env::trainedGeometry(config), cfg.tasks());
 }
+
+/// The dataset config of a request, with its overrides.
+data::TwoRoomsDatasetConfig datasetConfig(const GenerateRequest& r)
+{
+  auto cfg = data::TwoRoomsDatasetConfig::fromConfig(*r.config);
+  r.config->checkNoUnknownKeys();
+  if (r.store_images)
+    throw std::invalid_argument("two_rooms datasets hold positions only (frames are drawn on load): "
+                                "--store-images does not apply");
+  if (r.seed >= 0)
+    cfg.seed = static_cast<uint64_t>(r.seed);
+  if (r.transitions > 0)
+    cfg.transitions = r.transitions;
+  return cfg;
+}
+
+/// pldm_generate: the dataset, then its statistics (door crossings, coverage) as the summary.
+nlohmann::json generate(const GenerateRequest& r)
+{
+  const auto cfg = datasetConfig(r);
+  if (r.log)
+    r.log(fmt::format("{}: {} trajectories x {} rows (episode_length {}), seed {} -> {}", cfg.name,
+                      cfg.numTrajectories(), cfg.rowsPerTrajectory(), cfg.episode_length, cfg.seed, r.output));
+  data::TrajectoryDataset ds = data::generateTwoRoomsDataset(cfg, r.progress);
+  ds.metadata["config_file"] = r.config_file;
+  data::saveDataset(r.output, ds);
+  return data::computeStats(ds, cfg.geometry).toJson();
+}
 }  // namespace
 
 EnvEntry twoRoomsEntry()
@@ -47,6 +79,9 @@ EnvEntry twoRoomsEntry()
   e.data_source = makeTwoRoomsDataSource;
   e.io = makeIo;
   e.tasks = makeTasks;
+  e.generate = generate;
+  e.dataset_config = [](const GenerateRequest& r) { return datasetConfig(r).toJson(); };
+  e.generate_unit = "trajectories";
   return e;
 }
 

@@ -105,6 +105,7 @@ int64_t TwoRoomsDatasetConfig::numTrajectories() const
 TwoRoomsDatasetConfig TwoRoomsDatasetConfig::fromConfig(const ConfigNode& root)
 {
   TwoRoomsDatasetConfig c;
+  root.getEnum("env", "two_rooms", {"two_rooms"});  // pldm_generate's choice of environment; a maze config fails here
   c.name = root.getString("name", c.name);
   c.geometry = env::TwoRoomsGeometry::fromConfig(root.child("geometry"));
   c.transitions = root.getInt("transitions", c.transitions, 1, 2000000000);

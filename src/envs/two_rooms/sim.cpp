@@ -86,65 +86,37 @@ TwoRoomsSim::TwoRoomsSim(const TwoRoomsSimConfig& config)
   reset();
 }
 
-CommandResult TwoRoomsSim::setCommand(const Eigen::Vector2d& v, double now_s)
+Eigen::Vector2d TwoRoomsSim::limitCommand(const Eigen::Vector2d& v, CommandResult* r) const
 {
-  CommandResult r;
-  if (!std::isfinite(v.x()) || !std::isfinite(v.y()))
-  {
-    r.message = fmt::format("ignored a non-finite velocity command ({}, {})", v.x(), v.y());
-    return r;
-  }
   Eigen::Vector2d a = cfg_.frame.velocityToAction(v, 1.0 / cfg_.rate_hz);
   const double n = a.norm();
   if (n > cfg_.max_step_px)
   {
     a *= cfg_.max_step_px / n;
-    r.clamped = true;
-    r.message = fmt::format("clamped a {:.3f} m/s command to the bound {:.3f} m/s ({} px per step)", v.norm(),
-                            cfg_.maxSpeed(), cfg_.max_step_px);
+    r->clamped = true;
+    r->message = fmt::format("clamped a {:.3f} m/s command to the bound {:.3f} m/s ({} px per step)", v.norm(),
+                             cfg_.maxSpeed(), cfg_.max_step_px);
   }
-  r.accepted = true;
-  command_px_ = a;
-  command_time_s_ = now_s;
-  has_command_ = true;
-  return r;
+  return a;
 }
 
-bool TwoRoomsSim::watchdogActive(double now_s) const
+Eigen::Vector2d TwoRoomsSim::advance(const Eigen::Vector2d& action_px, bool watchdog_stopped)
 {
-  return !has_command_ || now_s - command_time_s_ > cfg_.command_timeout_s;
+  // Held still: the robot does not take even a zero step.
+  if (watchdog_stopped)
+    return Eigen::Vector2d::Zero();
+  BatchMatrix a(1, 2);
+  a << action_px.x(), action_px.y();
+  env_.step(a);
+  return action_px;
 }
 
-SimStepInfo TwoRoomsSim::step(double now_s)
+void TwoRoomsSim::placeAt(const Eigen::Vector2d& map_xy)
 {
-  SimStepInfo info;
-  info.from_px = positionPx();
-  info.watchdog_stopped = watchdogActive(now_s);
-  info.action_px = info.watchdog_stopped ? Eigen::Vector2d::Zero() : command_px_;
-  if (!info.watchdog_stopped)
-  {
-    BatchMatrix a(1, 2);
-    a << info.action_px.x(), info.action_px.y();
-    env_.step(a);
-  }
-  last_velocity_ = cfg_.frame.actionToVelocity(info.action_px, 1.0 / cfg_.rate_hz);
-  info.step = ++steps_;
-  return info;
-}
-
-void TwoRoomsSim::teleport(const Eigen::Vector2d& map_xy)
-{
-  const std::string why = cfg_.frame.checkPosition(map_xy);
-  if (!why.empty())
-    throw std::invalid_argument(why);
   const Eigen::Vector2d p = cfg_.frame.toPixel(map_xy);
   BatchMatrix s(1, 2);
   s << p.x(), p.y();
   env_.reset(s);
-  has_command_ = false;
-  command_px_.setZero();
-  last_velocity_.setZero();
-  steps_ = 0;
 }
 
 void TwoRoomsSim::reset()
@@ -157,9 +129,9 @@ Eigen::Vector2d TwoRoomsSim::positionPx() const
   return {env_.states()(0, 0), env_.states()(0, 1)};
 }
 
-int64_t TwoRoomsSim::observationSize() const
+Eigen::Vector2d TwoRoomsSim::lastVelocity() const
 {
-  return env_.observationSpec().size();
+  return cfg_.frame.actionToVelocity(lastAction(), 1.0 / cfg_.rate_hz);
 }
 
 std::vector<uint8_t> TwoRoomsSim::observation() const
@@ -169,14 +141,23 @@ std::vector<uint8_t> TwoRoomsSim::observation() const
   return out;
 }
 
-std::vector<uint8_t> TwoRoomsSim::renderAt(const Eigen::Vector2d& map_xy) const
+std::vector<double> TwoRoomsSim::state() const
 {
-  const std::string why = cfg_.frame.checkPosition(map_xy);
-  if (!why.empty())
-    throw std::invalid_argument(why);
-  std::vector<uint8_t> out(static_cast<size_t>(observationSize()));
-  renderObservation(cfg_.frame.geometry, cfg_.frame.toPixel(map_xy), out.data());
-  return out;
+  const Eigen::Vector2d p = positionPx();
+  return {p.x(), p.y()};
+}
+
+void TwoRoomsSim::renderPose(const Eigen::Vector2d& map_xy, uint8_t* out) const
+{
+  renderObservation(cfg_.frame.geometry, cfg_.frame.toPixel(map_xy), out);
+}
+
+std::string TwoRoomsSim::describe() const
+{
+  return fmt::format("{} px world, {:.3f} m/px, {:.1f} Hz, action bound {:.2f} px/step ({:.3f} m/s), watchdog "
+                     "{:.2f} s, collision {}", cfg_.frame.geometry.img_size, cfg_.frame.metres_per_pixel,
+                     cfg_.rate_hz, cfg_.max_step_px, cfg_.maxSpeed(), cfg_.command_timeout_s,
+                     toString(cfg_.collision));
 }
 
 void RandomWalkConfig::validate() const

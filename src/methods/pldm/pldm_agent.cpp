@@ -1,4 +1,5 @@
 #include "pldm/methods/pldm/pldm_agent.h"
+#include "pldm/methods/pldm/pldm_learner.h"
 
 #include "pldm/common/config.h"
 #include "pldm/common/stopwatch.h"
@@ -134,6 +135,11 @@ void registerPldm()
   e.name = "pldm";
   e.summary = "PLDM: a JEPA world model planned through with latent MPPI (the paper's method)";
   e.make_agent = makePldmAgent;
+  e.resolve_eval = [](const ConfigNode& root) {
+    return nlohmann::json{{"planner", plan::MppiConfig::fromConfig(root.child("planner")).toJson()}};
+  };
+  e.read_training = readPldmTraining;
+  e.make_learner = makePldmLearner;
   registry().add(e);
 }
 

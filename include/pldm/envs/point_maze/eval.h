@@ -10,6 +10,7 @@
 #include "pldm/envs/point_maze/layout.h"
 #include "pldm/envs/point_maze/render.h"
 #include "pldm/envs/point_maze/env.h"
+#include "pldm/envs/point_maze/trials.h"
 #include "pldm/model/world_model.h"
 #include "pldm/eval/evaluator.h"
 #include "pldm/eval/report.h"
@@ -39,10 +40,20 @@ struct MazeEvalConfig
   int batch_envs = 200;     ///< trials planned together (memory ~ batch_envs x samples x horizon)
   int record_paths = 1000;  ///< trials whose true paths go into the report
   int single_env_timing = 10;  ///< extra single-environment re-plans timed at the full horizon (control-rate figure)
+  /// A layout string or SET:INDEX (a shipped set in `layouts_dir`, e.g. eval_40:4): max_trials trials generated on
+  /// this layout alone (the held-out protocol's starts and goals, seeded by trials_seed, else 0) instead of `trials`.
+  std::string layout;
+  std::string layouts_dir;               ///< the shipped sets `layout` and `train_layouts` name; relative to the config file
+  std::string train_layouts = "train_5"; ///< with `layout`: the set in layouts_dir that D_min is measured against
+  double success_distance = 0.0;         ///< > 0: scores with this distance instead of the physics' (0.5)
 
   static MazeEvalConfig fromConfig(const ConfigNode& node, const std::string& base_dir);
   nlohmann::json toJson() const;
   EvalProtocol protocol() const;
+  /// The trials this section names: those of `trials`, or, with `layout`, the ones generated on it.
+  env::MazeTrialSet trialSet() const;
+  /// `trained` (the checkpoint's physics) with this section's success distance, if it sets one.
+  env::PointMazePhysics physics(const env::PointMazePhysics& trained) const;
 };
 
 /// Encodes uint8 RGB frames [N, 3, S, S] with velocities [N, 2] (raw values: the maze's identity normaliser).

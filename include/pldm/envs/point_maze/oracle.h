@@ -42,7 +42,7 @@ private:
   std::vector<double> dist_;  // per node; +inf where blocked or unreachable
 };
 
-/// Oracle settings (`oracle:` of an oracle eval config, or the pldm_maze_oracle flags).
+/// Oracle settings (the `oracle:` section of an eval config run with `pldm_eval --planner-model simulator`).
 struct MazeOracleConfig
 {
   /// squared: ||q - g||^2 per step (the shape of the reference's squared latent cost for a latent linear in
@@ -100,6 +100,10 @@ std::unique_ptr<agent::Agent> makeMazeOracleAgent(const std::vector<env::MazeTri
                                                   const plan::MppiConfig& planner, const MazeOracleConfig& oracle,
                                                   const env::PointMazePhysics& physics, int replan_every,
                                                   int threads = 1);
+
+/// The oracle's run settings: oracle.batch_envs trials together, no single-environment timing, a decided trial
+/// dropped at once.
+void applyOracleProtocol(const MazeOracleConfig& oracle, env::EvalProtocol& protocol);
 
 /// Runs `trials` as the maze evaluation does (the one evaluator: start at rest, max_steps, re-plan every
 /// replan_every with horizon min(remaining, planner.max_horizon), success = within the success distance after any

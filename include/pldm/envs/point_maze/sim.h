@@ -1,8 +1,9 @@
 #pragma once
 /// @file sim.h
 /// One PointMaze agent driven by actuator commands in real time: the ROS-free logic behind the `point_maze_sim`
-/// node (layout loading, frame conversion, command validation and clipping, the command watchdog, teleport and
-/// rendering). Lives in `pldm_mujoco` (it steps PointMazeEnv).
+/// node (layout loading, frame conversion, command clipping, the watchdog's brake, teleport and rendering; the
+/// command validation and watchdog are RobotSimBase's, pldm/env/robot_sim.h). Lives in `pldm_mujoco` (it steps
+/// PointMazeEnv).
 ///
 /// Map frame: MuJoCo's world frame, in metres (x along the layout's row index i, y along its column index j; the
 /// image shows +x to the right and +y up, so it is right-handed with z up as REP-103 wants). The agent's map position
@@ -12,6 +13,7 @@
 /// Command: the d4rl action, the two motor controls in [-1, 1] (gear 100 on the 4.19 kg point: one unit is about
 /// 23.9 m/s^2 before damping). Each simulator step is one agent step: action_repeat (4) physics steps of 0.01 s.
 
+#include "pldm/env/robot_sim.h"
 #include "pldm/envs/point_maze/env.h"
 
 #include <Eigen/Core>
@@ -54,76 +56,61 @@ struct PointMazeSimConfig
   void validate() const;
 };
 
-/// Outcome of PointMazeSim::setCommand.
-struct MazeCommandResult
-{
-  bool accepted = false;  ///< false: non-finite, ignored (the previous command stays, and so does its age)
-  bool clipped = false;   ///< a component was outside [-1, 1] and was clipped to it
-  std::string message;    ///< why it was rejected or clipped; empty otherwise
-};
-
-/// What one step did.
-struct MazeSimStepInfo
-{
-  Eigen::Vector2d action{0.0, 0.0};  ///< the control applied in this step (after clipping and watchdog)
-  bool watchdog_braking = false;     ///< no fresh command: the agent was braked instead
-  int64_t step = 0;                  ///< steps done since the last reset, teleport or layout load
-};
-
-/// A single PointMaze agent. Not thread-safe: the caller serialises calls.
-class PointMazeSim
+/// A single PointMaze agent: a RobotSim whose command is the two actuator controls. Not thread-safe: the caller
+/// serialises calls.
+class PointMazeSim : public RobotSimBase
 {
 public:
   /// Throws std::invalid_argument on a bad config (including a start position that is not free space).
   explicit PointMazeSim(const PointMazeSimConfig& config);
 
-  /// Sets the commanded control received at time `now_s`: rejects non-finite values, clips each component to [-1, 1].
-  MazeCommandResult setCommand(const Eigen::Vector2d& control, double now_s);
-  /// Advances one agent step at time `now_s` with the latest command; if there is none or it is older than the
-  /// watchdog timeout, brakes instead: control = clip(-qvel, -1, 1), which removes about 0.95 m/s per step, so the
-  /// agent comes to rest in a few steps rather than coasting for seconds on damping alone.
-  MazeSimStepInfo step(double now_s);
-  /// Moves the agent to a map-frame position at rest; the command is cleared. Throws std::invalid_argument (with
-  /// the reason) if the agent does not fit there.
-  void teleport(const Eigen::Vector2d& map_xy);
+  // RobotSim. setCommand (from RobotSimBase) clips each control to [-1, 1]; step applies the latest one, or, with
+  // the watchdog engaged, brakes instead: control = clip(-qvel, -1, 1), which removes about 0.95 m/s per step, so
+  // the agent comes to rest in a few steps rather than coasting for seconds on damping alone. teleport places the
+  // agent at rest where it fits (not closer than its radius to a wall).
+  double rateHz() const override { return cfg_.rate_hz; }
+  double commandTimeout() const override { return cfg_.command_timeout_s; }
   /// Back to the start position (the configured one if it is free in the current layout, else the centre of the
   /// first open cell), at rest, with no command.
-  void reset();
+  void reset() override;
+  Eigen::Vector2d positionMap() const override;
+  /// qvel (velocity()).
+  Eigen::Vector2d lastVelocity() const override { return velocity(); }
+  /// The controls the last step applied (lastAction()).
+  Eigen::Vector2d appliedCommand() const override { return lastAction(); }
+  /// 3 x side x side, channels first (RGB).
+  ObservationSpec observationSpec() const override { return env_->observationSpec(); }
+  /// The current observation (CHW RGB, what the model sees).
+  std::vector<uint8_t> observation() const override;
+  /// qpos and qvel (PointMazeEnv's state).
+  std::vector<double> state() const override;
+  std::string describe() const override;
+
   /// Replaces the layout and resets (to the configured start if the agent fits there in the new layout, else to
   /// the centre of its first open cell).
   void loadLayout(const MazeLayout& layout);
 
   const MazeLayout& layout() const { return env_->layout(0); }
-  Eigen::Vector2d positionMap() const;
   /// qvel, m/s in the map axes.
   Eigen::Vector2d velocity() const;
-  /// The control the last step applied.
-  Eigen::Vector2d lastAction() const { return last_action_; }
-  bool watchdogActive(double now_s) const;
-  int64_t steps() const { return steps_; }
   const PointMazeSimConfig& config() const { return cfg_; }
-  /// Observation side (px) and size in bytes (3 x side x side, channels first).
+  /// Observation side (px).
   int imageSize() const { return cfg_.camera.out; }
-  int64_t observationSize() const { return 3LL * imageSize() * imageSize(); }
   /// Distance (m) from the agent to a map-frame point.
   double distanceTo(const Eigen::Vector2d& map_xy) const { return (positionMap() - map_xy).norm(); }
 
-  /// The current observation (CHW RGB, what the model sees).
-  std::vector<uint8_t> observation() const;
-  /// The observation the agent would give at a map-frame position (at rest). Throws std::invalid_argument as
-  /// teleport does.
-  std::vector<uint8_t> renderAt(const Eigen::Vector2d& map_xy) const;
+protected:
+  Eigen::Vector2d limitCommand(const Eigen::Vector2d& control, CommandResult* result) const override;
+  Eigen::Vector2d advance(const Eigen::Vector2d& control, bool watchdog_stopped) override;
+  std::string checkPosition(const Eigen::Vector2d& map_xy) const override;
+  void placeAt(const Eigen::Vector2d& map_xy) override;
+  void renderPose(const Eigen::Vector2d& map_xy, uint8_t* out) const override;
 
 private:
   Eigen::Vector2d startFor(const MazeLayout& layout) const;
 
   PointMazeSimConfig cfg_;
   std::unique_ptr<PointMazeEnv> env_;
-  Eigen::Vector2d command_{0.0, 0.0};
-  double command_time_s_ = 0.0;
-  bool has_command_ = false;
-  Eigen::Vector2d last_action_{0.0, 0.0};
-  int64_t steps_ = 0;
 };
 
 }  // namespace env

@@ -30,6 +30,8 @@ public:
   std::unique_ptr<env::EpisodeBatch> start(int first, int n) const override;
   double successDistance() const override { return physics_.success_distance; }
   bool successAtStart() const override { return false; }
+  const std::vector<env::MazeTrial>& trials() const { return trials_; }
+  const env::PointMazePhysics& physics() const { return physics_; }
 
 private:
   std::vector<env::MazeTrial> trials_;

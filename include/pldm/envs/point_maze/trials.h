@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,7 @@ namespace env
 /// A resolved trial set and where it came from.
 struct MazeTrialSet
 {
-  std::string mode;         ///< ood | heldout | file
+  std::string mode;         ///< ood | heldout | file | layout
   uint64_t seed = 0;
   std::string source;       ///< the file it was read or generated from
   nlohmann::json trial_config = nlohmann::json::object();
@@ -29,6 +30,9 @@ struct MazeTrialSet
 MazeTrialSet trialsFromConfigFile(const std::string& path, int64_t seed_override = -1);
 /// Reads `path`: a .json trials file (pldm_maze_trials output) or a .yaml trial config (generated).
 MazeTrialSet loadTrialSet(const std::string& path, int64_t seed_override = -1);
+/// `n` trials (group "layout") on `layout` alone, with the held-out protocol's starts and goals (the trial
+/// generator's defaults) drawn from `seed`; D_min is measured against `train`. Mode "layout".
+MazeTrialSet trialsOnLayout(const MazeLayout& layout, const std::vector<MazeLayout>& train, int n, uint64_t seed);
 /// The trials file pldm_maze_trials writes (mode, seed, config_file, trial_config, trials).
 nlohmann::json trialSetToJson(const MazeTrialSet& set);
 

@@ -1,13 +1,15 @@
 #pragma once
 /// @file sim.h
 /// One Two-Rooms robot driven by velocity commands in metric units: the ROS-free logic behind the `two_rooms_sim`
-/// node (frame conversion, command validation and clamping, the command watchdog, teleport and rendering).
+/// node (frame conversion, the action bound, teleport and rendering; the command validation and watchdog are
+/// RobotSimBase's, pldm/env/robot_sim.h).
 ///
 /// Frames (REP-103 / REP-105): the map frame is right-handed with x east and y north, in metres, and its origin at
 /// the centre of the image's bottom-left pixel. Pixel (col, row) maps to (col * m, (img_size - 1 - row) * m), with
 /// m = metres_per_pixel (default 0.1, so the 65 px world is 6.4 m across between the outermost pixel centres).
 /// The robot is a holonomic point mass that never rotates, so base_link is axis-aligned with map.
 
+#include "pldm/env/robot_sim.h"
 #include "pldm/envs/two_rooms/env.h"
 
 #include <Eigen/Core>
@@ -58,65 +60,46 @@ struct TwoRoomsSimConfig
   double maxSpeed() const { return max_step_px * frame.metres_per_pixel * rate_hz; }
 };
 
-/// Outcome of TwoRoomsSim::setCommand.
-struct CommandResult
-{
-  bool accepted = false;  ///< false: non-finite, ignored (the previous command stays, and so does its age)
-  bool clamped = false;   ///< the command exceeded the action bound and was scaled down (direction kept)
-  std::string message;    ///< why it was rejected or clamped; empty otherwise
-};
-
-/// What one step did.
-struct SimStepInfo
-{
-  Eigen::Vector2d action_px{0.0, 0.0};  ///< the displacement commanded for this step (after clamp and watchdog)
-  Eigen::Vector2d from_px{0.0, 0.0};    ///< position before the step
-  bool watchdog_stopped = false;        ///< no fresh command: the robot was held still
-  int64_t step = 0;                     ///< steps done since the last reset or teleport
-};
-
-/// A single Two-Rooms robot. Not thread-safe: the caller serialises calls.
-class TwoRoomsSim
+/// A single Two-Rooms robot: a RobotSim whose command is a map-frame velocity (m/s). Not thread-safe: the caller
+/// serialises calls.
+class TwoRoomsSim : public RobotSimBase
 {
 public:
   /// Throws std::invalid_argument on a bad config (including a start position outside free space).
   explicit TwoRoomsSim(const TwoRoomsSimConfig& config);
 
-  /// Sets the commanded map-frame velocity (m/s) received at time `now_s`. Rejects non-finite values and clamps
-  /// the norm to the action bound.
-  CommandResult setCommand(const Eigen::Vector2d& v_map, double now_s);
-  /// Advances one step at time `now_s`, applying the latest command unless it is older than the watchdog timeout
-  /// (or there is none), in which case the robot stays still.
-  SimStepInfo step(double now_s);
-  /// Moves the robot to a map-frame position; the command is cleared. Throws std::invalid_argument (with the
-  /// reason) if the position is not finite free space.
-  void teleport(const Eigen::Vector2d& map_xy);
+  // RobotSim. setCommand (from RobotSimBase) takes a map-frame velocity (m/s), converts it to a displacement of
+  // v / rate / metres_per_pixel px and norm-clamps that to max_step_px; step applies it, or, with the watchdog
+  // engaged, holds the robot still.
+  double rateHz() const override { return cfg_.rate_hz; }
+  double commandTimeout() const override { return cfg_.command_timeout_s; }
   /// Back to the configured start position, with no command.
-  void reset();
+  void reset() override;
+  Eigen::Vector2d positionMap() const override { return cfg_.frame.toMap(positionPx()); }
+  /// The velocity the last step commanded (m/s, map frame).
+  Eigen::Vector2d lastVelocity() const override;
+  /// The same as lastVelocity: the command is a velocity.
+  Eigen::Vector2d appliedCommand() const override { return lastVelocity(); }
+  /// 2 x img_size x img_size, channels first: agent dot, then walls.
+  ObservationSpec observationSpec() const override { return env_.observationSpec(); }
+  std::vector<uint8_t> observation() const override;
+  /// The position in pixels (TwoRoomsEnv's state).
+  std::vector<double> state() const override;
+  std::string describe() const override;
 
   Eigen::Vector2d positionPx() const;
-  Eigen::Vector2d positionMap() const { return cfg_.frame.toMap(positionPx()); }
-  /// The velocity the last step commanded (m/s, map frame).
-  Eigen::Vector2d lastVelocity() const { return last_velocity_; }
-  bool watchdogActive(double now_s) const;
-  int64_t steps() const { return steps_; }
   const TwoRoomsSimConfig& config() const { return cfg_; }
-  /// Observation size in bytes (2 x img_size x img_size, channels first).
-  int64_t observationSize() const;
 
-  /// The current observation (channels first: agent dot, then walls).
-  std::vector<uint8_t> observation() const;
-  /// The observation the robot would see at a map-frame position. Throws std::invalid_argument as teleport does.
-  std::vector<uint8_t> renderAt(const Eigen::Vector2d& map_xy) const;
+protected:
+  Eigen::Vector2d limitCommand(const Eigen::Vector2d& v_map, CommandResult* result) const override;
+  Eigen::Vector2d advance(const Eigen::Vector2d& action_px, bool watchdog_stopped) override;
+  std::string checkPosition(const Eigen::Vector2d& map_xy) const override { return cfg_.frame.checkPosition(map_xy); }
+  void placeAt(const Eigen::Vector2d& map_xy) override;
+  void renderPose(const Eigen::Vector2d& map_xy, uint8_t* out) const override;
 
 private:
   TwoRoomsSimConfig cfg_;
   TwoRoomsEnv env_;
-  Eigen::Vector2d command_px_{0.0, 0.0};
-  double command_time_s_ = 0.0;
-  bool has_command_ = false;
-  Eigen::Vector2d last_velocity_{0.0, 0.0};
-  int64_t steps_ = 0;
 };
 
 /// Settings of RandomWalkTeleop; the defaults are the good-quality generator's action statistics.
