@@ -162,6 +162,10 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
   target_link_libraries(test_runtime pldm_runtime gtest_main)
+  if(benchmark_FOUND)
+    # The benchmarks parse the shipped configs: one short run proves they still start (it times nothing).
+    add_test(NAME pldm_bench_train_runs COMMAND pldm_bench_train --benchmark_filter=BM_Replan/1/1/1/)
+  endif()
 endif()
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 
 #include "pldm/envs/two_rooms/generator.h"
 #include "pldm/envs/registry.h"
+#include "pldm/methods/registry.h"
 #include "pldm/envs/two_rooms/loader.h"
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
@@ -16,7 +17,8 @@
 
 namespace
 {
-const bool kRegistered = (pldm::envs::registerTwoRooms(), true);  // before any config is parsed
+// Before any config is parsed: a training config names its environment and its method.
+const bool kRegistered = (pldm::envs::registerTwoRooms(), pldm::methods::registerPldm(), true);
 using namespace pldm;
 
 model::ModelConfig configFor(int which)

@@ -13,10 +13,7 @@ namespace nn = torch::nn;
 
 namespace
 {
-using detail::kGlimpse;
-using detail::kKeypointScale;
-using detail::mishAct;
-using detail::PartialLayerNorm;
+using namespace detail;  // the blocks both model files build from (blocks.h)
 
 /// The maze encoders' velocity input, checked to be [n, dim] and cast to `like`'s dtype; `who` names the encoder.
 torch::Tensor checkedProprio(const char* who, const torch::Tensor& proprio, int64_t n, int64_t dim,

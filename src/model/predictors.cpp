@@ -13,11 +13,7 @@ namespace nn = torch::nn;
 
 namespace
 {
-using detail::kGlimpse;
-using detail::kKeypointScale;
-using detail::mishAct;
-using detail::PartialLayerNorm;
-using detail::PartialLayerNormImpl;
+using namespace detail;  // the blocks both model files build from (blocks.h)
 
 // ---------------------------------------------------------------------------------------------------------------
 // Two-Rooms, faithful: 1-layer GRU, h_{t+1} = LN(GRUCell(a_t, h_t)), the LN shared with the encoder.
