@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -170,6 +171,54 @@ TEST(Eval, BadEvalConfigNamesTheKey)
   auto d = ConfigNode::loadString("eval: {level: hard}\n", "e.yaml");
   EXPECT_THROW(EvalConfig::fromConfig(d.child("eval")), ConfigError);
   EXPECT_THROW(train::LocationProbe("/nonexistent/probe.pt"), std::runtime_error);
+}
+
+TEST(Eval, EverySettingIsDeclaredOnceWithADocAndARange)
+{
+  const auto& rows = EvalConfig::params().all();
+  EXPECT_EQ(rows.size(), 10u);
+  for (const auto& r : rows)
+  {
+    EXPECT_FALSE(r.doc.empty()) << "eval." << r.name;
+    EXPECT_EQ(r.why(r.def), "") << "eval." << r.name;
+  }
+  // A default-constructed config holds the table's defaults (the paper's protocol).
+  const EvalConfig d;
+  EXPECT_EQ(d.episodes, 100);
+  EXPECT_EQ(d.max_steps, 200);
+  EXPECT_EQ(d.level, "medium");
+  EXPECT_EQ(d.seed, 42u);
+  EXPECT_DOUBLE_EQ(d.success_distance, 1.41421356237);
+  EXPECT_FALSE(d.stop_on_success);
+  EXPECT_EQ(EvalConfig::params().check(d), "");
+
+  // One JSON key per row, with its type: reports store this, so the seed stays unsigned.
+  const auto j = d.toJson();
+  EXPECT_EQ(j.size(), rows.size());
+  for (const auto& r : rows)
+    EXPECT_TRUE(j.contains(r.name)) << r.name;
+  EXPECT_TRUE(j.at("seed").is_number_unsigned());
+  EXPECT_TRUE(j.at("max_steps").is_number_integer());
+  EXPECT_TRUE(j.at("success_distance").is_number_float());
+  EXPECT_TRUE(j.at("stop_on_success").is_boolean());
+  EXPECT_TRUE(j.at("level").is_string());
+
+  // Reading the JSON back gives the same settings.
+  EvalConfig e = easyEval(7);
+  e.seed = static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
+  e.stop_on_success = true;
+  const auto back = EvalConfig::fromConfig(ConfigNode::loadString(e.toJson().dump(), "eval.json"));
+  EXPECT_EQ(back.seed, e.seed);
+  EXPECT_EQ(back.toJson(), e.toJson());
+
+  // A value out of a row's range names the key.
+  auto err = [](const std::string& yaml) {
+    return test::errorOf([&] { EvalConfig::fromConfig(ConfigNode::loadString(yaml, "e.yaml").child("eval")); });
+  };
+  EXPECT_NE(err("eval: {max_steps: 0}\n").find("eval.max_steps"), std::string::npos);
+  EXPECT_NE(err("eval: {seed: -1}\n").find("eval.seed"), std::string::npos);
+  EXPECT_NE(err("eval: {success_distance: 0}\n").find("eval.success_distance"), std::string::npos);
+  EXPECT_NE(err("eval: {level: hard}\n").find("eval.level"), std::string::npos);
 }
 
 TEST(Eval, ObservationsAreEncodedWithTheTrainingNormaliser)

@@ -499,6 +499,58 @@ TEST(MazeEval, TinyModelWithMppiPlansEveryTrialInOneBatch)
   EXPECT_THROW(eval::evaluateMaze(model, planner, {}, cfg, 10, {}, {}), std::invalid_argument);
 }
 
+TEST(MazeEval, EverySettingIsDeclaredOnceWithADocAndARange)
+{
+  const auto& rows = eval::MazeEvalConfig::params().all();
+  EXPECT_EQ(rows.size(), 12u);
+  for (const auto& r : rows)
+  {
+    EXPECT_FALSE(r.doc.empty()) << "eval." << r.name;
+    EXPECT_EQ(r.why(r.def), "") << "eval." << r.name;
+  }
+  // A default-constructed config holds the table's defaults (the reference's protocol).
+  const eval::MazeEvalConfig d;
+  EXPECT_EQ(d.trials, "");
+  EXPECT_EQ(d.trials_seed, -1);
+  EXPECT_EQ(d.max_steps, 200);
+  EXPECT_EQ(d.replan_every, 4);
+  EXPECT_EQ(d.batch_envs, 200);
+  EXPECT_EQ(d.record_paths, 1000);
+  EXPECT_EQ(d.train_layouts, "train_5");
+  EXPECT_EQ(d.success_distance, 0.0);
+
+  // One JSON key per row, with its type.
+  const auto j = d.toJson();
+  EXPECT_EQ(j.size(), rows.size());
+  for (const auto& r : rows)
+    EXPECT_TRUE(j.contains(r.name)) << r.name;
+  EXPECT_TRUE(j.at("trials_seed").is_number_integer());
+  EXPECT_TRUE(j.at("max_steps").is_number_integer());
+  EXPECT_TRUE(j.at("success_distance").is_number_float());
+  EXPECT_TRUE(j.at("trials").is_string());
+
+  // The path rows are resolved against the config's folder after the read; the other strings are kept as written.
+  test::TempDir dir;
+  std::ofstream(dir.file("t.yaml")) << "seed: 1\n";
+  const auto c = eval::MazeEvalConfig::fromConfig(
+      ConfigNode::loadString("{trials: t.yaml, layouts_dir: ., train_layouts: t, max_trials: 3}", "m.yaml"),
+      dir.file(""));
+  EXPECT_EQ(c.trials, dir.file("t.yaml"));
+  EXPECT_EQ(c.train_layouts, "t");
+  EXPECT_EQ(c.max_trials, 3);
+  const auto back = eval::MazeEvalConfig::fromConfig(ConfigNode::loadString(c.toJson().dump(), "eval.json"), "");
+  EXPECT_EQ(back.toJson(), c.toJson());
+
+  // A value out of a row's range names the key; so does the check across two knobs.
+  auto err = [](const std::string& yaml) {
+    return errorOf([&] { eval::MazeEvalConfig::fromConfig(ConfigNode::loadString(yaml, "m.yaml").child("eval"), ""); });
+  };
+  EXPECT_NE(err("eval: {max_steps: 0}\n").find("eval.max_steps"), std::string::npos);
+  EXPECT_NE(err("eval: {trials_seed: -2}\n").find("eval.trials_seed"), std::string::npos);
+  EXPECT_NE(err("eval: {success_distance: 10.5}\n").find("eval.success_distance"), std::string::npos);
+  EXPECT_NE(err("eval: {layout: 'OOO'}\n").find("eval.max_trials"), std::string::npos);
+}
+
 TEST(MazeTools, TrainThenEvaluateEndToEnd)
 {
   test::TempDir dir;

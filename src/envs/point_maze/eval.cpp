@@ -41,34 +41,49 @@ env::MazeLayout layoutOfSpec(const std::string& spec, const std::string& dir)
 }
 }  // namespace
 
+const Params<MazeEvalConfig>& MazeEvalConfig::params()
+{
+  using C = MazeEvalConfig;
+  static const auto table =
+      Params<C>()
+          .add("trials", &C::trials, "", {},
+               "trials JSON (pldm_maze_trials) or trial config YAML; relative to the config file")
+          .add("trials_seed", &C::trials_seed, -1, -1, std::numeric_limits<int64_t>::max(),
+               ">= 0 overrides a trial config's seed (and seeds the trials generated on `layout`)")
+          .add("max_trials", &C::max_trials, 0, 0, 1000000, "> 0: only the first N trials (reduced runs)")
+          .add("max_steps", &C::max_steps, 200, 1, 100000, "agent steps per trial (reference 200 = 800 physics steps)")
+          .add("replan_every", &C::replan_every, 4, 1, 10000, "agent steps between re-plans (reference 4)")
+          .add("batch_envs", &C::batch_envs, 200, 1, 100000,
+               "trials planned together (memory ~ batch_envs x samples x horizon)")
+          .add("record_paths", &C::record_paths, 1000, 0, 1000000, "trials whose true paths go into the report")
+          .add("single_env_timing", &C::single_env_timing, 10, 0, 10000,
+               "extra single-environment re-plans timed at the full horizon (control-rate figure)")
+          .add("layout", &C::layout, "", {},
+               "a layout string or SET:INDEX of a set in layouts_dir: max_trials trials generated on it instead of "
+               "`trials`")
+          .add("layouts_dir", &C::layouts_dir, "", {},
+               "the shipped sets `layout` and `train_layouts` name; relative to the config file")
+          .add("train_layouts", &C::train_layouts, "train_5", {},
+               "with `layout`: the set in layouts_dir that D_min is measured against")
+          .add("success_distance", &C::success_distance, 0.0, 0.0, 10.0,
+               "> 0: scores with this distance instead of the physics' (0.5)");
+  return table;
+}
+
 MazeEvalConfig MazeEvalConfig::fromConfig(const ConfigNode& n, const std::string& base_dir)
 {
   MazeEvalConfig c;
-  c.trials = resolveAgainst(base_dir, n.getString("trials", c.trials));
-  c.trials_seed = n.getInt("trials_seed", c.trials_seed, -1, std::numeric_limits<int64_t>::max());
-  c.max_trials = static_cast<int>(n.getInt("max_trials", c.max_trials, 0, 1000000));
-  c.max_steps = static_cast<int>(n.getInt("max_steps", c.max_steps, 1, 100000));
-  c.replan_every = static_cast<int>(n.getInt("replan_every", c.replan_every, 1, 10000));
-  c.batch_envs = static_cast<int>(n.getInt("batch_envs", c.batch_envs, 1, 100000));
-  c.record_paths = static_cast<int>(n.getInt("record_paths", c.record_paths, 0, 1000000));
-  c.single_env_timing = static_cast<int>(n.getInt("single_env_timing", c.single_env_timing, 0, 10000));
-  c.layout = n.getString("layout", c.layout);
-  c.layouts_dir = resolveAgainst(base_dir, n.getString("layouts_dir", c.layouts_dir));
-  c.train_layouts = n.getString("train_layouts", c.train_layouts);
-  c.success_distance = n.getDouble("success_distance", c.success_distance, 0.0, 10.0);
+  params().read(n, c);
+  // Paths are rows as written; only the reader knows the config's folder, so they are resolved here.
+  c.trials = resolveAgainst(base_dir, c.trials);
+  c.layouts_dir = resolveAgainst(base_dir, c.layouts_dir);
+  // Not a range: a relation between two knobs.
   if (!c.layout.empty() && c.max_trials == 0)
     n.fail("max_trials", "must be > 0 with `layout`: it is the number of trials generated on the layout");
   return c;
 }
 
-nlohmann::json MazeEvalConfig::toJson() const
-{
-  return {{"trials", trials},         {"trials_seed", trials_seed},   {"max_trials", max_trials},
-          {"max_steps", max_steps},   {"replan_every", replan_every}, {"batch_envs", batch_envs},
-          {"record_paths", record_paths}, {"single_env_timing", single_env_timing},
-          {"layout", layout},         {"layouts_dir", layouts_dir},   {"train_layouts", train_layouts},
-          {"success_distance", success_distance}};
-}
+nlohmann::json MazeEvalConfig::toJson() const { return params().toJson(*this); }
 
 EvalProtocol MazeEvalConfig::protocol() const
 {

@@ -10,34 +10,47 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 
 namespace pldm
 {
 namespace eval
 {
+const Params<EvalConfig>& EvalConfig::params()
+{
+  using C = EvalConfig;
+  static const auto table =
+      Params<C>()
+          .add("episodes", &C::episodes, 100, 1, 1000000, "seeded episodes of the level")
+          .add("max_steps", &C::max_steps, 200, 1, 100000, "environment steps per episode at most")
+          .add("replan_every", &C::replan_every, 1, 1, 10000, "environment steps between re-plans")
+          .add("level", &C::level, "medium", {"medium", "easy"},
+               "medium: start and goal in opposite rooms; easy: goal easy_span_steps steps away")
+          .add("easy_span_steps", &C::easy_span_steps, 16, 1, 1000, "steps between start and goal of an easy episode")
+          .add("seed", &C::seed, 42, 0, std::numeric_limits<int64_t>::max(), "the episodes' starts and goals")
+          .add("success_distance", &C::success_distance, 1.41421356237, 1e-6, 1000.0,
+               "px; success once within it (mean((p - g)^2) < 1, i.e. distance < sqrt(2))")
+          .add("batch_envs", &C::batch_envs, 100, 1, 100000,
+               "environments planned together (memory grows with it)")
+          .add("record_paths", &C::record_paths, 8, 0, 100000, "episodes whose paths go into the report")
+          .add("stop_on_success", &C::stop_on_success, false,
+               "stop planning for an episode once it has succeeded (the reference runs all max_steps steps)");
+  return table;
+}
+
 EvalConfig EvalConfig::fromConfig(const ConfigNode& n)
 {
   EvalConfig c;
-  c.episodes = static_cast<int>(n.getInt("episodes", c.episodes, 1, 1000000));
-  c.max_steps = static_cast<int>(n.getInt("max_steps", c.max_steps, 1, 100000));
-  c.replan_every = static_cast<int>(n.getInt("replan_every", c.replan_every, 1, 10000));
-  c.level = n.getEnum("level", c.level, {"medium", "easy"});
-  c.easy_span_steps = static_cast<int>(n.getInt("easy_span_steps", c.easy_span_steps, 1, 1000));
-  c.seed = static_cast<uint64_t>(n.getInt("seed", static_cast<int64_t>(c.seed), 0, std::numeric_limits<int64_t>::max()));
-  c.success_distance = n.getDouble("success_distance", c.success_distance, 1e-6, 1000.0);
-  c.batch_envs = static_cast<int>(n.getInt("batch_envs", c.batch_envs, 1, 100000));
-  c.record_paths = static_cast<int>(n.getInt("record_paths", c.record_paths, 0, 100000));
-  c.stop_on_success = n.getBool("stop_on_success", c.stop_on_success);
+  params().read(n, c);
   return c;
 }
 
 nlohmann::json EvalConfig::toJson() const
 {
-  return {{"episodes", episodes},       {"max_steps", max_steps}, {"replan_every", replan_every},
-          {"level", level},             {"easy_span_steps", easy_span_steps}, {"seed", seed},
-          {"success_distance", success_distance}, {"batch_envs", batch_envs}, {"record_paths", record_paths},
-          {"stop_on_success", stop_on_success}};
+  nlohmann::json j = params().toJson(*this);
+  j["seed"] = seed;  // the table writes integers as int64; the stored JSON has always held the seed unsigned
+  return j;
 }
 
 envs::TwoRoomsTaskConfig EvalConfig::tasks() const

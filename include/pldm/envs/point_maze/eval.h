@@ -7,6 +7,7 @@
 /// samples. Ground truth is used only to score; the planner sees encoded observations and velocities.
 
 #include "pldm/common/config.h"
+#include "pldm/common/params.h"
 #include "pldm/envs/point_maze/layout.h"
 #include "pldm/envs/point_maze/render.h"
 #include "pldm/envs/point_maze/env.h"
@@ -29,24 +30,28 @@ namespace pldm
 {
 namespace eval
 {
-/// Evaluation protocol (`eval:` of config/point_maze/eval/mpc_*.yaml). Defaults are the reference's.
+/// Evaluation protocol (`eval:` of config/point_maze/eval/mpc_*.yaml). Defaults are the reference's. The knobs are
+/// declared once, in params() (eval.cpp).
 struct MazeEvalConfig
 {
+  MazeEvalConfig() { params().defaults(*this); }
   std::string trials;       ///< trials JSON (pldm_maze_trials) or trial config YAML; relative to the config file
-  int64_t trials_seed = -1; ///< >= 0 overrides a trial config's seed
-  int max_trials = 0;       ///< > 0: only the first N trials (reduced runs)
-  int max_steps = 200;      ///< agent steps per trial (reference 200 = 800 physics steps)
-  int replan_every = 4;     ///< reference 4
-  int batch_envs = 200;     ///< trials planned together (memory ~ batch_envs x samples x horizon)
-  int record_paths = 1000;  ///< trials whose true paths go into the report
-  int single_env_timing = 10;  ///< extra single-environment re-plans timed at the full horizon (control-rate figure)
+  int64_t trials_seed;      ///< >= 0 overrides a trial config's seed
+  int max_trials;           ///< > 0: only the first N trials (reduced runs)
+  int max_steps;            ///< agent steps per trial (reference 200 = 800 physics steps)
+  int replan_every;         ///< reference 4
+  int batch_envs;           ///< trials planned together (memory ~ batch_envs x samples x horizon)
+  int record_paths;         ///< trials whose true paths go into the report
+  int single_env_timing;    ///< extra single-environment re-plans timed at the full horizon (control-rate figure)
   /// A layout string or SET:INDEX (a shipped set in `layouts_dir`, e.g. eval_40:4): max_trials trials generated on
   /// this layout alone (the held-out protocol's starts and goals, seeded by trials_seed, else 0) instead of `trials`.
   std::string layout;
-  std::string layouts_dir;               ///< the shipped sets `layout` and `train_layouts` name; relative to the config file
-  std::string train_layouts = "train_5"; ///< with `layout`: the set in layouts_dir that D_min is measured against
-  double success_distance = 0.0;         ///< > 0: scores with this distance instead of the physics' (0.5)
+  std::string layouts_dir;    ///< the shipped sets `layout` and `train_layouts` name; relative to the config file
+  std::string train_layouts;  ///< with `layout`: the set in layouts_dir that D_min is measured against
+  double success_distance;    ///< > 0: scores with this distance instead of the physics' (0.5)
 
+  static const Params<MazeEvalConfig>& params();
+  /// Reads the table's knobs, then resolves `trials` and `layouts_dir` against `base_dir` (the config's folder).
   static MazeEvalConfig fromConfig(const ConfigNode& node, const std::string& base_dir);
   nlohmann::json toJson() const;
   EvalProtocol protocol() const;

@@ -6,6 +6,7 @@
 /// Two-Rooms tasks and the PLDM agent.
 
 #include "pldm/common/config.h"
+#include "pldm/common/params.h"
 #include "pldm/data/normalizer.h"
 #include "pldm/envs/two_rooms/env.h"
 #include "pldm/envs/two_rooms/tasks.h"
@@ -25,24 +26,27 @@ namespace pldm
 {
 namespace eval
 {
-/// Evaluation protocol (`eval:`). Defaults are the paper's.
+/// Evaluation protocol (`eval:`). Defaults are the paper's. The knobs are declared once, in params() (eval.cpp).
 struct EvalConfig
 {
-  int episodes = 100;
-  int max_steps = 200;
-  int replan_every = 1;
-  std::string level = "medium";      ///< medium (opposite rooms) or easy
-  int easy_span_steps = 16;
-  uint64_t seed = 42;
-  double success_distance = 1.41421356237;  ///< mean((p - g)^2) < 1, i.e. distance < sqrt(2) px
-  int batch_envs = 100;              ///< environments planned together (memory grows with it)
-  int record_paths = 8;              ///< episodes whose paths go into the report
+  EvalConfig() { params().defaults(*this); }
+  int episodes;
+  int max_steps;
+  int replan_every;
+  std::string level;         ///< medium (opposite rooms) or easy
+  int easy_span_steps;
+  uint64_t seed;             ///< up to int64 max
+  double success_distance;   ///< mean((p - g)^2) < 1, i.e. distance < sqrt(2) px
+  int batch_envs;            ///< environments planned together (memory grows with it)
+  int record_paths;          ///< episodes whose paths go into the report
   /// Stop planning for an episode once it has succeeded. The success rate and steps to success are unchanged
   /// (success is decided at the first step within the distance); the final distance is then the one at which the
   /// episode stopped. The reference runs all max_steps steps (false).
-  bool stop_on_success = false;
+  bool stop_on_success;
 
+  static const Params<EvalConfig>& params();
   static EvalConfig fromConfig(const ConfigNode& node);
+  /// Every knob; `seed` stays an unsigned JSON integer (reports store this).
   nlohmann::json toJson() const;
   envs::TwoRoomsTaskConfig tasks() const;
   EvalProtocol protocol() const;
