@@ -169,6 +169,17 @@ std::map<std::string, fs::path> findReusableEvals(const std::vector<std::string>
         }
   return evals;
 }
+/// The request that describes or generates a training config's dataset from its `data.generate` file (`root`).
+envs::GenerateRequest generatedDatasetRequest(const train::TrainConfig& train, const ConfigNode& root)
+{
+  envs::GenerateRequest request;
+  request.config = &root;
+  request.config_file = train.generate;
+  request.base_dir = fs::path(train.generate).parent_path().string();
+  request.transitions = train.generate_transitions;
+  return request;
+}
+
 /// A base config file named by `node` (relative to the experiment's folder); `key` names it in errors.
 std::string baseFile(const YAML::Node& node, const std::string& path, const std::string& key, const fs::path& dir)
 {
@@ -396,12 +407,7 @@ nlohmann::json generatedDatasetConfig(const train::TrainConfig& train)
   if (!entry.dataset_config)
     throw std::invalid_argument(fmt::format("generatedDatasetConfig: env `{}` has no dataset generator", train.env));
   const ConfigNode root = ConfigNode::loadFile(train.generate);
-  envs::GenerateRequest request;
-  request.config = &root;
-  request.config_file = train.generate;
-  request.base_dir = fs::path(train.generate).parent_path().string();
-  request.transitions = train.generate_transitions;
-  return entry.dataset_config(request);
+  return entry.dataset_config(generatedDatasetRequest(train, root));
 }
 
 namespace
@@ -622,12 +628,8 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
     if (!generated || fs::exists(dataset))
       return;
     const ConfigNode root = ConfigNode::loadFile(first.train.generate);
-    envs::GenerateRequest request;
-    request.config = &root;
-    request.config_file = first.train.generate;
-    request.base_dir = fs::path(first.train.generate).parent_path().string();
+    envs::GenerateRequest request = generatedDatasetRequest(first.train, root);
     request.output = dataset;
-    request.transitions = first.train.generate_transitions;
     request.log = [&](const std::string& line) { st.log(fmt::format("{}: generating {}", point_name, line)); };
     env_entry.generate(request);
   };
@@ -637,7 +639,7 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
   {
     SweepRun run;
     run.name = fmt::format("{} seed {}", point_name, seed);
-    run.r = resolveRun(cfg, m, i, seed);
+    run.r = seed == cfg.seeds.front() ? first : resolveRun(cfg, m, i, seed);  // each resolve reads the files
     run.r.train.dataset = dataset;
     if (st.o.max_steps_override > 0)
       run.r.train.optim.max_steps = st.o.max_steps_override;
