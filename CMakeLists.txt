@@ -89,7 +89,7 @@ add_library(pldm_learning
   src/plan/mppi_planner.cpp
   src/plan/mpc_agent.cpp
   src/plan/mpc_env.cpp
-  src/plan/mpc_controller.cpp
+  src/control/mpc_controller.cpp
   src/train/checkpoint.cpp
   src/train/trainer.cpp
   src/train/probe.cpp

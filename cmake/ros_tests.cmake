@@ -41,6 +41,13 @@ pldm_rostest(trainer LIBS pldm_learning DEPENDS world_model_trainer)
 pldm_rostest(bag_train LIBS pldm_builtins DEPENDS two_rooms_sim pldm_random_teleop)
 pldm_rostest(maze_controller NEEDS_MAZE_MODEL DEPENDS point_maze_sim pldm_controller)
 
+# The toy plane of docs/architecture.md as a simulator node over the generic SimNodeBase (test only, not installed).
+add_executable(plane_sim test/ros/plane_sim_node.cpp src/ros/sim_node_base.cpp)
+target_link_libraries(plane_sim PRIVATE pldm_ros_adapters)
+add_dependencies(plane_sim ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+set_target_properties(plane_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PLDM_ROS_BIN})
+pldm_rostest(plane_sim DEPENDS plane_sim)
+
 # Every launch file parses and names existing packages, nodes and files (roslaunch-check).
 find_package(roslaunch REQUIRED)
 roslaunch_add_file_check(launch)

@@ -29,16 +29,12 @@ const Params<LoaderConfig>& LoaderConfig::params()
 
 LoaderConfig LoaderConfig::fromConfig(const ConfigNode& node)
 {
-  LoaderConfig c;
-  params().read(node, c);
-  return c;
+  return params().make(node);
 }
 
 nlohmann::json LoaderConfig::toJson() const
 {
-  nlohmann::json j = params().toJson(*this);
-  j["seed"] = seed;  // the table writes integers as int64; the stored JSON has always held the seed unsigned
-  return j;
+  return params().toJson(*this);  // the seed stays unsigned (an unsigned member)
 }
 
 int64_t batchesPerEpoch(const LoaderConfig& cfg, int64_t windows)

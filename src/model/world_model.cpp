@@ -187,22 +187,31 @@ torch::Tensor WorldModelImpl::predict(int k, const torch::Tensor& z, const torch
   return predictors_.at(static_cast<size_t>(k))->forward(z, a);
 }
 
-torch::Tensor WorldModelImpl::rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions)
+torch::Tensor rolloutInChunks(const torch::Tensor& z0, const torch::Tensor& actions, int64_t chunk,
+                              const PredictFn& predict, const std::string& context)
 {
-  const int64_t c = config_.action_chunk, T = actions.size(0);
-  if (T % c != 0)
-    throw std::invalid_argument(fmt::format("WorldModel::rollout: {} actions is not a multiple of model.action_chunk = "
-                                            "{} (with chunks, loader.window - 1 and plan horizons must be)", T, c));
+  const int64_t T = actions.size(0);
+  if (T % chunk != 0)
+    throw std::invalid_argument(fmt::format("rollout: {} actions is not a multiple of the action chunk {}{}", T, chunk,
+                                            context));
   std::vector<torch::Tensor> out;
-  out.reserve(static_cast<size_t>(T / c) + 1);
+  out.reserve(static_cast<size_t>(T / chunk) + 1);
   out.push_back(z0);
-  for (int64_t t = 0; t < T; t += c)
+  for (int64_t t = 0; t < T; t += chunk)
   {
     // [c, N, A] -> [N, c * A], oldest action first (as MppiPlanner lays out a chunk).
-    const auto a = c == 1 ? actions[t] : actions.narrow(0, t, c).transpose(0, 1).reshape({actions.size(1), -1});
-    out.push_back(predict(k, out.back(), a));
+    const auto a =
+        chunk == 1 ? actions[t] : actions.narrow(0, t, chunk).transpose(0, 1).reshape({actions.size(1), -1});
+    out.push_back(predict(out.back(), a));
   }
   return torch::stack(out, 0);
+}
+
+torch::Tensor WorldModelImpl::rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions)
+{
+  return rolloutInChunks(
+      z0, actions, config_.action_chunk, [&](const torch::Tensor& z, const torch::Tensor& a) { return predict(k, z, a); },
+      " (model.action_chunk; with chunks, loader.window - 1 and plan horizons must be multiples of it)");
 }
 
 torch::Tensor WorldModelImpl::rolloutAll(const torch::Tensor& z0, const torch::Tensor& actions)

@@ -360,20 +360,9 @@ void MppiPlanner::updateNominal(torch::Tensor cost, const torch::Tensor& eps, co
 
 torch::Tensor MppiPlanner::rollout(int k, const torch::Tensor& z0, const torch::Tensor& actions)
 {
-  const int64_t c = dyn_->actionChunk(), T = actions.size(0);
-  if (T % c != 0)
-    throw std::invalid_argument(fmt::format("MppiPlanner::rollout: {} actions is not a multiple of the action chunk "
-                                            "{}", T, c));
-  std::vector<torch::Tensor> out;
-  out.reserve(static_cast<size_t>(T / c) + 1);
-  out.push_back(z0);
-  for (int64_t t = 0; t < T; t += c)
-  {
-    // [c, N, A] -> [N, c * A], oldest action first (as rolloutCost lays out a chunk).
-    const auto a = c == 1 ? actions[t] : actions.narrow(0, t, c).transpose(0, 1).reshape({actions.size(1), -1});
-    out.push_back(dyn_->predict(k, out.back(), a));
-  }
-  return torch::stack(out, 0);
+  return model::rolloutInChunks(
+      z0, actions, dyn_->actionChunk(),
+      [&](const torch::Tensor& z, const torch::Tensor& a) { return dyn_->predict(k, z, a); }, " (the planner's)");
 }
 
 Plan MppiPlanner::nominalPlan(const torch::Tensor& z0, const Dims& d)

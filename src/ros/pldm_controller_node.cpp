@@ -1,5 +1,5 @@
 // pldm_controller: latent-MPPI model-predictive control as a ROS node. A thin adapter over
-// pldm::plan::MpcController (model, planner, goal, thread-safe checkpoint swap; include/pldm/plan/mpc_controller.h).
+// pldm::control::MpcController (model, planner, goal, thread-safe checkpoint swap; include/pldm/control/mpc_controller.h).
 //
 // Runs Two-Rooms and Diverse PointMaze checkpoints alike: what differs (observation encoding, units, the command)
 // comes from the checkpoint's pldm::plan::MpcEnv, so this node has no environment branches.
@@ -10,7 +10,7 @@
 // actuator controls in [-1, 1]) for the maze; ~status (pldm/ControllerStatus, every tick), ~planned_path
 // (nav_msgs/Path, the nominal plan through the probe) and ~rollouts (visualization_msgs/MarkerArray, sampled
 // rollouts through the probe; only with ~visualize). Services: ~set_goal, ~set_avoid_target, ~clear_goal,
-// ~load_checkpoint. The controller's knobs are ROS parameters named as the rows of pldm::plan::MpcSettings::params();
+// ~load_checkpoint. The controller's knobs are ROS parameters named as the rows of pldm::control::MpcSettings::params();
 // its live rows are also the dynamic_reconfigure fields (cfg/Controller.cfg), mapped by name.
 //
 // Threads: the control timer has its own callback queue and thread, so a slow service (a checkpoint load, a
@@ -19,7 +19,7 @@
 #include "conversions.h"
 
 #include "pldm/builtins.h"
-#include "pldm/plan/mpc_controller.h"
+#include "pldm/control/mpc_controller.h"
 #include "pldm/runtime/torch_runtime.h"
 
 #include <dynamic_reconfigure/config_tools.h>
@@ -56,7 +56,7 @@ namespace
 {
 using pldm::ParamKind;
 using pldm::ParamValue;
-using pldm::plan::MpcSettings;
+using pldm::control::MpcSettings;
 using Reconfig = pldm::ControllerConfig;
 
 /// ROS parameter `name` of the kind of `def` (absent: `def`).
@@ -168,7 +168,7 @@ public:
     for (double v : {rate_, observation_timeout_})
       if (!std::isfinite(v) || v <= 0.0)
         throw std::invalid_argument("rate and observation_timeout must be positive");
-    ctrl_ = std::make_unique<pldm::plan::MpcController>(s);  // throws with the reason on bad settings
+    ctrl_ = std::make_unique<pldm::control::MpcController>(s);  // throws with the reason on bad settings
 
     std::string checkpoint;
     pnh.param<std::string>("checkpoint", checkpoint, "");
@@ -254,7 +254,7 @@ private:
   {
     const auto before = ctrl_->settings();
     auto s = before;
-    pldm::plan::MpcResult r;
+    pldm::control::MpcResult r;
     try
     {
       fromReconfig(c, s);
@@ -281,9 +281,9 @@ private:
       std::lock_guard<std::mutex> lock(obs_mutex_);
       img = last_obs_;
     }
-    pldm::plan::MpcOutput out;
+    pldm::control::MpcOutput out;
     const auto env = ctrl_->env();
-    if (ctrl_->mode() == pldm::plan::MpcMode::kIdle || !env)
+    if (ctrl_->mode() == pldm::control::MpcMode::kIdle || !env)
       out = ctrl_->tick(nullptr, 0);  // idle: fills the status only
     else if (!img)
       out.error = "no observation received yet";
@@ -300,7 +300,7 @@ private:
       else
         out = ctrl_->tick(obs.data(), obs.size(), proprio);
     }
-    if (!out.error.empty() && ctrl_->mode() != pldm::plan::MpcMode::kIdle)
+    if (!out.error.empty() && ctrl_->mode() != pldm::control::MpcMode::kIdle)
       ROS_WARN_THROTTLE(2.0, "pldm_controller: %s", out.error.c_str());
 
     if (out.active)
@@ -401,16 +401,16 @@ private:
     marker_pub_.publish(arr);
   }
 
-  void publishStatus(const pldm::plan::MpcOutput& out, const ros::Time& now)
+  void publishStatus(const pldm::control::MpcOutput& out, const ros::Time& now)
   {
     pldm::ControllerStatus st;
     st.header.stamp = now;
     st.header.frame_id = map_frame_;
     const auto mode = ctrl_->mode();
-    st.mode = mode == pldm::plan::MpcMode::kGoal    ? pldm::ControllerStatus::MODE_GOAL
-              : mode == pldm::plan::MpcMode::kAvoid ? pldm::ControllerStatus::MODE_AVOID
+    st.mode = mode == pldm::control::MpcMode::kGoal    ? pldm::ControllerStatus::MODE_GOAL
+              : mode == pldm::control::MpcMode::kAvoid ? pldm::ControllerStatus::MODE_AVOID
                                                     : pldm::ControllerStatus::MODE_IDLE;
-    st.mode_name = pldm::plan::toString(mode);
+    st.mode_name = pldm::control::toString(mode);
     st.model_loaded = ctrl_->loaded();
     st.checkpoint = ctrl_->checkpointPath();
     st.goal_reached = out.goal_reached;
@@ -543,7 +543,7 @@ private:
   }
 
   ros::NodeHandle nh_, pnh_;
-  std::unique_ptr<pldm::plan::MpcController> ctrl_;
+  std::unique_ptr<pldm::control::MpcController> ctrl_;
   double rate_ = 10.0, observation_timeout_ = 1.0;
   static constexpr int kDefaultVisualizeSamples = 16;
   bool visualize_ = false, stop_when_reached_ = false;

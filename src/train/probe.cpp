@@ -48,9 +48,7 @@ const Params<ProbeConfig>& ProbeConfig::params()
 
 ProbeConfig ProbeConfig::fromConfig(const ConfigNode& node)
 {
-  ProbeConfig c;
-  params().read(node, c);
-  return c;
+  return params().make(node);
 }
 
 ProbeReport trainProbe(model::WorldModel& m, TrainingDataSource& loader, const ProbeConfig& cfg, bool channels_last,

@@ -68,9 +68,7 @@ const Params<OptimConfig>& OptimConfig::params()
 
 OptimConfig OptimConfig::fromConfig(const ConfigNode& node)
 {
-  OptimConfig c;
-  params().read(node, c);
-  return c;
+  return params().make(node);
 }
 
 const Params<RunConfig>& RunConfig::params()
@@ -115,9 +113,7 @@ RunConfig RunConfig::fromConfig(const ConfigNode& node)
 
 nlohmann::json RunConfig::toJson() const
 {
-  nlohmann::json j = params().toJson(*this);
-  j["seed"] = seed;  // the table writes integers as int64; the stored JSON has always held the seed unsigned
-  return j;
+  return params().toJson(*this);  // the seed stays unsigned (an unsigned member)
 }
 
 TrainConfig TrainConfig::fromFile(const std::string& path)

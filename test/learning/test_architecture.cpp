@@ -1,11 +1,13 @@
 // The seams of docs/architecture.md, proved end to end: a toy environment (a point on an open plane, observed as
 // its position, no image) and a toy method (head straight for the goal) are registered from this file alone, and
-// generate -> train -> plan -> evaluate run through the generic trainer, the PLDM agent and the one evaluator.
+// generate -> train -> plan -> evaluate run through the generic trainer, the PLDM agent, the one evaluator and the
+// controller behind the ROS node.
 // Also: unknown names are named, and no code outside an environment's folder compares environment names.
 
 #include "pldm/agent/agent.h"
 #include "pldm/common/config.h"
 #include "pldm/common/rng.h"
+#include "pldm/control/mpc_controller.h"
 #include "pldm/envs/registry.h"
 #include "pldm/eval/checkpoint_eval.h"
 #include "pldm/eval/experiment.h"
@@ -345,6 +347,26 @@ probe: {enabled: false}
 const char* kPlaneEval = "planner: {num_samples: 200, max_horizon: 12, max_step: 1.0, lambda: 0.005, noise_sigma: 1.0}\n"
                          "eval: {episodes: 16, max_steps: 30, replan_every: 2}\n";
 
+/// Drives the plane's point from `pos` toward `goal` through the controller, one tick per step as the controller
+/// node does (the observation is the position; a state environment's goal is its state). Returns the distance left
+/// when it got there or after `ticks` ticks.
+double driveWithController(control::MpcController& ctrl, Eigen::Vector2d pos, const Eigen::Vector2d& goal, int ticks)
+{
+  const auto set = ctrl.setGoal({}, std::array<double, 2>{goal.x(), goal.y()},
+                                {static_cast<float>(goal.x()), static_cast<float>(goal.y())});
+  EXPECT_TRUE(set.success) << set.message;
+  for (int t = 0; t < ticks && (pos - goal).norm() >= kSuccess; ++t)
+  {
+    const auto out = ctrl.tick(nullptr, 0, {static_cast<float>(pos.x()), static_cast<float>(pos.y())});
+    EXPECT_TRUE(out.active) << out.error;
+    if (!out.active)
+      break;
+    EXPECT_EQ(out.command, out.action);  // the plane commands its displacements as they are
+    pos = inside(pos + clampStep(out.action[0], out.action[1]));
+  }
+  return (pos - goal).norm();
+}
+
 TEST(Architecture, AToyEnvironmentTrainsPlansAndEvaluatesThroughTheGenericStages)
 {
   test::TempDir dir;
@@ -366,6 +388,20 @@ TEST(Architecture, AToyEnvironmentTrainsPlansAndEvaluatesThroughTheGenericStages
   EXPECT_EQ(report.at("replan_calls").get<int>(), 30);
   EXPECT_GE(report.at("success_rate").get<double>(), 0.75) << report.at("success_rate");
   EXPECT_EQ(report.at("episode_results")[0].at("path").size(), 31u);
+
+  // The controller behind the ROS node plans through the same checkpoint, from state observations alone.
+  control::MpcSettings s;
+  s.planner = plan::MppiConfig::fromConfig(root.child("planner"));
+  s.horizon = 12;
+  s.replan_every = 2;
+  control::MpcController ctrl(s);
+  const auto loaded = ctrl.loadCheckpoint(dir.file("run/checkpoint.pt"));
+  ASSERT_TRUE(loaded.success) << loaded.message;
+  const auto no_state = ctrl.setGoal({}, std::nullopt);
+  EXPECT_NE(no_state.message.find("a plane target is a state of 2 values, and none was given"), std::string::npos)
+      << no_state.message;
+  EXPECT_LT(driveWithController(ctrl, {2.0, 2.0}, {7.0, 6.0}, 30), kSuccess);
+  EXPECT_TRUE(std::isfinite(ctrl.tick(nullptr, 0, {7.0f, 6.0f}).latent_distance));
 }
 
 train::TrainConfig lineConfig()
@@ -416,6 +452,26 @@ TEST(Architecture, AMethodOfItsOwnTrainsAndRunsThroughTheSameTrainerAndEvaluator
   });
   EXPECT_NE(stray.find("planner"), std::string::npos) << stray;
   EXPECT_NE(stray.find("is a plane checkpoint of straight_line"), std::string::npos) << stray;
+
+  // The controller behind the ROS node runs the method's agent: to goals, one observation per tick; avoidance,
+  // which needs a world model to plan with, is refused by name.
+  control::MpcController ctrl{control::MpcSettings()};
+  const auto swapped = ctrl.loadCheckpoint(ck);
+  ASSERT_TRUE(swapped.success) << swapped.message;
+  EXPECT_NE(swapped.message.find("method straight_line"), std::string::npos) << swapped.message;
+  const auto summary = nlohmann::json::parse(ctrl.summaryJson());
+  EXPECT_EQ(summary.at("method"), "straight_line");
+  EXPECT_EQ(summary.at("agent").at("method"), "straight_line");
+  const auto avoid = ctrl.setAvoid({}, std::nullopt, false, {5.0f, 5.0f});
+  EXPECT_FALSE(avoid.success);
+  EXPECT_NE(avoid.message.find("goal-conditioned policy"), std::string::npos) << avoid.message;
+  EXPECT_LT(driveWithController(ctrl, {1.0, 8.0}, {8.0, 2.0}, 12), kSuccess);  // 9.2 apart: 10 steps of at most 1
+  const auto out = ctrl.tick(nullptr, 0, {8.0f, 2.0f});
+  EXPECT_FALSE(out.replanned);
+  EXPECT_TRUE(std::isnan(out.latent_distance));  // a policy has no latent distance to report
+  const auto wrong = ctrl.tick(nullptr, 0, {8.0f});
+  EXPECT_FALSE(wrong.active);
+  EXPECT_NE(wrong.error.find("1 proprio values given; the plane model needs 2"), std::string::npos) << wrong.error;
 }
 
 TEST(Architecture, ASweepComparesMethodsOnAnyEnvironment)

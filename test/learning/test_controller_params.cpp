@@ -2,7 +2,7 @@
 // knobs, bad values that name themselves, planner_config as the base the knobs override, and cfg/Controller.cfg
 // (the dynamic_reconfigure description) listing exactly the table's live knobs with their type, default and range.
 
-#include "pldm/plan/mpc_controller.h"
+#include "pldm/control/mpc_controller.h"
 
 #include "../core/test_util.h"
 
@@ -16,8 +16,9 @@
 
 namespace pldm
 {
-namespace plan
+namespace control
 {
+using namespace ::pldm::plan;
 namespace
 {
 /// The arguments of `call(...)` split at top-level commas; string literals keep their quotes.
@@ -290,5 +291,5 @@ TEST(ControllerParams, UncertaintyWeightAddsTheTermOnlyWhenPositive)
   EXPECT_EQ(c.check(), "");
 }
 
-}  // namespace plan
+}  // namespace control
 }  // namespace pldm

@@ -3,7 +3,7 @@
 // another thread keeps ticking.
 
 #include "pldm/envs/two_rooms/env.h"
-#include "pldm/plan/mpc_controller.h"
+#include "pldm/control/mpc_controller.h"
 
 #include "pldm/plan/planner.h"
 #include "pldm/train/checkpoint.h"
@@ -19,8 +19,9 @@
 
 namespace pldm
 {
-namespace plan
+namespace control
 {
+using namespace ::pldm::plan;
 namespace
 {
 /// An untrained small model saved as a checkpoint (what is tested here is the plumbing, not planning quality).
@@ -267,5 +268,5 @@ TEST(MppiPlanner, RecordsSampledActionSequencesOnRequest)
   EXPECT_LE(plan.sample_actions_normalized.norm(2, -1).max().item<double>(), pc.max_step + 1e-5);
 }
 
-}  // namespace plan
+}  // namespace control
 }  // namespace pldm

@@ -5,7 +5,7 @@
 #include "pldm/envs/point_maze/sim.h"
 #include "pldm/envs/two_rooms/env.h"
 #include "pldm/envs/point_maze/entry.h"
-#include "pldm/plan/mpc_controller.h"
+#include "pldm/control/mpc_controller.h"
 #include "pldm/train/checkpoint.h"
 #include "../learning/model_test_util.h"
 #include "test_util.h"
@@ -43,9 +43,9 @@ std::string saveTwoRoomsModel(const std::string& path)
   return path;
 }
 
-plan::MpcSettings mazeSettings()
+control::MpcSettings mazeSettings()
 {
-  plan::MpcSettings s;
+  control::MpcSettings s;
   s.planner.num_samples = 32;
   s.horizon = 8;
   s.replan_every = 4;
@@ -78,7 +78,7 @@ TEST(MazeMpcEnv, UnitsFrameAndCommands)
 TEST(MazeMpcController, TicksWithTheVelocityAndReplansEveryFourSteps)
 {
   test::TempDir dir;
-  plan::MpcController c(mazeSettings());
+  control::MpcController c(mazeSettings());
   std::string summary;
   const auto r = c.loadCheckpoint(saveMazeModel(dir.file("maze.pt")), &summary);
   ASSERT_TRUE(r.success) << r.message;
@@ -126,7 +126,7 @@ TEST(MazeMpcController, TicksWithTheVelocityAndReplansEveryFourSteps)
 TEST(MazeMpcController, SwapsBetweenTwoRoomsAndMazeCheckpoints)
 {
   test::TempDir dir;
-  plan::MpcController c(mazeSettings());
+  control::MpcController c(mazeSettings());
   ASSERT_TRUE(c.loadCheckpoint(saveTwoRoomsModel(dir.file("tr.pt"))).success);
   EXPECT_EQ(c.env()->name(), "two_rooms");
   EXPECT_EQ(c.env()->commandKind(), plan::CommandKind::kVelocity);
@@ -136,7 +136,7 @@ TEST(MazeMpcController, SwapsBetweenTwoRoomsAndMazeCheckpoints)
 
   ASSERT_TRUE(c.loadCheckpoint(saveMazeModel(dir.file("maze.pt"))).success);
   EXPECT_EQ(c.env()->name(), "point_maze");
-  EXPECT_EQ(c.mode(), plan::MpcMode::kIdle) << "a Two-Rooms goal cannot carry over to the maze";
+  EXPECT_EQ(c.mode(), control::MpcMode::kIdle) << "a Two-Rooms goal cannot carry over to the maze";
   // A Two-Rooms tick on the maze model is refused; the maze's is taken.
   EXPECT_FALSE(c.setGoal(tr_goal, std::nullopt).success);
 }
@@ -144,7 +144,7 @@ TEST(MazeMpcController, SwapsBetweenTwoRoomsAndMazeCheckpoints)
 TEST(MazeMpcController, BadMazeCheckpointsKeepThePreviousModel)
 {
   test::TempDir dir;
-  plan::MpcController c(mazeSettings());
+  control::MpcController c(mazeSettings());
   ASSERT_TRUE(c.loadCheckpoint(saveMazeModel(dir.file("maze.pt"))).success);
   // A maze checkpoint without its physics section.
   const model::ModelConfig mc = test::tinyMazeModelConfig();

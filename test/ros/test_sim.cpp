@@ -1,5 +1,6 @@
 // rostest of two_rooms_sim: what it publishes, the watchdog, non-finite and over-large commands, services.
 
+#include "sim_test_fixture.h"
 #include "test_util.h"
 
 #include <geometry_msgs/Twist.h>
@@ -29,73 +30,10 @@ namespace
 {
 constexpr double kMpp = 0.1, kRate = 10.0, kMaxStepPx = 2.5;
 
-class SimTest : public ::testing::Test
+class SimTest : public pldm_ros_test::SimNodeTest
 {
 protected:
-  void SetUp() override
-  {
-    odom_sub_ = nh_.subscribe("odom", 100, &SimTest::onOdom, this);
-    applied_sub_ = nh_.subscribe("applied_cmd", 100, &SimTest::onApplied, this);
-    cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
-    ASSERT_TRUE(ros::service::waitForService("/two_rooms_sim/teleport", ros::Duration(20)));
-    ASSERT_TRUE(waitFor([&] { return cmd_pub_.getNumSubscribers() > 0 && count() > 0; }, 10.0));
-  }
-
-  void TearDown() override
-  {
-    // Unsubscribe before the members the callbacks write to are destroyed (the spinner thread keeps running).
-    odom_sub_.shutdown();
-    applied_sub_.shutdown();
-  }
-
-  void onOdom(const nav_msgs::Odometry& o)
-  {
-    std::lock_guard<std::mutex> lock(m_);
-    odom_.push_back(o);
-  }
-  void onApplied(const geometry_msgs::TwistStamped& t)
-  {
-    std::lock_guard<std::mutex> lock(m_);
-    applied_.push_back(t);
-  }
-  size_t count()
-  {
-    std::lock_guard<std::mutex> lock(m_);
-    return odom_.size();
-  }
-  nav_msgs::Odometry last()
-  {
-    std::lock_guard<std::mutex> lock(m_);
-    return odom_.back();
-  }
-  void teleport(double x, double y)
-  {
-    pldm::Teleport srv;
-    srv.request.pose = pose(x, y);
-    ASSERT_TRUE(ros::service::call("/two_rooms_sim/teleport", srv));
-    ASSERT_TRUE(srv.response.success) << srv.response.message;
-    ASSERT_TRUE(waitFor([&] { return std::abs(last().pose.pose.position.x - x) < 1e-6; }, 2.0));
-  }
-  /// Publishes `cmd` at 20 Hz for `seconds`.
-  void drive(double vx, double vy, double seconds)
-  {
-    geometry_msgs::Twist cmd;
-    cmd.linear.x = vx;
-    cmd.linear.y = vy;
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-    while (ros::WallTime::now() < end)
-    {
-      cmd_pub_.publish(cmd);
-      ros::WallDuration(0.05).sleep();
-    }
-  }
-
-  ros::NodeHandle nh_;
-  ros::Subscriber odom_sub_, applied_sub_;
-  ros::Publisher cmd_pub_;
-  std::mutex m_;
-  std::vector<nav_msgs::Odometry> odom_;
-  std::vector<geometry_msgs::TwistStamped> applied_;
+  SimTest() : SimNodeTest("/two_rooms_sim") {}
 };
 
 TEST_F(SimTest, PublishesObservationOdometryAndTf)

@@ -47,6 +47,7 @@ struct Param
   int64_t ilo = std::numeric_limits<int64_t>::min(), ihi = std::numeric_limits<int64_t>::max();
   std::vector<std::string> choices;
   bool live = false;  ///< a running controller applies a change without rebuilding anything
+  bool is_unsigned = false;  ///< an unsigned member (a seed): JSON holds it unsigned
   std::function<ParamValue(const S&)> get;
   std::function<void(S&, const ParamValue&)> set;
 
@@ -88,6 +89,7 @@ public:
     Param<S> p = base(name, doc, ParamKind::kInt, ParamValue(def));
     p.ilo = lo;
     p.ihi = hi;
+    p.is_unsigned = std::is_unsigned_v<T>;
     p.lo = static_cast<double>(lo);
     p.hi = static_cast<double>(hi);
     p.get = [member](const S& s) { return ParamValue(static_cast<int64_t>(s.*member)); };
@@ -196,12 +198,52 @@ public:
       }
     }
   }
+  /// Reads every declared knob present in the JSON object `j` into `s` (absent ones keep their value), each
+  /// validated against its row; a bad value throws ConfigError naming `source` and the key. Unknown keys are left
+  /// to the caller (metadata may hold more).
+  void readJson(const nlohmann::json& j, S& s, const std::string& source) const
+  {
+    for (const auto& p : params_)
+    {
+      if (!j.contains(p.name))
+        continue;
+      const auto& x = j.at(p.name);
+      ParamValue v;
+      if (p.kind == ParamKind::kInt && x.is_number_integer())
+        v = x.template get<int64_t>();
+      else if (p.kind == ParamKind::kDouble && x.is_number())
+        v = x.template get<double>();
+      else if (p.kind == ParamKind::kBool && x.is_boolean())
+        v = x.template get<bool>();
+      else if (p.kind == ParamKind::kString && x.is_string())
+        v = x.template get<std::string>();
+      else
+        throw ConfigError(fmt::format("{}: {} = {} has the wrong type", source, p.name, x.dump()));
+      if (auto why = p.why(v); !why.empty())
+        throw ConfigError(fmt::format("{}: {}", source, why));
+      p.set(s, v);
+    }
+  }
+  /// A struct of the defaults, with the knobs `node` sets read as read() does.
+  S make(const ConfigNode& node) const
+  {
+    S s;
+    defaults(s);
+    read(node, s);
+    return s;
+  }
   /// Every knob of `s`, by name.
   nlohmann::json toJson(const S& s) const
   {
     nlohmann::json j = nlohmann::json::object();
     for (const auto& p : params_)
-      std::visit([&](const auto& v) { j[p.name] = v; }, p.get(s));
+    {
+      const ParamValue v = p.get(s);
+      if (p.is_unsigned)
+        j[p.name] = static_cast<uint64_t>(std::get<int64_t>(v));
+      else
+        std::visit([&](const auto& x) { j[p.name] = x; }, v);
+    }
     return j;
   }
   /// Empty if every knob of `s` is in its range, else the first that is not, by name.

@@ -48,6 +48,10 @@ struct MethodEntry
   std::string name;     ///< as checkpoints record it (`method`)
   std::string summary;  ///< one line for listings and errors
   std::function<std::unique_ptr<agent::Agent>(const AgentRequest& request)> make_agent;
+  /// Whether its checkpoints are world models (train::loadModel reads them). The controller then plans through the
+  /// model itself (avoidance, latent distances, probe paths, live planner knobs); for any other method it runs
+  /// make_agent's agent, one observation per tick.
+  bool world_model = false;
   /// The method's own sections of an eval config, resolved and validated without a checkpoint (PLDM: `planner`),
   /// as {section: settings}; a sweep validates and keys its runs with them before anything is trained. Null: none.
   std::function<nlohmann::json(const ConfigNode& root)> resolve_eval;

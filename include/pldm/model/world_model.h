@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -126,6 +127,15 @@ WorldModel makeWorldModel(const ModelConfig& config);
 
 /// Number of elements of a parameter list.
 int64_t countParameters(const std::vector<torch::Tensor>& params);
+
+/// One step of a rollout: the next states from states [N, ...] and one chunk of actions [N, chunk * A].
+using PredictFn = std::function<torch::Tensor(const torch::Tensor& z, const torch::Tensor& a)>;
+
+/// The open-loop rollout every dynamics model runs: `predict` once per chunk of `chunk` actions of `actions`
+/// [T, N, A] (T a multiple of chunk, else std::invalid_argument with `context` appended), from `z0` [N, ...].
+/// Returns [T / chunk + 1, N, ...], z0 first.
+torch::Tensor rolloutInChunks(const torch::Tensor& z0, const torch::Tensor& actions, int64_t chunk,
+                              const PredictFn& predict, const std::string& context);
 
 }  // namespace model
 }  // namespace pldm

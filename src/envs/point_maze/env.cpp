@@ -16,39 +16,36 @@ namespace pldm
 namespace env
 {
 // ------------------------------------------------------------------------------------------------------------
-PointMazePhysics PointMazePhysics::fromConfig(const ConfigNode& n)
+const Params<PointMazePhysics>& PointMazePhysics::params()
 {
-  PointMazePhysics p;
-  p.timestep = n.getDouble("timestep", p.timestep, 1e-5, 1.0);
-  p.damping = n.getDouble("damping", p.damping, 0.0, 1e4);
-  p.gear = n.getDouble("gear", p.gear, 1e-6, 1e6);
-  p.agent_radius = n.getDouble("agent_radius", p.agent_radius, 0.01, 0.49);
-  p.max_velocity = n.getDouble("max_velocity", p.max_velocity, 1e-6, 1e4);
-  p.action_repeat = static_cast<int>(n.getInt("action_repeat", p.action_repeat, 1, 1000));
-  p.success_distance = n.getDouble("success_distance", p.success_distance, 1e-6, 10.0);
-  p.max_steps = static_cast<int>(n.getInt("max_steps", p.max_steps, 1, 1000000));
-  return p;
+  using P = PointMazePhysics;
+  static const auto table =
+      Params<P>()
+          .add("timestep", &P::timestep, 0.01, 1e-5, 1.0,
+               "s per physics step (Euler integrator, gravity 0, 20 solver iterations)")
+          .add("damping", &P::damping, 1.0, 0.0, 1e4, "slide-joint damping")
+          .add("gear", &P::gear, 100.0, 1e-6, 1e6, "motor gear")
+          .add("agent_radius", &P::agent_radius, 0.1, 0.01, 0.49, "collision sphere (condim 1: frictionless contacts)")
+          .add("max_velocity", &P::max_velocity, 5.0, 1e-6, 1e4, "|qvel_k| is clipped to this before every physics step")
+          .add("action_repeat", &P::action_repeat, 4, 1, 1000,
+               "physics steps per agent step (the reference's ActionRepeatWrapper)")
+          .add("success_distance", &P::success_distance, 0.5, 1e-6, 10.0,
+               "goal reached when ||qpos - goal|| < this after an agent step")
+          .add("max_steps", &P::max_steps, 200, 1, 1000000, "agent steps per evaluation episode");
+  return table;
 }
 
-nlohmann::json PointMazePhysics::toJson() const
+PointMazePhysics PointMazePhysics::fromConfig(const ConfigNode& n)
 {
-  return {{"timestep", timestep},         {"damping", damping},
-          {"gear", gear},                 {"agent_radius", agent_radius},
-          {"max_velocity", max_velocity}, {"action_repeat", action_repeat},
-          {"success_distance", success_distance}, {"max_steps", max_steps}};
+  return params().make(n);
 }
+
+nlohmann::json PointMazePhysics::toJson() const { return params().toJson(*this); }
 
 PointMazePhysics PointMazePhysics::fromJson(const nlohmann::json& j)
 {
   PointMazePhysics p;
-  p.timestep = j.value("timestep", p.timestep);
-  p.damping = j.value("damping", p.damping);
-  p.gear = j.value("gear", p.gear);
-  p.agent_radius = j.value("agent_radius", p.agent_radius);
-  p.max_velocity = j.value("max_velocity", p.max_velocity);
-  p.action_repeat = j.value("action_repeat", p.action_repeat);
-  p.success_distance = j.value("success_distance", p.success_distance);
-  p.max_steps = j.value("max_steps", p.max_steps);
+  params().readJson(j, p, "maze physics (json)");
   return p;
 }
 

@@ -42,41 +42,40 @@ void MazeCameraConfig::validate(const std::string& source) const
     bad(fmt::format("sprite_phases = {} must be in [1, 16]", sprite_phases));
 }
 
+const Params<MazeCameraConfig>& MazeCameraConfig::params()
+{
+  using C = MazeCameraConfig;
+  static const auto table =
+      Params<C>()
+          .add("full_size", &C::full_size, 500, 8, 4096, "the reference's offscreen frame size, px")
+          .add("crop", &C::crop, 346, 8, 4096,
+               "centre crop, px; of the same parity as full_size (an integral offset)")
+          .add("out", &C::out, 64, 4, 1024, "observation side, px")
+          .add("fovy_deg", &C::fovy_deg, 45.0, 1.0, 170.0, "vertical field of view of the full frame (MuJoCo's default)")
+          .add("lookat_x", &C::lookat_x, 3.5, -100.0, 100.0, "world x at the image centre (the 6 x 6 grid's centre)")
+          .add("lookat_y", &C::lookat_y, 3.5, -100.0, 100.0, "world y at the image centre")
+          .add("distance", &C::distance, 0.0, 0.0, 999.0,
+               "camera distance; 0 = the compiled model's stat.extent (what mujoco_py uses)")
+          .add("offsamples", &C::offsamples, 4, 0, 16,
+               "MSAA samples of MuJoCo's offscreen buffer (MuJoCo's and mujoco_py's default 4)")
+          .add("sprite_phases", &C::sprite_phases, 4, 1, 16,
+               "fast renderer: sub-pixel phases per axis of the pre-rendered agent sprite");
+  return table;
+}
+
 MazeCameraConfig MazeCameraConfig::fromConfig(const ConfigNode& n)
 {
-  MazeCameraConfig c;
-  c.full_size = static_cast<int>(n.getInt("full_size", c.full_size, 8, 4096));
-  c.crop = static_cast<int>(n.getInt("crop", c.crop, 8, 4096));
-  c.out = static_cast<int>(n.getInt("out", c.out, 4, 1024));
-  c.fovy_deg = n.getDouble("fovy_deg", c.fovy_deg, 1.0, 170.0);
-  c.lookat_x = n.getDouble("lookat_x", c.lookat_x, -100.0, 100.0);
-  c.lookat_y = n.getDouble("lookat_y", c.lookat_y, -100.0, 100.0);
-  c.distance = n.getDouble("distance", c.distance, 0.0, 999.0);
-  c.offsamples = static_cast<int>(n.getInt("offsamples", c.offsamples, 0, 16));
-  c.sprite_phases = static_cast<int>(n.getInt("sprite_phases", c.sprite_phases, 1, 16));
+  MazeCameraConfig c = params().make(n);
   c.validate(n.source() + ": render");
   return c;
 }
 
-nlohmann::json MazeCameraConfig::toJson() const
-{
-  return {{"full_size", full_size}, {"crop", crop},         {"out", out},
-          {"fovy_deg", fovy_deg},   {"lookat_x", lookat_x}, {"lookat_y", lookat_y},
-          {"distance", distance},   {"offsamples", offsamples}, {"sprite_phases", sprite_phases}};
-}
+nlohmann::json MazeCameraConfig::toJson() const { return params().toJson(*this); }
 
 MazeCameraConfig MazeCameraConfig::fromJson(const nlohmann::json& j)
 {
   MazeCameraConfig c;
-  c.full_size = j.value("full_size", c.full_size);
-  c.crop = j.value("crop", c.crop);
-  c.out = j.value("out", c.out);
-  c.fovy_deg = j.value("fovy_deg", c.fovy_deg);
-  c.lookat_x = j.value("lookat_x", c.lookat_x);
-  c.lookat_y = j.value("lookat_y", c.lookat_y);
-  c.distance = j.value("distance", c.distance);
-  c.offsamples = j.value("offsamples", c.offsamples);
-  c.sprite_phases = j.value("sprite_phases", c.sprite_phases);
+  params().readJson(j, c, "maze camera (json)");
   c.validate("maze camera (json)");
   return c;
 }

@@ -74,36 +74,36 @@ bool segmentsIntersect(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec
 }
 }  // namespace
 
+const Params<TwoRoomsGeometry>& TwoRoomsGeometry::params()
+{
+  using G = TwoRoomsGeometry;
+  static const auto table =
+      Params<G>()
+          .add("img_size", &G::img_size, 65, 16, 1024, "image side, px (the paper says 64; the reference uses 65)")
+          .add("border_wall_loc", &G::border_wall_loc, 5, 1, 512,
+               "border lines sit at border_wall_loc - 1 and img_size - border_wall_loc")
+          .add("wall_x", &G::wall_x, 32, 1, 1023, "centre column of the middle wall")
+          .add("wall_width", &G::wall_width, 3, 1, 64, "wall thickness, px: faces at wall_x -/+ wall_width / 2")
+          .add("door_y", &G::door_y, 10, 1, 1023, "door centre row")
+          .add("door_space", &G::door_space, 4, 1, 512,
+               "door half-height: the opening is [door_y - door_space, door_y + door_space]")
+          .add("dot_std", &G::dot_std, 1.3, 0.1, 20.0, "sigma of the rendered Gaussian agent dot, px");
+  return table;
+}
+
 TwoRoomsGeometry TwoRoomsGeometry::fromConfig(const ConfigNode& node)
 {
-  TwoRoomsGeometry g;
-  g.img_size = static_cast<int>(node.getInt("img_size", g.img_size, 16, 1024));
-  g.border_wall_loc = static_cast<int>(node.getInt("border_wall_loc", g.border_wall_loc, 1, 512));
-  g.wall_x = static_cast<int>(node.getInt("wall_x", g.wall_x, 1, 1023));
-  g.wall_width = static_cast<int>(node.getInt("wall_width", g.wall_width, 1, 64));
-  g.door_y = static_cast<int>(node.getInt("door_y", g.door_y, 1, 1023));
-  g.door_space = static_cast<int>(node.getInt("door_space", g.door_space, 1, 512));
-  g.dot_std = node.getDouble("dot_std", g.dot_std, 0.1, 20.0);
+  TwoRoomsGeometry g = params().make(node);
   g.validate(node.source());
   return g;
 }
 
-nlohmann::json TwoRoomsGeometry::toJson() const
-{
-  return {{"img_size", img_size}, {"border_wall_loc", border_wall_loc}, {"wall_x", wall_x}, {"wall_width", wall_width},
-          {"door_y", door_y},     {"door_space", door_space},           {"dot_std", dot_std}};
-}
+nlohmann::json TwoRoomsGeometry::toJson() const { return params().toJson(*this); }
 
 TwoRoomsGeometry TwoRoomsGeometry::fromJson(const nlohmann::json& j)
 {
   TwoRoomsGeometry g;
-  g.img_size = j.value("img_size", g.img_size);
-  g.border_wall_loc = j.value("border_wall_loc", g.border_wall_loc);
-  g.wall_x = j.value("wall_x", g.wall_x);
-  g.wall_width = j.value("wall_width", g.wall_width);
-  g.door_y = j.value("door_y", g.door_y);
-  g.door_space = j.value("door_space", g.door_space);
-  g.dot_std = j.value("dot_std", g.dot_std);
+  params().readJson(j, g, "geometry in dataset metadata");
   g.validate("geometry in dataset metadata");
   return g;
 }

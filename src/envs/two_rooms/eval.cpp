@@ -41,16 +41,12 @@ const Params<EvalConfig>& EvalConfig::params()
 
 EvalConfig EvalConfig::fromConfig(const ConfigNode& n)
 {
-  EvalConfig c;
-  params().read(n, c);
-  return c;
+  return params().make(n);
 }
 
 nlohmann::json EvalConfig::toJson() const
 {
-  nlohmann::json j = params().toJson(*this);
-  j["seed"] = seed;  // the table writes integers as int64; the stored JSON has always held the seed unsigned
-  return j;
+  return params().toJson(*this);  // the seed stays unsigned (an unsigned member)
 }
 
 envs::TwoRoomsTaskConfig EvalConfig::tasks() const

@@ -17,78 +17,6 @@ namespace methods
 {
 namespace
 {
-/// Observations through the environment's conventions (io) into the world model's encoder.
-class WorldModelEncoder : public plan::StateEncoder
-{
-public:
-  WorldModelEncoder(model::WorldModel model, std::shared_ptr<const plan::MpcEnv> io,
-                    std::shared_ptr<const train::LocationProbe> probe)
-    : model_(std::move(model)), io_(std::move(io)), probe_(std::move(probe))
-  {
-    if (!model_ || !io_)
-      throw std::invalid_argument("PldmAgent: null model or environment");
-    model_->eval();
-  }
-
-  torch::Tensor encode(const agent::ObservationBatch& obs) override
-  {
-    torch::NoGradGuard ng;
-    if (io_->stateObservation())  // the state vector is the model's observation
-      return model_->encode(stateInput(obs));
-    return model_->encode(imageInput(obs), proprioInput(obs));
-  }
-
-  std::vector<std::vector<std::array<float, 2>>> positions(const torch::Tensor& latents) const override
-  {
-    std::vector<std::vector<std::array<float, 2>>> out;
-    if (!probe_)
-      return out;
-    const int64_t n = latents.size(0), H = latents.size(1);
-    const auto px = probe_->predict(latents.reshape({n * H, -1})).view({n, H, 2});
-    const auto acc = px.accessor<float, 3>();
-    out.resize(static_cast<size_t>(n));
-    for (int64_t i = 0; i < n; ++i)
-      for (int64_t h = 0; h < H; ++h)
-        out[static_cast<size_t>(i)].push_back({acc[i][h][0], acc[i][h][1]});
-    return out;
-  }
-
-private:
-  torch::Tensor stateInput(const agent::ObservationBatch& obs) const
-  {
-    if (obs.proprio_dim != io_->proprioDim())
-      throw std::invalid_argument(fmt::format("PldmAgent: {}-d states, {} has {}", obs.proprio_dim, io_->name(),
-                                              io_->proprioDim()));
-    return torch::from_blob(const_cast<float*>(obs.proprio.data()), {obs.n, obs.proprio_dim}).clone();
-  }
-  torch::Tensor imageInput(const agent::ObservationBatch& obs) const
-  {
-    const int c = io_->channels(), s = io_->imageSize();
-    if (obs.image.size() != io_->observationSize())
-      throw std::invalid_argument(fmt::format("PldmAgent: observations of {}x{}x{}, the model takes {}x{}x{}",
-                                              obs.image.channels, obs.image.height, obs.image.width, c, s, s));
-    auto x = torch::empty({obs.n, c, s, s});
-    float* dst = x.data_ptr<float>();
-    for (int i = 0; i < obs.n; ++i)
-      io_->modelInput(obs.pixelsOf(i), dst + static_cast<int64_t>(i) * io_->observationSize());
-    return io_->channelsLast() ? x.contiguous(torch::MemoryFormat::ChannelsLast) : x;
-  }
-  torch::Tensor proprioInput(const agent::ObservationBatch& obs) const
-  {
-    const int pd = static_cast<int>(model_->config().proprio_dim);
-    if (pd == 0)
-      return torch::Tensor();
-    if (obs.proprio_dim != pd)
-      throw std::invalid_argument(fmt::format("PldmAgent: the model takes {} proprio inputs, the observations have {}",
-                                              pd, obs.proprio_dim));
-    return torch::from_blob(const_cast<float*>(obs.proprio.data()), {obs.n, pd}).clone();
-  }
-
-  model::WorldModel model_;
-  std::shared_ptr<const plan::MpcEnv> io_;
-  std::shared_ptr<const train::LocationProbe> probe_;
-};
-
 plan::MpcAgentOptions mpcOptions(const model::WorldModel& model, const PldmAgentOptions& o)
 {
   plan::MpcAgentOptions m;
@@ -102,11 +30,98 @@ plan::MpcAgentOptions mpcOptions(const model::WorldModel& model, const PldmAgent
 }
 }  // namespace
 
+WorldModelEncoder::WorldModelEncoder(model::WorldModel model, std::shared_ptr<const plan::MpcEnv> io,
+                                     std::shared_ptr<const train::LocationProbe> probe)
+  : model_(std::move(model)), io_(std::move(io)), probe_(std::move(probe))
+{
+  if (!model_ || !io_)
+    throw std::invalid_argument("PldmAgent: null model or environment");
+  model_->eval();
+}
+
+torch::Tensor WorldModelEncoder::encode(const agent::ObservationBatch& obs)
+{
+  torch::NoGradGuard ng;
+  if (io_->stateObservation())  // the state vector is the model's observation
+    return model_->encode(stateInput(obs));
+  return model_->encode(imageInput(obs), proprioInput(obs));
+}
+
+std::vector<std::vector<std::array<float, 2>>> WorldModelEncoder::positions(const torch::Tensor& latents) const
+{
+  std::vector<std::vector<std::array<float, 2>>> out;
+  if (!probe_)
+    return out;
+  const int64_t n = latents.size(0), H = latents.size(1);
+  const auto px = probe_->predict(latents.reshape({n * H, -1})).view({n, H, 2});
+  const auto acc = px.accessor<float, 3>();
+  out.resize(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i)
+    for (int64_t h = 0; h < H; ++h)
+      out[static_cast<size_t>(i)].push_back({acc[i][h][0], acc[i][h][1]});
+  return out;
+}
+
+torch::Tensor WorldModelEncoder::stateInput(const agent::ObservationBatch& obs) const
+{
+  if (obs.proprio_dim != io_->proprioDim())
+    throw std::invalid_argument(fmt::format("PldmAgent: {}-d states, {} has {}", obs.proprio_dim, io_->name(),
+                                            io_->proprioDim()));
+  return torch::from_blob(const_cast<float*>(obs.proprio.data()), {obs.n, obs.proprio_dim}).clone();
+}
+
+torch::Tensor WorldModelEncoder::imageInput(const agent::ObservationBatch& obs) const
+{
+  const int c = io_->channels(), s = io_->imageSize();
+  if (obs.image.size() != io_->observationSize())
+    throw std::invalid_argument(fmt::format("PldmAgent: observations of {}x{}x{}, the model takes {}x{}x{}",
+                                            obs.image.channels, obs.image.height, obs.image.width, c, s, s));
+  auto x = torch::empty({obs.n, c, s, s});
+  float* dst = x.data_ptr<float>();
+  for (int i = 0; i < obs.n; ++i)
+    io_->modelInput(obs.pixelsOf(i), dst + static_cast<int64_t>(i) * io_->observationSize());
+  return io_->channelsLast() ? x.contiguous(torch::MemoryFormat::ChannelsLast) : x;
+}
+
+torch::Tensor WorldModelEncoder::proprioInput(const agent::ObservationBatch& obs) const
+{
+  const int pd = static_cast<int>(model_->config().proprio_dim);
+  if (pd == 0)
+    return torch::Tensor();
+  if (obs.proprio_dim != pd)
+    throw std::invalid_argument(fmt::format("PldmAgent: the model takes {} proprio inputs, the observations have {}",
+                                            pd, obs.proprio_dim));
+  return torch::from_blob(const_cast<float*>(obs.proprio.data()), {obs.n, pd}).clone();
+}
+
 PldmAgent::PldmAgent(model::WorldModel model, std::shared_ptr<const plan::MpcEnv> io,
                      std::shared_ptr<plan::Planner> planner, const PldmAgentOptions& options)
   : plan::MpcAgent("pldm", std::make_shared<WorldModelEncoder>(model, std::move(io), options.probe),
                    std::move(planner), mpcOptions(model, options))
 {
+}
+
+std::shared_ptr<const train::LocationProbe> probeBeside(const std::string& checkpoint, std::string* note)
+{
+  const auto path = std::filesystem::path(checkpoint).parent_path() / "probe.pt";
+  if (note)
+    *note = "no probe.pt beside it";
+  if (!std::filesystem::exists(path))
+    return nullptr;
+  try
+  {
+    auto probe = std::make_shared<const train::LocationProbe>(path.string());
+    if (note)
+      *note = "probe " + path.string();
+    return probe;
+  }
+  catch (const std::exception& e)
+  {
+    if (!note)
+      throw;
+    *note = fmt::format("probe ignored: {}", e.what());
+    return nullptr;
+  }
 }
 
 std::unique_ptr<agent::Agent> makePldmAgent(const AgentRequest& r)
@@ -122,9 +137,7 @@ std::unique_ptr<agent::Agent> makePldmAgent(const AgentRequest& r)
   PldmAgentOptions opts;
   opts.replan_every = r.replan_every;
   opts.planner_json = planner_cfg.toJson();
-  const auto probe_path = std::filesystem::path(r.checkpoint).parent_path() / "probe.pt";
-  if (std::filesystem::exists(probe_path))
-    opts.probe = std::make_shared<train::LocationProbe>(probe_path.string());
+  opts.probe = probeBeside(r.checkpoint);
   auto planner = std::make_shared<plan::MppiPlanner>(lm.model, lm.meta.normalizer, planner_cfg);
   return std::make_unique<PldmAgent>(lm.model, r.io, planner, opts);
 }
@@ -135,6 +148,7 @@ void registerPldm()
   e.name = "pldm";
   e.summary = "PLDM: a JEPA world model planned through with latent MPPI (the paper's method)";
   e.make_agent = makePldmAgent;
+  e.world_model = true;
   e.resolve_eval = [](const ConfigNode& root) {
     return nlohmann::json{{"planner", plan::MppiConfig::fromConfig(root.child("planner")).toJson()}};
   };

@@ -8,6 +8,7 @@
 /// Action: motor controls in [-1, 1]^2 (gear 100), repeated `action_repeat` physics steps per agent step.
 
 #include "pldm/common/config.h"
+#include "pldm/common/params.h"
 #include "pldm/common/rng.h"
 #include "pldm/env/env.h"
 #include "pldm/envs/point_maze/layout.h"
@@ -39,14 +40,18 @@ public:
 /// d4rl point-maze physics (maze_model.py : point_maze, MazeEnv.step). Defaults are d4rl's; every knob is bounded.
 struct PointMazePhysics
 {
-  double timestep = 0.01;       ///< s per physics step (Euler integrator, gravity 0, 20 solver iterations)
-  double damping = 1.0;         ///< slide-joint damping
-  double gear = 100.0;          ///< motor gear
-  double agent_radius = 0.1;    ///< collision sphere (condim 1: frictionless contacts)
-  double max_velocity = 5.0;    ///< |qvel_k| clipped to this before every physics step
-  int action_repeat = 4;        ///< physics steps per agent step (the reference's ActionRepeatWrapper)
-  double success_distance = 0.5;  ///< goal reached when ||qpos - goal|| < this after an agent step
-  int max_steps = 200;          ///< agent steps per evaluation episode
+  PointMazePhysics() { params().defaults(*this); }
+  // Declared, with defaults, ranges and docs, in params().
+  double timestep;
+  double damping;
+  double gear;
+  double agent_radius;
+  double max_velocity;
+  int action_repeat;
+  double success_distance;
+  int max_steps;
+
+  static const Params<PointMazePhysics>& params();
 
   static PointMazePhysics fromConfig(const ConfigNode& node);
   nlohmann::json toJson() const;

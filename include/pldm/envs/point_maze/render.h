@@ -9,6 +9,7 @@
 /// Image right = world +x (layout row index i), image up = world +y (layout column j).
 
 #include "pldm/common/config.h"
+#include "pldm/common/params.h"
 
 #include <nlohmann/json.hpp>
 
@@ -27,14 +28,18 @@ namespace env
 /// with a narrower fovy), which is pixel-equivalent and half the GL work.
 struct MazeCameraConfig
 {
-  int full_size = 500;       ///< the reference's offscreen frame size (px)
-  int crop = 346;            ///< centre crop (px); must have the same parity as full_size (integral offset)
-  int out = 64;              ///< observation side (px)
-  double fovy_deg = 45.0;    ///< vertical field of view of the full frame (MuJoCo's default)
-  double lookat_x = 3.5, lookat_y = 3.5;  ///< world point at the image centre (the 6x6 grid's centre)
-  double distance = 0.0;     ///< camera distance; 0 = the compiled model's stat.extent (what mujoco_py uses)
-  int offsamples = 4;        ///< MSAA samples of MuJoCo's offscreen buffer (MuJoCo and mujoco_py default 4)
-  int sprite_phases = 4;     ///< fast renderer: sub-pixel phases per axis of the pre-rendered agent sprite
+  MazeCameraConfig() { params().defaults(*this); }
+  // Declared, with defaults, ranges and docs, in params().
+  int full_size;
+  int crop;
+  int out;
+  double fovy_deg;
+  double lookat_x, lookat_y;
+  double distance;
+  int offsamples;
+  int sprite_phases;
+
+  static const Params<MazeCameraConfig>& params();
 
   /// Vertical field of view of the crop (same frustum as the centre of the full frame).
   double cropFovyDeg() const;

@@ -4,6 +4,7 @@
 /// Coordinates are pixels: x = image column, y = image row (y grows downward), pixel centres at integers.
 
 #include "pldm/common/config.h"
+#include "pldm/common/params.h"
 #include "pldm/common/rng.h"
 #include "pldm/env/env.h"
 
@@ -20,13 +21,17 @@ namespace env
 /// Fixed layout of the Two-Rooms world. Defaults are the paper's (reference `fix_wall: true` layout).
 struct TwoRoomsGeometry
 {
-  int img_size = 65;          ///< image side in px (the paper says 64; the reference uses 65)
-  int border_wall_loc = 5;    ///< border lines sit at border_wall_loc-1 and img_size-border_wall_loc
-  int wall_x = 32;            ///< centre column of the middle wall
-  int wall_width = 3;         ///< wall thickness in px: faces at wall_x -/+ wall_width/2
-  int door_y = 10;            ///< door centre row
-  int door_space = 4;         ///< door half-height: opening is [door_y - door_space, door_y + door_space]
-  double dot_std = 1.3;       ///< sigma of the rendered Gaussian agent dot, px
+  TwoRoomsGeometry() { params().defaults(*this); }
+  // Declared, with defaults, ranges and docs, in params().
+  int img_size;
+  int border_wall_loc;
+  int wall_x;
+  int wall_width;
+  int door_y;
+  int door_space;
+  double dot_std;
+
+  static const Params<TwoRoomsGeometry>& params();
 
   double borderLow() const { return border_wall_loc - 1; }
   double borderHigh() const { return img_size - border_wall_loc; }

@@ -28,6 +28,27 @@ struct PldmAgentOptions
   nlohmann::json planner_json;                  ///< the planner's settings, for describe()
 };
 
+/// Observations through the environment's conventions (io) into the world model's encoder; the probe, if any,
+/// reads planned latents as positions. The PLDM agent's encoder, and the controller's.
+class WorldModelEncoder : public plan::StateEncoder
+{
+public:
+  WorldModelEncoder(model::WorldModel model, std::shared_ptr<const plan::MpcEnv> io,
+                    std::shared_ptr<const train::LocationProbe> probe);
+  /// [n, latent...]; throws std::invalid_argument when the observations do not fit the model.
+  torch::Tensor encode(const agent::ObservationBatch& obs) override;
+  std::vector<std::vector<std::array<float, 2>>> positions(const torch::Tensor& latents) const override;
+
+private:
+  torch::Tensor stateInput(const agent::ObservationBatch& obs) const;
+  torch::Tensor imageInput(const agent::ObservationBatch& obs) const;
+  torch::Tensor proprioInput(const agent::ObservationBatch& obs) const;
+
+  model::WorldModel model_;
+  std::shared_ptr<const plan::MpcEnv> io_;
+  std::shared_ptr<const train::LocationProbe> probe_;
+};
+
 /// The world model's encoder as the agent's StateEncoder; the probe, if any, draws planned paths.
 class PldmAgent : public plan::MpcAgent
 {
@@ -36,6 +57,10 @@ public:
   PldmAgent(model::WorldModel model, std::shared_ptr<const plan::MpcEnv> io, std::shared_ptr<plan::Planner> planner,
             const PldmAgentOptions& options);
 };
+
+/// The position probe trained beside a checkpoint (`probe.pt` in its folder), or null if there is none. A probe that
+/// does not load throws, or with `note` is ignored; `note` then says which of the three happened.
+std::shared_ptr<const train::LocationProbe> probeBeside(const std::string& checkpoint, std::string* note = nullptr);
 
 /// The registry entry's factory: the checkpoint's world model, an MPPI planner from the eval config's `planner:`
 /// section and the probe beside the checkpoint, if any.

@@ -1,11 +1,14 @@
-#include "pldm/plan/mpc_controller.h"
+#include "pldm/control/mpc_controller.h"
 
 #include "pldm/common/config.h"
 #include "pldm/common/stopwatch.h"
+#include "pldm/agent/agent.h"
 #include "pldm/envs/registry.h"
-#include "pldm/train/probe.h"
+#include "pldm/methods/pldm/pldm_agent.h"
+#include "pldm/methods/registry.h"
 #include "pldm/plan/planner.h"
 #include "pldm/train/checkpoint.h"
+#include "pldm/train/probe.h"
 
 #include <fmt/format.h>
 
@@ -14,8 +17,10 @@
 
 namespace pldm
 {
-namespace plan
+namespace control
 {
+using namespace plan;
+
 namespace
 {
 constexpr uint64_t kNever = ~0ULL;
@@ -142,14 +147,23 @@ std::string toString(MpcMode m)
   return "?";
 }
 
-/// A loaded model and the planner state that goes with it.
+/// A loaded checkpoint and the control state that goes with it: a world model the controller plans through itself
+/// (its encoder, an MPPI planner and the probe), or the agent of any other method (a policy), run one observation
+/// per tick.
 struct MpcController::Session
 {
   std::string path;
-  train::LoadedModel lm;
-  std::unique_ptr<train::LocationProbe> probe;
+  train::CheckpointMeta meta;
   std::shared_ptr<const MpcEnv> env;
   std::string summary;
+
+  // A world-model checkpoint (MethodEntry::world_model).
+  model::WorldModel model{nullptr};
+  std::shared_ptr<const train::LocationProbe> probe;
+  std::unique_ptr<methods::WorldModelEncoder> encoder;
+  // Any other method.
+  std::unique_ptr<agent::Agent> policy;
+  int policy_step = 0;  // agent steps since the task started
 
   std::mutex mutex;  // serialises ticks on this session
   std::unique_ptr<MppiPlanner> planner;
@@ -162,25 +176,121 @@ struct MpcController::Session
   int64_t obsSize() const { return env->observationSize(); }
   std::string shape() const
   {
+    if (env->stateObservation())
+      return fmt::format("a {}-d state and no image", env->proprioDim());
     return fmt::format("{}x{}x{} = {}", env->channels(), env->imageSize(), env->imageSize(), obsSize());
   }
-  /// One observation (and its proprio inputs; empty = at rest) to a [1, latent...] tensor.
+  /// One observation (obsSize() bytes) and its proprio inputs (empty: at rest, zeros) as a batch of one. The
+  /// callers have checked the sizes.
+  env::ObservationBatch batchOf(const uint8_t* obs, const std::vector<float>& proprio) const
+  {
+    env::ObservationBatch b;
+    b.image = {env->channels(), env->imageSize(), env->imageSize()};
+    b.proprio_dim = env->proprioDim();
+    b.resize(1);
+    if (b.image.size() > 0)
+      std::copy(obs, obs + b.image.size(), b.pixels.begin());
+    std::fill(b.proprio.begin(), b.proprio.end(), 0.0f);
+    std::copy(proprio.begin(), proprio.end(), b.proprio.begin());
+    return b;
+  }
+  /// One observation to a [1, latent...] tensor (world models only).
   torch::Tensor encode(const uint8_t* obs, const std::vector<float>& proprio = {})
   {
-    const int s = env->imageSize();
-    auto x = torch::empty({1, env->channels(), s, s});
-    env->modelInput(obs, x.data_ptr<float>());
-    torch::Tensor p;
-    if (env->proprioDim() > 0)
-    {
-      p = torch::zeros({1, env->proprioDim()});
-      if (!proprio.empty())
-        std::copy(proprio.begin(), proprio.end(), p.data_ptr<float>());
-    }
-    torch::NoGradGuard ng;
-    return lm.model->encode(x, p);
+    return encoder->encode(batchOf(obs, proprio));
   }
 };
+
+namespace
+{
+/// Throws unless `a` is one finite action of `dim` components.
+void checkAction(const env::BatchMatrix& a, int dim)
+{
+  if (a.rows() != 1 || a.cols() != dim)
+    throw std::runtime_error(fmt::format("the agent returned {}x{} actions; the robot takes 1x{}", a.rows(), a.cols(),
+                                         dim));
+  if (!a.allFinite())
+    throw std::runtime_error("the agent returned a non-finite action");
+}
+
+/// The checkpoint's world model, its encoder and the probe beside it. Returns what became of the probe.
+std::string loadWorldModel(MpcController::Session& s)
+{
+  auto lm = train::loadModel(s.path);
+  s.meta = lm.meta;
+  s.model = lm.model;
+  const auto& mc = s.model->config();
+  const std::string fits = s.env->checkModel(static_cast<int>(mc.input_channels), static_cast<int>(mc.image_size),
+                                             static_cast<int>(mc.action_dim), static_cast<int>(mc.proprio_dim));
+  if (!fits.empty())
+    throw std::runtime_error(fits);
+  s.model->eval();
+  std::string note;
+  s.probe = methods::probeBeside(s.path, &note);
+  s.encoder = std::make_unique<methods::WorldModelEncoder>(s.model, s.env, s.probe);
+  // A dry run catches a model that loads but cannot encode this layout.
+  const auto obs = s.env->sampleObservation();
+  const auto z = s.encode(obs.data());
+  if (!torch::isfinite(z).all().item<bool>())
+    throw std::runtime_error("the model encodes a valid observation to non-finite latents");
+  return note;
+}
+
+/// Any other method's agent, with a dry run that catches one that loads but cannot act here.
+std::string loadPolicy(MpcController::Session& s, const methods::MethodEntry& method)
+{
+  methods::AgentRequest request;
+  request.checkpoint = s.path;
+  request.io = s.env;
+  s.policy = method.make_agent(request);
+  const auto obs = s.env->sampleObservation();
+  const auto batch = s.batchOf(obs.data(), {});
+  s.policy->reset({0});
+  s.policy->setGoals(batch);
+  checkAction(s.policy->act(batch, 0, 1), s.env->actionDim());
+  return "a policy: no avoidance, latent distance or probe";
+}
+
+nlohmann::json summaryOf(const MpcController::Session& s)
+{
+  nlohmann::json summary = {{"checkpoint", s.path},       {"step", s.meta.step},
+                            {"total_steps", s.meta.total_steps}, {"env", s.meta.env},
+                            {"method", s.meta.method},    {"environment", s.env->summary()},
+                            {"probe", static_cast<bool>(s.probe)}, {"losses", s.meta.losses}};
+  if (s.model)
+  {
+    summary["model"] = s.model->config().toJson();
+    summary["parameters"] = s.model->totalParameters();
+  }
+  else
+    summary["agent"] = s.policy->describe();
+  if (s.meta.config.contains("name"))
+    summary["name"] = s.meta.config["name"];
+  return summary;
+}
+
+/// Everything slow about a load: the checkpoint's method and environment, then its model or agent.
+std::shared_ptr<MpcController::Session> openSession(const std::string& path, const MpcUnits& units, std::string* note)
+{
+  auto s = std::make_shared<MpcController::Session>();
+  s->path = path;
+  s->meta = train::readCheckpointMeta(path);
+  const auto& method = methods::registry().at(s->meta.method);
+  s->env = envs::registry().at(s->meta.env).io(s->meta.config, s->meta.normalizer, units);
+  *note = method.world_model ? loadWorldModel(*s) : loadPolicy(*s, method);
+  s->summary = summaryOf(*s).dump();
+  return s;
+}
+
+/// What the load message says the checkpoint is.
+std::string describeLoaded(const MpcController::Session& s)
+{
+  if (!s.model)
+    return fmt::format("method {}", s.meta.method);
+  const auto& mc = s.model->config();
+  return fmt::format("{}+{}, latent {}", mc.encoder, mc.predictor, s.model->latentNumel());
+}
+}  // namespace
 
 MpcController::MpcController(const MpcSettings& settings) : settings_(settings)
 {
@@ -207,37 +317,11 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
     return r;
   }
   // Everything slow happens here, before the swap, without the lock a tick takes.
-  auto s = std::make_shared<Session>();
-  std::string probe_note = "no probe.pt beside it";
+  std::shared_ptr<Session> s;
+  std::string note;
   try
   {
-    s->path = path;
-    s->lm = train::loadModel(path);
-    const auto& mc = s->lm.model->config();
-    s->env = envs::registry().at(s->lm.meta.env).io(s->lm.meta.config, s->lm.meta.normalizer, settings().units);
-    const std::string fits = s->env->checkModel(static_cast<int>(mc.input_channels), static_cast<int>(mc.image_size),
-                                                   static_cast<int>(mc.action_dim), static_cast<int>(mc.proprio_dim));
-    if (!fits.empty())
-      throw std::runtime_error(fits);
-    s->lm.model->eval();
-    const auto probe_path = std::filesystem::path(path).parent_path() / "probe.pt";
-    if (std::filesystem::exists(probe_path))
-    {
-      try
-      {
-        s->probe = std::make_unique<train::LocationProbe>(probe_path.string());
-        probe_note = "probe " + probe_path.string();
-      }
-      catch (const std::exception& e)
-      {
-        probe_note = fmt::format("probe ignored: {}", e.what());
-      }
-    }
-    // A dry run catches a model that loads but cannot encode this layout.
-    const auto obs = s->env->sampleObservation();
-    const auto z = s->encode(obs.data());
-    if (!torch::isfinite(z).all().item<bool>())
-      throw std::runtime_error("the model encodes a valid observation to non-finite latents");
+    s = openSession(path, settings().units, &note);
   }
   catch (const std::exception& e)
   {
@@ -245,40 +329,60 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
     r.message = fmt::format("{}: not loaded ({}); the previous model stays", path, what.substr(0, what.find('\n')));
     return r;
   }
-  nlohmann::json summary = {{"checkpoint", path},
-                            {"step", s->lm.meta.step},
-                            {"total_steps", s->lm.meta.total_steps},
-                            {"env", s->lm.meta.env},
-                            {"model", s->lm.model->config().toJson()},
-                            {"parameters", s->lm.model->totalParameters()},
-                            {"environment", s->env->summary()},
-                            {"probe", static_cast<bool>(s->probe)},
-                            {"losses", s->lm.meta.losses}};
-  if (s->lm.meta.config.contains("name"))
-    summary["name"] = s->lm.meta.config["name"];
-  s->summary = summary.dump();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto old = session_;
-    if (target_.mode != MpcMode::kIdle && static_cast<int64_t>(target_.observation.size()) != s->obsSize())
+    if (const std::string why = carriesOver(*s); !why.empty())
     {
-      // The new model sees another image size: the old target cannot carry over.
-      target_ = Target{MpcMode::kIdle, {}, std::nullopt, target_.mode_version + 1, target_.target_version + 1, 0, false};
-      probe_note += "; the previous target was cleared (different observation size)";
+      target_ = Target{MpcMode::kIdle, {}, {}, std::nullopt, target_.mode_version + 1, target_.target_version + 1, 0,
+                       false};
+      note += "; the previous target was cleared (" + why + ")";
     }
     session_ = s;
   }
   if (summary_json)
     *summary_json = s->summary;
   r.success = true;
-  r.message = fmt::format("loaded {} (step {}, {}+{}, latent {}; {})", path, s->lm.meta.step,
-                          s->lm.model->config().encoder,
-                          s->lm.model->config().predictor, s->lm.model->latentNumel(), probe_note);
+  r.message = fmt::format("loaded {} (step {}, {}; {})", path, s->meta.step, describeLoaded(*s), note);
   return r;
 }
 
+/// Empty if the current target can stay the target of the new session `s` (under mutex_), else why not.
+std::string MpcController::carriesOver(const Session& s) const
+{
+  if (target_.mode == MpcMode::kIdle)
+    return "";
+  if (static_cast<int64_t>(target_.observation.size()) != s.obsSize())
+    return "different observation size";
+  if (!target_.proprio.empty() && static_cast<int>(target_.proprio.size()) != s.env->proprioDim())
+    return "different proprio size";
+  if (target_.mode == MpcMode::kAvoid && s.policy)
+    return "a policy cannot avoid a target";
+  return "";
+}
+
+namespace
+{
+/// Empty if `proprio` can be the proprio inputs of a target for session `s`, else why not.
+std::string checkTargetProprio(const MpcController::Session& s, const std::vector<float>& proprio)
+{
+  const int want = s.env->proprioDim();
+  if (proprio.empty())
+    return s.env->stateObservation()
+               ? fmt::format("a {} target is a state of {} values, and none was given", s.env->name(), want)
+               : "";
+  if (static_cast<int>(proprio.size()) != want)
+    return fmt::format("the target has {} proprio values; the {} model takes {}", proprio.size(), s.env->name(), want);
+  for (float v : proprio)
+    if (!std::isfinite(v))
+      return "a target proprio value is not finite";
+  return "";
+}
+}  // namespace
+
 MpcResult MpcController::setTarget(MpcMode mode, const std::vector<uint8_t>& obs,
-                                   const std::optional<std::array<double, 2>>& px, bool update_only)
+                                   const std::optional<std::array<double, 2>>& px, bool update_only,
+                                   const std::vector<float>& proprio)
 {
   MpcResult r;
   std::shared_ptr<Session> s;
@@ -296,7 +400,15 @@ MpcResult MpcController::setTarget(MpcMode mode, const std::vector<uint8_t>& obs
     r.message = fmt::format("the target observation has {} bytes; the model needs {}", obs.size(), s->shape());
     return r;
   }
+  if (mode == MpcMode::kAvoid && s->policy)
+  {
+    r.message = fmt::format("the loaded {} checkpoint is a goal-conditioned policy: avoiding a target needs a world "
+                            "model to plan with", s->meta.method);
+    return r;
+  }
   r.message = s->env->checkTarget(obs);
+  if (r.message.empty())
+    r.message = checkTargetProprio(*s, proprio);
   if (!r.message.empty())
     return r;
   if (px && (!std::isfinite((*px)[0]) || !std::isfinite((*px)[1])))
@@ -308,6 +420,7 @@ MpcResult MpcController::setTarget(MpcMode mode, const std::vector<uint8_t>& obs
   const bool same_task = update_only && target_.mode == mode;
   target_.mode = mode;
   target_.observation = obs;
+  target_.proprio = proprio;
   target_.position_px = px;
   ++target_.target_version;
   if (!same_task)
@@ -321,15 +434,16 @@ MpcResult MpcController::setTarget(MpcMode mode, const std::vector<uint8_t>& obs
   return r;
 }
 
-MpcResult MpcController::setGoal(const std::vector<uint8_t>& obs, const std::optional<std::array<double, 2>>& px)
+MpcResult MpcController::setGoal(const std::vector<uint8_t>& obs, const std::optional<std::array<double, 2>>& px,
+                                 const std::vector<float>& proprio)
 {
-  return setTarget(MpcMode::kGoal, obs, px, false);
+  return setTarget(MpcMode::kGoal, obs, px, false, proprio);
 }
 
 MpcResult MpcController::setAvoid(const std::vector<uint8_t>& obs, const std::optional<std::array<double, 2>>& px,
-                                  bool update_only)
+                                  bool update_only, const std::vector<float>& proprio)
 {
-  return setTarget(MpcMode::kAvoid, obs, px, update_only);
+  return setTarget(MpcMode::kAvoid, obs, px, update_only, proprio);
 }
 
 void MpcController::clearGoal()
@@ -337,6 +451,7 @@ void MpcController::clearGoal()
   std::lock_guard<std::mutex> lock(mutex_);
   target_.mode = MpcMode::kIdle;
   target_.observation.clear();
+  target_.proprio.clear();
   target_.position_px.reset();
   ++target_.mode_version;
   ++target_.target_version;
@@ -394,7 +509,7 @@ void syncPlanner(MpcController::Session& s, const MppiConfig& pc, uint64_t setti
   if (!s.planner)
   {
     // Built once per loaded model; later settings are applied by configure() below.
-    s.planner = std::make_unique<MppiPlanner>(s.lm.model, s.lm.meta.normalizer, pc);
+    s.planner = std::make_unique<MppiPlanner>(s.model, s.meta.normalizer, pc);
     s.settings_version = settings_version;
     s.mode_version = s.target_version = kNever;
   }
@@ -446,10 +561,10 @@ void addSamplePaths(MpcController::Session& s, const torch::Tensor& z, MpcOutput
   const auto acts = s.current.sample_actions_normalized[0].transpose(0, 1).contiguous();  // [H, M, A]
   const int64_t m = acts.size(1);
   std::vector<int64_t> shape = {m};
-  for (auto d : s.lm.model->latentShape())
+  for (auto d : s.model->latentShape())
     shape.push_back(d);
   const auto z0 = z.expand(shape).contiguous();
-  const auto roll = s.lm.model->rollout(0, z0, acts);  // [H + 1, M, latent...]
+  const auto roll = s.model->rollout(0, z0, acts);  // [H + 1, M, latent...]
   const int64_t H1 = roll.size(0);
   const auto px = s.probe->predict(roll.reshape({H1 * m, -1})).view({H1, m, 2});
   for (int64_t j = 0; j < m; ++j)
@@ -498,7 +613,7 @@ bool MpcController::checkInput(const TickContext& c, const uint8_t* obs, size_t 
   }
   if (c.target.mode == MpcMode::kIdle)
     return false;
-  if (obs == nullptr || static_cast<int64_t>(size) != s->obsSize())
+  if ((obs == nullptr && s->obsSize() > 0) || static_cast<int64_t>(size) != s->obsSize())
   {
     out->error = fmt::format("observation has {} bytes; the model needs {}", size, s->shape());
     return false;
@@ -532,7 +647,7 @@ void MpcController::syncTarget(const TickContext& c)
   }
   if (s.target_version != tg.target_version)
   {
-    s.target_latent = s.encode(tg.observation.data());
+    s.target_latent = s.encode(tg.observation.data(), tg.proprio);
     if (tg.mode == MpcMode::kGoal)
       s.planner->setGoal(s.target_latent);
     else
@@ -548,6 +663,11 @@ void MpcController::controlStep(const TickContext& c, const uint8_t* obs, const 
   Session& s = *c.session;
   std::lock_guard<std::mutex> lock(s.mutex);
   torch::NoGradGuard ng;
+  if (s.policy)
+  {
+    policyStep(c, obs, proprio, out);
+    return;
+  }
   syncPlanner(s, *c.planner_config, c.settings_version, c.settings.visualize_samples);
   syncTarget(c);
   const auto t0 = SteadyClock::now();  // replan_ms includes this encode
@@ -557,6 +677,37 @@ void MpcController::controlStep(const TickContext& c, const uint8_t* obs, const 
   out->latent_distance = (z.flatten(1) - s.target_latent.flatten(1)).pow(2).mean().item<double>();
   if (s.probe)
     probeOutputs(s, c.target.position_px, z, out);
+}
+
+/// A policy's control step: a new task starts its episode, a new target becomes its goal, and it acts on the
+/// observation. It has no latent distance or probe, so the goal-reached test never passes on its own.
+void MpcController::policyStep(const TickContext& c, const uint8_t* obs, const std::vector<float>& proprio,
+                               MpcOutput* out)
+{
+  Session& s = *c.session;
+  const Target& tg = c.target;
+  if (s.mode_version != tg.mode_version)
+  {
+    s.policy->reset({c.settings.planner.seed});
+    s.policy_step = 0;
+    s.mode_version = tg.mode_version;
+    s.target_version = kNever;
+  }
+  if (s.target_version != tg.target_version)
+  {
+    s.policy->setGoals(s.batchOf(tg.observation.data(), tg.proprio));
+    s.target_version = tg.target_version;
+  }
+  const auto batch = s.policy->needsObservation(s.policy_step) ? s.batchOf(obs, proprio) : env::ObservationBatch{};
+  const auto a = s.policy->act(batch, s.policy_step, c.settings.horizon);
+  ++s.policy_step;
+  checkAction(a, s.env->actionDim());
+  out->action.assign(a.data(), a.data() + a.cols());
+  out->command = s.env->actionToCommand(out->action);
+  const auto& timing = s.policy->lastTiming();
+  out->replanned = timing.planned;
+  out->replan_ms = timing.planned ? timing.total_ms : 0.0;
+  out->active = true;
 }
 
 /// Counts the tick and latches goal-reached, unless the task changed while the tick ran.
@@ -643,5 +794,5 @@ int64_t MpcController::observationSize() const
   return session_ ? session_->obsSize() : 0;
 }
 
-}  // namespace plan
+}  // namespace control
 }  // namespace pldm

@@ -1,9 +1,11 @@
 #pragma once
 /// @file mpc_controller.h
-/// A thread-safe receding-horizon controller for one robot: a loaded checkpoint (model, normaliser, optional
-/// probe), an MPPI planner and a goal or avoid target. The ROS-free logic behind the `pldm_controller` node.
+/// A thread-safe controller for one robot: a loaded checkpoint of any registered method and a goal or avoid target.
+/// The ROS-free logic behind the `pldm_controller` node. A world-model checkpoint (PLDM) is planned through with
+/// MPPI here, with avoidance, latent distances, the probe's paths and live planner knobs; any other method's
+/// checkpoint runs as its agent (methods/registry.h), one observation per tick, to goals only.
 /// The environment-specific part (observation format, units, commands) is the checkpoint's MpcEnv (mpc_env.h):
-/// Two-Rooms and Diverse PointMaze checkpoints both run, and a load may switch between them.
+/// checkpoints of every registered environment run, and a load may switch between them.
 ///
 /// Threading: tick() may run on one thread while every other call runs on others. loadCheckpoint() builds the new
 /// model outside any lock the control tick takes and then swaps a pointer, so a tick in progress finishes with the
@@ -25,8 +27,13 @@
 
 namespace pldm
 {
-namespace plan
+namespace control
 {
+// The planner's types, which the controller's settings and outputs are made of.
+using plan::MpcEnv;
+using plan::MpcUnits;
+using plan::MppiConfig;
+
 /// Controller tunables, declared once in params(): each row is also the node's ROS parameter and, if live, its
 /// dynamic_reconfigure field (cfg/Controller.cfg), under the same name. updateSettings() applies them at run time.
 struct MpcSettings
@@ -105,10 +112,13 @@ public:
   /// Sets a goal observation (the env's channels x H x W bytes, channels first) and, optionally, its true position
   /// in env units (for the probe distance and goal-reached test). Needs a loaded model; validates the size and
   /// contents. The goal is encoded at rest (zero proprio inputs), as the maze protocol does.
-  MpcResult setGoal(const std::vector<uint8_t>& observation, const std::optional<std::array<double, 2>>& goal_px);
-  /// Sets (or, with `update_only` in avoid mode, moves) the target to stay away from.
+  /// `proprio`: the goal's proprio inputs (a state environment's goal state, which it needs); empty = at rest.
+  MpcResult setGoal(const std::vector<uint8_t>& observation, const std::optional<std::array<double, 2>>& goal_px,
+                    const std::vector<float>& proprio = {});
+  /// Sets (or, with `update_only` in avoid mode, moves) the target to stay away from. Needs a world model: a
+  /// policy cannot avoid.
   MpcResult setAvoid(const std::vector<uint8_t>& observation, const std::optional<std::array<double, 2>>& target_px,
-                     bool update_only = false);
+                     bool update_only = false, const std::vector<float>& proprio = {});
   /// Back to idle (zero commands).
   void clearGoal();
   /// Applies new tunables from the next tick on, without rebuilding the planner (its warm start, targets and
@@ -137,6 +147,7 @@ private:
   {
     MpcMode mode = MpcMode::kIdle;
     std::vector<uint8_t> observation;
+    std::vector<float> proprio;  ///< empty: at rest
     std::optional<std::array<double, 2>> position_px;
     uint64_t mode_version = 0;    ///< bumps when the task changes (planner warm start is dropped)
     uint64_t target_version = 0;  ///< bumps when the target observation changes
@@ -144,7 +155,9 @@ private:
     bool reached = false;
   };
   MpcResult setTarget(MpcMode mode, const std::vector<uint8_t>& observation,
-                      const std::optional<std::array<double, 2>>& position_px, bool update_only);
+                      const std::optional<std::array<double, 2>>& position_px, bool update_only,
+                      const std::vector<float>& proprio);
+  std::string carriesOver(const Session& s) const;
 
   // tick()'s stages (mpc_controller.cpp). A tick reads a TickContext under mutex_, controls under the session's
   // mutex alone, and takes mutex_ again only to count the step and latch the goal.
@@ -155,6 +168,8 @@ private:
   static void controlStep(const TickContext& c, const uint8_t* observation, const std::vector<float>& proprio,
                           MpcOutput* out);
   static void syncTarget(const TickContext& c);
+  static void policyStep(const TickContext& c, const uint8_t* observation, const std::vector<float>& proprio,
+                         MpcOutput* out);
   void checkGoalReached(const TickContext& c, MpcOutput* out);
 
   std::mutex load_mutex_;     // one checkpoint load at a time (never taken by tick)
@@ -166,5 +181,5 @@ private:
   Target target_;
 };
 
-}  // namespace plan
+}  // namespace control
 }  // namespace pldm
