@@ -21,6 +21,9 @@
   <arg name="visualize" default="true"/>
   <arg name="rviz" default="false"/>
   <arg name="rate" default="10.0"/>
+  <!-- Planner knobs of the controller; empty = the checkpoint's recommended planner (or the defaults). -->
+  <arg name="num_samples" default=""/>
+  <arg name="horizon" default=""/>
 
   <include file="$(find pldm)/launch/two_rooms_sim.launch">
     <arg name="rate" value="$(arg rate)"/>
@@ -28,6 +31,8 @@
   <include file="$(find pldm)/launch/controller.launch">
     <arg name="rate" value="$(arg rate)"/>
     <arg name="visualize" value="$(arg visualize)"/>
+    <arg name="num_samples" value="$(arg num_samples)"/>
+    <arg name="horizon" value="$(arg horizon)"/>
   </include>
   <node pkg="pldm" type="world_model_trainer" name="world_model_trainer" output="screen"/>
 

@@ -43,20 +43,30 @@ void setUncertaintyWeight(std::vector<nlohmann::json>& costs, double w)
   }
 }
 
-/// Empty if `s` is valid and resolves to valid planner settings (stored in `out`), else why not.
-std::string resolve(const MpcSettings& s, MppiConfig* out)
+/// planner_config's `planner:` section (null when there is none). Throws ConfigError on a bad file.
+std::shared_ptr<const MppiConfig> readPlannerFile(const MpcSettings& s)
+{
+  if (s.planner_config.empty())
+    return nullptr;
+  const ConfigNode root = ConfigNode::loadFile(s.planner_config);
+  return std::make_shared<const MppiConfig>(MppiConfig::fromConfig(root.child("planner")));
+}
+
+/// Empty if `s` is valid and resolves to valid planner settings (planner_config's section stored in `file`), else
+/// why not.
+std::string resolve(const MpcSettings& s, std::shared_ptr<const MppiConfig>* file)
 {
   if (auto why = s.check(); !why.empty())
     return why;
   try
   {
-    *out = plannerConfig(s);
+    *file = readPlannerFile(s);
   }
   catch (const std::exception& e)
   {
     return e.what();
   }
-  return out->check();
+  return mergePlannerConfig(s, file->get(), nullptr).check();
 }
 
 std::vector<std::array<float, 2>> toPath(const torch::Tensor& px)
@@ -99,7 +109,11 @@ const Params<MpcSettings>& MpcSettings::params()
                "sampled rollouts decoded through the probe per re-plan (0 = none)")
           .nest(&S::planner, mppi, "seed", ParamValue(int64_t(0)))
           .add("planner_config", &S::planner_config, "", {},
-               "optional YAML whose planner: section is the base of the planner settings these knobs override");
+               "optional YAML whose planner: section is the base of the planner settings the knobs set override")
+          .add("checkpoint_planner", &S::checkpoint_planner, true,
+               "plan with the planner settings a checkpoint recommends (those its results were measured with), "
+               "where it records them; the knobs set override them")
+          .live();
   return table;
 }
 
@@ -116,21 +130,32 @@ std::string MpcSettings::check() const
   return "";
 }
 
-MppiConfig plannerConfig(const MpcSettings& s)
+MppiConfig mergePlannerConfig(const MpcSettings& s, const MppiConfig* file, const MppiConfig* recommended)
 {
-  MppiConfig c = s.planner;
-  if (!s.planner_config.empty())
+  const MppiConfig* base = file ? file : (s.checkpoint_planner ? recommended : nullptr);
+  if (!base)
   {
-    const ConfigNode root = ConfigNode::loadFile(s.planner_config);
-    c = MppiConfig::fromConfig(root.child("planner"));
-    // The controller's planner knobs (the table's rows MppiConfig also has) override the file.
-    for (const auto& p : MpcSettings::params().all())
-      if (const auto* q = MppiConfig::params().find(p.name))
-        q->set(c, p.get(s));
+    MppiConfig c = s.planner;  // every knob is in it already
+    c.max_horizon = s.horizon;
+    setUncertaintyWeight(c.costs, s.uncertainty_weight);
+    return c;
   }
-  c.max_horizon = s.horizon;
-  setUncertaintyWeight(c.costs, s.uncertainty_weight);
+  MppiConfig c = *base;
+  const auto set = [&](const std::string& knob) { return s.overrides.count(knob) > 0; };
+  for (const auto& p : MpcSettings::params().all())
+    if (const auto* q = MppiConfig::params().find(p.name); q && set(p.name))
+      q->set(c, p.get(s));
+  if (set("horizon"))
+    c.max_horizon = s.horizon;
+  if (set("uncertainty_weight"))
+    setUncertaintyWeight(c.costs, s.uncertainty_weight);
   return c;
+}
+
+MppiConfig plannerConfig(const MpcSettings& s, const MppiConfig* recommended)
+{
+  const auto file = readPlannerFile(s);
+  return mergePlannerConfig(s, file.get(), recommended);
 }
 
 std::string toString(MpcMode m)
@@ -165,8 +190,11 @@ struct MpcController::Session
   std::unique_ptr<agent::Agent> policy;
   int policy_step = 0;  // agent steps since the task started
 
+  std::optional<MppiConfig> recommended;  // the checkpoint's recommended planner, if it records one
+
   std::mutex mutex;  // serialises ticks on this session
   std::unique_ptr<MppiPlanner> planner;
+  MppiConfig planner_cfg;  // the settings the planner was built or last configured with
   uint64_t settings_version = kNever, mode_version = kNever, target_version = kNever;
   Plan current;
   bool have_plan = false;
@@ -203,6 +231,12 @@ struct MpcController::Session
 
 namespace
 {
+/// The recommended planner of a session, or null.
+const MppiConfig* recommendedOf(const MpcController::Session& s)
+{
+  return s.recommended ? &*s.recommended : nullptr;
+}
+
 /// Throws unless `a` is one finite action of `dim` components.
 void checkAction(const env::BatchMatrix& a, int dim)
 {
@@ -227,6 +261,9 @@ std::string loadWorldModel(MpcController::Session& s)
   s.model->eval();
   std::string note;
   s.probe = methods::probeBeside(s.path, &note);
+  if (const auto rec = s.meta.config.find("recommended"); rec != s.meta.config.end() && rec->contains("planner"))
+    s.recommended = MppiConfig::fromConfig(
+        ConfigNode::loadString(rec->at("planner").dump(), s.path + ": recommended planner"));
   s.encoder = std::make_unique<methods::WorldModelEncoder>(s.model, s.env, s.probe);
   // A dry run catches a model that loads but cannot encode this layout.
   const auto obs = s.env->sampleObservation();
@@ -294,10 +331,8 @@ std::string describeLoaded(const MpcController::Session& s)
 
 MpcController::MpcController(const MpcSettings& settings) : settings_(settings)
 {
-  MppiConfig pc;
-  if (const std::string why = resolve(settings, &pc); !why.empty())
+  if (const std::string why = resolve(settings, &planner_file_); !why.empty())
     throw std::invalid_argument("MpcController: " + why);
-  planner_config_ = std::make_shared<const MppiConfig>(std::move(pc));
 }
 
 MpcController::~MpcController() = default;
@@ -322,6 +357,15 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
   try
   {
     s = openSession(path, settings().units, &note);
+    if (s->model)
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const std::string why = mergePlannerConfig(settings_, planner_file_.get(), recommendedOf(*s)).check();
+      if (!why.empty())
+        throw std::runtime_error("its recommended planner with these settings: " + why);
+    }
+    if (s->recommended && settings().checkpoint_planner && settings().planner_config.empty())
+      note += "; planning with its recommended planner";
   }
   catch (const std::exception& e)
   {
@@ -462,18 +506,41 @@ void MpcController::clearGoal()
 MpcResult MpcController::updateSettings(const MpcSettings& settings)
 {
   MpcResult r;
-  MppiConfig pc;
-  r.message = resolve(settings, &pc);
+  std::shared_ptr<const MppiConfig> file;
+  r.message = resolve(settings, &file);
+  if (r.message.empty())
+    r.message = inForceCheck(settings, file.get());
   if (!r.message.empty())
     return r;
-  auto resolved = std::make_shared<const MppiConfig>(std::move(pc));
   std::lock_guard<std::mutex> lock(mutex_);
   settings_ = settings;
-  planner_config_ = std::move(resolved);
+  planner_file_ = std::move(file);
   ++settings_version_;
   r.success = true;
   r.message = "settings applied";
   return r;
+}
+
+/// Empty if `settings` (planner_config's section `file`) give valid planner settings over the loaded checkpoint's
+/// recommended planner, else why not.
+std::string MpcController::inForceCheck(const MpcSettings& settings, const MppiConfig* file) const
+{
+  std::shared_ptr<Session> s;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    s = session_;
+  }
+  if (!s || !s->model)
+    return "";
+  return mergePlannerConfig(settings, file, recommendedOf(*s)).check();
+}
+
+std::optional<MppiConfig> MpcController::plannerInForce() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!session_ || !session_->model)
+    return std::nullopt;
+  return mergePlannerConfig(settings_, planner_file_.get(), recommendedOf(*session_));
 }
 
 MpcSettings MpcController::settings() const
@@ -487,7 +554,7 @@ struct MpcController::TickContext
 {
   std::shared_ptr<Session> session;
   MpcSettings settings;
-  std::shared_ptr<const MppiConfig> planner_config;
+  std::shared_ptr<const MppiConfig> planner_file;
   uint64_t settings_version = 0;
   Target target;
 };
@@ -503,22 +570,25 @@ MpcOutput emptyOutput(const MpcSettings& st)
   return out;
 }
 
-/// Builds the session's planner on its first tick and applies newer settings to it afterwards.
-void syncPlanner(MpcController::Session& s, const MppiConfig& pc, uint64_t settings_version, int visualize_samples)
+/// Builds the session's planner on its first tick and applies newer settings to it afterwards, with the settings
+/// in force: the knobs merged over the planner_config section (`file`) or the checkpoint's recommended planner.
+void syncPlanner(MpcController::Session& s, const MpcSettings& st, const MppiConfig* file, uint64_t settings_version)
 {
   if (!s.planner)
   {
     // Built once per loaded model; later settings are applied by configure() below.
-    s.planner = std::make_unique<MppiPlanner>(s.model, s.meta.normalizer, pc);
+    s.planner_cfg = mergePlannerConfig(st, file, recommendedOf(s));
+    s.planner = std::make_unique<MppiPlanner>(s.model, s.meta.normalizer, s.planner_cfg);
     s.settings_version = settings_version;
     s.mode_version = s.target_version = kNever;
   }
   else if (s.settings_version != settings_version)
   {
-    s.planner->configure(pc);  // keeps the warm start, the targets and the random streams
+    s.planner_cfg = mergePlannerConfig(st, file, recommendedOf(s));
+    s.planner->configure(s.planner_cfg);  // keeps the warm start, the targets and the random streams
     s.settings_version = settings_version;
   }
-  s.planner->setRecordSamples(s.probe ? visualize_samples : 0);
+  s.planner->setRecordSamples(s.probe ? st.visualize_samples : 0);
 }
 
 torch::Tensor encodeObservation(MpcController::Session& s, const uint8_t* obs, const std::vector<float>& proprio)
@@ -536,7 +606,7 @@ void replanIfDue(MpcController::Session& s, const MpcSettings& st, const torch::
   const int plan_len = s.have_plan ? static_cast<int>(s.current.actions.size(1)) : 0;
   if (!s.have_plan || s.since_plan >= st.replan_every || s.since_plan >= plan_len)
   {
-    s.current = s.planner->plan(z, st.horizon, s.have_plan ? s.since_plan : 0);
+    s.current = s.planner->plan(z, s.planner_cfg.max_horizon, s.have_plan ? s.since_plan : 0);
     s.have_plan = true;
     s.since_plan = 0;
     out->replanned = true;
@@ -595,7 +665,7 @@ MpcController::TickContext MpcController::snapshot() const
   std::lock_guard<std::mutex> lock(mutex_);
   c.session = session_;
   c.settings = settings_;
-  c.planner_config = planner_config_;
+  c.planner_file = planner_file_;
   c.settings_version = settings_version_;
   c.target = target_;
   return c;
@@ -668,7 +738,9 @@ void MpcController::controlStep(const TickContext& c, const uint8_t* obs, const 
     policyStep(c, obs, proprio, out);
     return;
   }
-  syncPlanner(s, *c.planner_config, c.settings_version, c.settings.visualize_samples);
+  syncPlanner(s, c.settings, c.planner_file.get(), c.settings_version);
+  out->samples = s.planner_cfg.num_samples;
+  out->horizon = s.planner_cfg.max_horizon;
   syncTarget(c);
   const auto t0 = SteadyClock::now();  // replan_ms includes this encode
   const auto z = encodeObservation(s, obs, proprio);

@@ -88,6 +88,9 @@ nlohmann::json withoutThreads(nlohmann::json j)
 {
   if (j.contains("train") && j["train"].contains("run"))
     j["train"]["run"].erase("threads");
+  // Nor what a model recommends to its users: it does not change what is trained.
+  if (j.contains("train"))
+    j["train"].erase("eval_config"), j["train"].erase("recommended");
   return j;
 }
 

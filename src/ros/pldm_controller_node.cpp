@@ -80,13 +80,18 @@ ParamValue readParam(const ros::NodeHandle& pnh, const std::string& name, ParamK
   return def;
 }
 
-/// Every knob of the table from the ROS parameter of its name; throws std::invalid_argument naming a bad one.
+/// Every knob of the table from the ROS parameter of its name; throws std::invalid_argument naming a bad one. A
+/// parameter that is given is an override: it applies over a checkpoint's recommended planner.
 MpcSettings readSettings(const ros::NodeHandle& pnh)
 {
   MpcSettings s;
   const auto& table = MpcSettings::params();
   for (const auto& p : table.all())
+  {
     table.set(s, p.name, readParam(pnh, p.name, p.kind, p.get(s)));
+    if (pnh.hasParam(p.name))
+      s.overrides.insert(p.name);
+  }
   return s;
 }
 
@@ -144,6 +149,22 @@ std::string changes(const MpcSettings& a, const MpcSettings& b)
       out += fmt::format("{}{} {} -> {}", out.empty() ? "" : ", ", p.name, ja[p.name].dump(), jb[p.name].dump());
   return out;
 }
+
+/// Marks the knobs whose values differ between `before` and `s` as overrides of `s` (a reconfigured knob applies
+/// over a checkpoint's recommended planner from then on).
+void markChanged(const MpcSettings& before, MpcSettings& s)
+{
+  for (const auto& p : MpcSettings::params().all())
+    if (p.get(before) != p.get(s))
+      s.overrides.insert(p.name);
+}
+
+/// The planner settings in force, for the log.
+std::string describePlanner(const pldm::plan::MppiConfig& c)
+{
+  return fmt::format("{} samples, horizon {}, lambda {}, noise {}, warm start {}", c.num_samples, c.max_horizon,
+                     c.lambda, c.noise_sigma, c.warm_start);
+}
 }  // namespace
 
 class ControllerNode
@@ -176,7 +197,7 @@ public:
     {
       const auto r = ctrl_->loadCheckpoint(checkpoint);
       if (r.success)
-        ROS_INFO("pldm_controller: %s", r.message.c_str());
+        logLoaded(r.message);
       else
         ROS_ERROR("pldm_controller: %s (waiting for load_checkpoint)", r.message.c_str());
     }
@@ -258,6 +279,7 @@ private:
     try
     {
       fromReconfig(c, s);
+      markChanged(before, s);
       r = ctrl_->updateSettings(s);
     }
     catch (const std::exception& e)
@@ -530,13 +552,21 @@ private:
     return true;
   }
 
+  /// A successful load, with the planner settings it plans with (they may come from the checkpoint).
+  void logLoaded(const std::string& message) const
+  {
+    ROS_INFO("pldm_controller: %s", message.c_str());
+    if (const auto pc = ctrl_->plannerInForce())
+      ROS_INFO("pldm_controller: planning with %s", describePlanner(*pc).c_str());
+  }
+
   bool onLoad(pldm::LoadCheckpoint::Request& req, pldm::LoadCheckpoint::Response& res)
   {
     const auto r = ctrl_->loadCheckpoint(req.path, &res.config_summary);
     res.success = r.success;
     res.message = r.message;
     if (r.success)
-      ROS_INFO("pldm_controller: %s", r.message.c_str());
+      logLoaded(r.message);
     else
       ROS_WARN("pldm_controller: load_checkpoint failed: %s", r.message.c_str());
     return true;

@@ -124,6 +124,24 @@ TrainConfig TrainConfig::fromFile(const std::string& path)
   return c;
 }
 
+namespace
+{
+/// `eval_config`: the eval config the model's results are measured with; its method sections are resolved (and
+/// validated) now, so that the checkpoint carries them.
+void readRecommended(const ConfigNode& root, const std::string& base_dir, const methods::MethodEntry& m,
+                     TrainConfig& c)
+{
+  c.eval_config = resolvePath(root.getString("eval_config", ""), base_dir);
+  if (c.eval_config.empty())
+    return;
+  if (!fs::is_regular_file(c.eval_config))
+    root.fail("eval_config", fmt::format("= {}: no such file", c.eval_config));
+  if (!m.resolve_eval)
+    root.fail("eval_config", fmt::format("is set, but method {} has no eval settings to recommend", c.method));
+  c.recommended = m.resolve_eval(ConfigNode::loadFile(c.eval_config));
+}
+}  // namespace
+
 TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& base_dir)
 {
   TrainConfig c;
@@ -151,12 +169,13 @@ TrainConfig TrainConfig::fromConfig(const ConfigNode& root, const std::string& b
   // The method's own sections (PLDM: model, loss, probe), read after the generic ones they may depend on.
   if (m->read_training)
     m->read_training(root, c);
+  readRecommended(root, base_dir, *m, c);
   return c;
 }
 
 nlohmann::json TrainConfig::toJson() const
 {
-  return {{"name", name},
+  nlohmann::json j = {{"name", name},
           {"env", env},
           {"method", method},
           {"data", {{"dataset", dataset}, {"generate", generate}, {"transitions", generate_transitions}}},
@@ -166,6 +185,10 @@ nlohmann::json TrainConfig::toJson() const
           {"optim", optim.toJson()},
           {"run", run.toJson()},
           {"probe", probe.toJson()}};
+  // Only where set, so that configs without one keep their resolved form (and sweep keys).
+  if (!eval_config.empty())
+    j["eval_config"] = eval_config, j["recommended"] = recommended;
+  return j;
 }
 
 double learningRate(const OptimConfig& o, int batch_size, int64_t step, int64_t schedule_steps)

@@ -526,6 +526,32 @@ TEST(Architecture, ATrainingConfigNamesARegisteredTrainedMethod)
       << error("gcbc");
 }
 
+TEST(Architecture, ATrainingConfigsEvalConfigGoesIntoTheCheckpointAsTheRecommendedSettings)
+{
+  test::TempDir dir;
+  std::ofstream(dir.file("eval.yaml")) << "planner: {num_samples: 77, max_horizon: 9}\neval: {episodes: 3}\n";
+  const auto read = [&](const std::string& extra) {
+    return train::TrainConfig::fromConfig(
+        ConfigNode::loadString("env: plane\ndata: {generate: in-memory}\nmodel: {encoder: ant_mlp, predictor: "
+                               "ant_mlp, proprio_dim: 0, action_dim: 2}\n" + extra, dir.file("t.yaml")),
+        dir.file("."));
+  };
+  const auto c = read("eval_config: eval.yaml\n");  // relative to the training config's folder
+  EXPECT_EQ(c.recommended.at("planner").at("num_samples"), 77);
+  EXPECT_EQ(c.toJson().at("recommended").at("planner").at("max_horizon"), 9);
+  EXPECT_FALSE(read("").toJson().contains("recommended")) << "a config without one keeps its resolved form";
+  const auto missing = test::errorOf([&] { read("eval_config: nowhere.yaml\n"); });
+  EXPECT_NE(missing.find("eval_config"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("no such file"), std::string::npos) << missing;
+  const auto bad = test::errorOf([&] {
+    std::ofstream(dir.file("bad.yaml")) << "planner: {num_samples: 0}\n";
+    read("eval_config: bad.yaml\n");
+  });
+  EXPECT_NE(bad.find("num_samples"), std::string::npos) << bad;
+  const auto policy = test::errorOf([&] { read("method: straight_line\neval_config: eval.yaml\n"); });
+  EXPECT_NE(policy.find("method straight_line has no eval settings to recommend"), std::string::npos) << policy;
+}
+
 TEST(Architecture, UnregisteredNamesAreNamedWithTheRegisteredOnes)
 {
   const auto env = test::errorOf([] { envs::registry().at("moon_base"); });

@@ -261,9 +261,12 @@ TEST(ControllerParams, PlannerConfigIsTheBaseTheKnobsOverride)
   s.planner_config = path;
   s.horizon = 12;
   s.uncertainty_weight = 0.25;
+  s.overrides = {"horizon", "uncertainty_weight"};
   ASSERT_EQ(s.check(), "");
   const MppiConfig c = plannerConfig(s);
-  EXPECT_EQ(c.num_samples, 300) << "the knob overrides the file";
+  EXPECT_EQ(c.num_samples, 999) << "a knob not set keeps the file's value";
+  s.overrides.insert("num_samples");
+  EXPECT_EQ(plannerConfig(s).num_samples, 300) << "a knob set overrides the file";
   EXPECT_DOUBLE_EQ(c.max_step, 1.0) << "the file sets what no knob does";
   EXPECT_EQ(c.init_random_rows, 3);
   EXPECT_EQ(c.max_horizon, 12);

@@ -25,13 +25,16 @@ using namespace ::pldm::plan;
 namespace
 {
 /// An untrained small model saved as a checkpoint (what is tested here is the plumbing, not planning quality).
-std::string saveRandomModel(const std::string& path, int latent = 16)
+/// `recommended`: the planner the checkpoint recommends (as a training config's eval_config records it); null: none.
+std::string saveRandomModel(const std::string& path, int latent = 16, const nlohmann::json& recommended = nullptr)
 {
   const model::ModelConfig mc = test::tinyTwoRoomsModelConfig(latent, /*hidden=*/32);
   torch::manual_seed(0);
   auto m = model::makeWorldModel(mc);
   train::CheckpointMeta meta;
   meta.config = {{"name", "random"}, {"model", mc.toJson()}, {"geometry", env::TwoRoomsGeometry().toJson()}};
+  if (!recommended.is_null())
+    meta.config["recommended"] = {{"planner", recommended}};
   meta.normalizer.state_std = {10.f, 10.f};
   train::saveCheckpoint(path, m, nullptr, nullptr, meta);
   return path;
@@ -250,6 +253,54 @@ TEST(MpcController, AvoidModeAndMovingTargets)
   ASSERT_TRUE(c.setAvoid(observationAt(22, 32), std::array<double, 2>{22, 32}, /*update_only=*/true).success);
   out = c.tick(obs.data(), obs.size());
   EXPECT_EQ(out.steps, 2) << "moving the target keeps the task";
+}
+
+TEST(MpcController, PlansWithTheCheckpointsRecommendedPlannerUnlessAKnobIsSet)
+{
+  test::TempDir dir;
+  MppiConfig rec;
+  rec.num_samples = 48;
+  rec.max_horizon = 12;
+  rec.warm_start = "reference";
+  const std::string ck = saveRandomModel(dir.file("rec.pt"), 16, rec.toJson());
+  const auto obs = observationAt(10.0, 10.0);
+  const auto tickOnce = [&](MpcController& c) {
+    EXPECT_TRUE(c.setGoal(observationAt(50.0, 50.0), std::nullopt).success);
+    return c.tick(obs.data(), obs.size());
+  };
+
+  // No knob set: the checkpoint's planner, as it recorded it.
+  MpcController c(smallSettings());
+  const auto loaded = c.loadCheckpoint(ck);
+  ASSERT_TRUE(loaded.success) << loaded.message;
+  EXPECT_NE(loaded.message.find("planning with its recommended planner"), std::string::npos) << loaded.message;
+  ASSERT_TRUE(c.plannerInForce());
+  EXPECT_EQ(c.plannerInForce()->num_samples, 48);
+  EXPECT_EQ(c.plannerInForce()->warm_start, "reference");
+  auto out = tickOnce(c);
+  ASSERT_TRUE(out.active) << out.error;
+  EXPECT_EQ(out.samples, 48);
+  EXPECT_EQ(out.horizon, 12);
+
+  // A knob set on purpose overrides it, live; the others keep the checkpoint's values.
+  auto s = c.settings();
+  s.horizon = 6;
+  s.overrides.insert("horizon");
+  ASSERT_TRUE(c.updateSettings(s).success);
+  out = c.tick(obs.data(), obs.size());
+  EXPECT_EQ(out.horizon, 6);
+  EXPECT_EQ(out.samples, 48);
+
+  // checkpoint_planner: false plans with the knobs alone.
+  s.checkpoint_planner = false;
+  ASSERT_TRUE(c.updateSettings(s).success);
+  EXPECT_EQ(c.plannerInForce()->num_samples, 32);
+  EXPECT_EQ(c.plannerInForce()->warm_start, "shift");
+
+  // A checkpoint without a recommendation: the knobs, as before.
+  MpcController plain(smallSettings());
+  ASSERT_TRUE(plain.loadCheckpoint(saveRandomModel(dir.file("plain.pt"))).success);
+  EXPECT_EQ(tickOnce(plain).samples, 32);
 }
 
 TEST(MppiPlanner, RecordsSampledActionSequencesOnRequest)

@@ -5,6 +5,7 @@
 # path through the door (docs/evaluation.md has the sweep, the 3-seed results and their commands).
 name: fast
 env: two_rooms
+eval_config: ../eval/fast.yaml   # the planner its results are measured with; pldm_controller plans with it by default
 data:
   generate: ../datasets/good_quality.yaml   # generated into <output>/dataset.npz on first use
   transitions: 300000   # the good-quality generator at a tenth of the paper's 3M (3000 x 64 windows see it ~2x)

@@ -22,6 +22,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,10 @@ struct MpcSettings
   double latent_tolerance;    ///< without a probe: goal reached when the latent goal cost falls below this
   int visualize_samples;      ///< sampled rollouts decoded through the probe per re-plan (0 = none)
   std::string planner_config;  ///< optional YAML whose `planner:` section replaces `planner` as the base
+  bool checkpoint_planner;     ///< plan with the planner a checkpoint recommends (its `recommended.planner`)
+  /// The knobs set on purpose (ROS parameters given, reconfigured ones). Over a base other than `planner` (the
+  /// planner_config file, a checkpoint's recommended planner) only these apply; the others keep the base's values.
+  std::set<std::string> overrides;
   MpcUnits units;              ///< Two-Rooms scales, read when a checkpoint is loaded (not a knob)
 
   static const Params<MpcSettings>& params();
@@ -58,10 +63,13 @@ struct MpcSettings
   std::string check() const;
 };
 
-/// The planner settings a controller with `s` plans with: planner_config's `planner:` section (or s.planner),
-/// overridden by the controller's knobs (max_horizon = horizon, the uncertainty term's weight). Throws ConfigError
-/// on a bad planner_config file.
-MppiConfig plannerConfig(const MpcSettings& s);
+/// The planner settings a controller with `s` plans with, for a checkpoint that recommends `recommended` (null:
+/// none). The base is planner_config's `planner:` section if set, else the recommended planner if
+/// s.checkpoint_planner, else s.planner with every knob (max_horizon = horizon, the uncertainty term's weight).
+/// Over the first two bases only the knobs in s.overrides apply. Throws ConfigError on a bad planner_config file.
+MppiConfig plannerConfig(const MpcSettings& s, const MppiConfig* recommended = nullptr);
+/// The same with planner_config's section already read (`file`; null: no planner_config).
+MppiConfig mergePlannerConfig(const MpcSettings& s, const MppiConfig* file, const MppiConfig* recommended);
 
 enum class MpcMode
 {
@@ -137,6 +145,9 @@ public:
   MpcMode mode() const;
   /// The loaded checkpoint's environment conventions (null if none is loaded).
   std::shared_ptr<const MpcEnv> env() const;
+  /// The planner settings in force for the loaded world model (its recommended planner, planner_config and the
+  /// knobs merged); nullopt without one.
+  std::optional<MppiConfig> plannerInForce() const;
   /// Bytes of one observation for the loaded model (0 if none).
   int64_t observationSize() const;
 
@@ -158,6 +169,7 @@ private:
                       const std::optional<std::array<double, 2>>& position_px, bool update_only,
                       const std::vector<float>& proprio);
   std::string carriesOver(const Session& s) const;
+  std::string inForceCheck(const MpcSettings& settings, const MppiConfig* file) const;
 
   // tick()'s stages (mpc_controller.cpp). A tick reads a TickContext under mutex_, controls under the session's
   // mutex alone, and takes mutex_ again only to count the step and latch the goal.
@@ -176,7 +188,7 @@ private:
   mutable std::mutex mutex_;  // guards everything below; never held while the model runs
   std::shared_ptr<Session> session_;
   MpcSettings settings_;
-  std::shared_ptr<const MppiConfig> planner_config_;  // plannerConfig(settings_), resolved when they are set
+  std::shared_ptr<const MppiConfig> planner_file_;  // planner_config's planner: section (null: none), read when set
   uint64_t settings_version_ = 1;
   Target target_;
 };

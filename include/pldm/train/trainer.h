@@ -68,6 +68,10 @@ struct TrainConfig
   std::string dataset;            ///< an .npz to train on; if empty, one is generated from `generate`
   std::string generate;           ///< dataset config to generate from (relative to this config's folder or cwd)
   int64_t generate_transitions = 0;  ///< > 0 overrides the dataset config's size
+  /// The eval config this model's results are measured with (optional). Its method sections, resolved (PLDM: the
+  /// planner), go into the checkpoint as `recommended`, which pldm_controller plans with unless a knob is set.
+  std::string eval_config;
+  nlohmann::json recommended;  ///< {section: settings}; null without eval_config
   data::LoaderConfig loader;
   OptimConfig optim;
   RunConfig run;
