@@ -2,7 +2,7 @@
 # Included from CMakeLists.txt before catkin_package() (generate_messages and gencfg must precede it).
 set(PLDM_ROS_COMPONENTS
   roscpp std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs visualization_msgs actionlib_msgs actionlib
-  tf2 tf2_ros cv_bridge image_transport rosbag dynamic_reconfigure message_generation)
+  tf2 tf2_ros tf2_geometry_msgs cv_bridge image_transport rosbag dynamic_reconfigure message_generation)
 find_package(catkin REQUIRED COMPONENTS ${PLDM_ROS_COMPONENTS})
 find_package(OpenCV REQUIRED COMPONENTS core)
 

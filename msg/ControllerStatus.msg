@@ -22,3 +22,5 @@ int32 horizon
 int64 steps
 # why the last tick did not control (empty when it did)
 string last_error
+# a problem that does not stop control by itself, e.g. two publishers on observation (empty when there is none)
+string warning

@@ -250,40 +250,35 @@ def cmd_maze_dmin(args):
     print(f"wrote {args.out}")
 
 
+# Each subcommand: (name, help, its own arguments as (flags, add_argument keywords), the function). Every one also
+# takes --out, the PNG to write.
+SUBCOMMANDS = [
+    ("dataset", "sample trajectories of a dataset",
+     [(["dataset"], {}),
+      (["--stats"], {"help": "JSON file (or '-') with pldm_dataset_stats output to print in the title"}),
+      (["-n"], {"type": int, "default": 24, "help": "trajectories to draw"}),
+      (["--seed"], {"type": int, "default": 0})], "cmd_dataset"),
+    ("eval", "episodes of a pldm_eval report", [(["report"], {})], "cmd_eval"),
+    ("latent", "latent goal-cost maps written by pldm_latent_map",
+     [(["csv"], {"nargs": "+"}), (["--labels"], {"nargs": "*"})], "cmd_latent"),
+    ("sweep", "a pldm_experiment results.json: success against the knob", [(["results"], {})], "cmd_sweep"),
+    ("maze", "trials of a pldm_eval report over their layouts",
+     [(["report"], {}), (["-n"], {"type": int, "default": 12, "help": "trials to draw (a seeded sample)"}),
+      (["--seed"], {"type": int, "default": 0})], "cmd_maze"),
+    ("maze_dmin", "success against D_min from pldm_eval OOD reports",
+     [(["reports"], {"nargs": "+"}), (["--labels"], {"nargs": "*"})], "cmd_maze_dmin"),
+]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
-    d = sub.add_parser("dataset", help="sample trajectories of a dataset")
-    d.add_argument("dataset")
-    d.add_argument("--out", required=True, help="output PNG")
-    d.add_argument("--stats", help="JSON file (or '-') with pldm_dataset_stats output to print in the title")
-    d.add_argument("-n", type=int, default=24, help="trajectories to draw")
-    d.add_argument("--seed", type=int, default=0)
-    d.set_defaults(fn=cmd_dataset)
-    e = sub.add_parser("eval", help="episodes of a pldm_eval report")
-    e.add_argument("report")
-    e.add_argument("--out", required=True, help="output PNG")
-    e.set_defaults(fn=cmd_eval)
-    m = sub.add_parser("latent", help="latent goal-cost maps written by pldm_latent_map")
-    m.add_argument("csv", nargs="+")
-    m.add_argument("--labels", nargs="*")
-    m.add_argument("--out", required=True, help="output PNG")
-    m.set_defaults(fn=cmd_latent)
-    w = sub.add_parser("sweep", help="a pldm_experiment results.json: success against the knob")
-    w.add_argument("results")
-    w.add_argument("--out", required=True, help="output PNG")
-    w.set_defaults(fn=cmd_sweep)
-    z = sub.add_parser("maze", help="trials of a pldm_eval report over their layouts")
-    z.add_argument("report")
-    z.add_argument("--out", required=True, help="output PNG")
-    z.add_argument("-n", type=int, default=12, help="trials to draw (a seeded sample)")
-    z.add_argument("--seed", type=int, default=0)
-    z.set_defaults(fn=cmd_maze)
-    q = sub.add_parser("maze_dmin", help="success against D_min from pldm_eval OOD reports")
-    q.add_argument("reports", nargs="+")
-    q.add_argument("--labels", nargs="*")
-    q.add_argument("--out", required=True, help="output PNG")
-    q.set_defaults(fn=cmd_maze_dmin)
+    for name, help_text, arguments, fn in SUBCOMMANDS:
+        p = sub.add_parser(name, help=help_text)
+        for flags, kwargs in arguments:
+            p.add_argument(*flags, **kwargs)
+        p.add_argument("--out", required=True, help="output PNG")
+        p.set_defaults(fn=globals()[fn])
     args = ap.parse_args()
     args.fn(args)
 

@@ -346,6 +346,11 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
     r.message = "empty checkpoint path";
     return r;
   }
+  if (std::filesystem::is_directory(path))
+  {
+    r.message = fmt::format("{}: a directory, not a checkpoint file (its checkpoint.pt?)", path);
+    return r;
+  }
   if (!std::filesystem::is_regular_file(path))
   {
     r.message = fmt::format("{}: no such checkpoint file", path);
@@ -369,8 +374,12 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
   }
   catch (const std::exception& e)
   {
+    // The loaders name the file first; say it once.
     std::string what = e.what();
-    r.message = fmt::format("{}: not loaded ({}); the previous model stays", path, what.substr(0, what.find('\n')));
+    what = what.substr(0, what.find('\n'));
+    if (what.rfind(path + ": ", 0) == 0)
+      what = what.substr(path.size() + 2);
+    r.message = fmt::format("{}: not loaded ({}); the previous model stays", path, what);
     return r;
   }
   {

@@ -96,6 +96,12 @@ nlohmann::json EvalReport::toJson(bool with_paths) const
           {"successes", successes},
           {"mean_steps_to_success", mean_steps_to_success},
           {"groups", g},
+          // Explicit names: a call plans every robot of a batch together; per robot is a call over its robots.
+          {"replan_ms_per_call_median", percentile(replan_ms, 0.5)},
+          {"replan_ms_per_call_p95", percentile(replan_ms, 0.95)},
+          {"replan_ms_per_robot_median", percentile(replan_ms_per_env, 0.5)},
+          {"replan_ms_per_robot_p95", percentile(replan_ms_per_env, 0.95)},
+          // The same figures under their earlier names (per call, per env), which existing reports and scripts read.
           {"replan_ms_median", percentile(replan_ms, 0.5)},
           {"replan_ms_p95", percentile(replan_ms, 0.95)},
           {"replan_ms_per_env_median", percentile(replan_ms_per_env, 0.5)},

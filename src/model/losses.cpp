@@ -8,51 +8,55 @@ namespace model
 {
 namespace nn = torch::nn;
 
+const Params<LossConfig>& LossConfig::params()
+{
+  using C = LossConfig;
+  static const auto table =
+      Params<C>()
+          .add("sim", &C::sim, 1.0, 0.0, 1e4, "prediction similarity")
+          .add("std", &C::std, 3.9843, 0.0, 1e4, "VICReg variance (alpha)")
+          .add("cov", &C::cov, 6.9238, 0.0, 1e4, "VICReg covariance (beta)")
+          .add("std_t", &C::std_t, 0.24535, 0.0, 1e4, "variance over time within a trajectory")
+          .add("cov_t", &C::cov_t, 0.0, 0.0, 1e4, "covariance over time (off in every paper config)")
+          .add("sim_t", &C::sim_t, 0.74242, 0.0, 1e4, "time similarity (delta)")
+          .add("idm", &C::idm, 1.072, 0.0, 1e4, "inverse dynamics (omega)")
+          .add("propio", &C::propio, 0.0, 0.0, 1e4, "the maze: predicted vs encoded proprio planes")
+          .add("var_cov_all_steps", &C::var_cov_all_steps, false,
+               "reference: variance and covariance on the t = 0 encodings only; paper (true): at every t")
+          .add("idm_trained", &C::idm_trained, false,
+               "reference: the IDM head stays at its random init (never in the optimizer); paper (true): trained")
+          .add("reduction", &C::reduction, "mean", {"mean", "sum"},
+               "reference: means over time and ensemble members; paper: sums")
+          .add("vicreg_channels", &C::vicreg_channels, -1, -1, 100000,
+               "leading latent channels the VICReg terms see (-1 = all; the maze: 16 obs channels; the Ant: 256 xy "
+               "dims)")
+          .add("idm_channels", &C::idm_channels, -1, -1, 100000,
+               "leading latent channels the inverse-dynamics head sees (-1 = all, the reference; ours for the maze: "
+               "the observation channels, so that the action is read from how the agent moved in the image)")
+          .add("propio_channels", &C::propio_channels, -1, -1, 100000,
+               "channels after the VICReg ones that the propio term compares (-1 = all, the reference; ours for "
+               "maze_glimpse: the velocity only)")
+          .add("idm_hidden", &C::idm_hidden, 512, 8, 8192, "hidden width of the inverse-dynamics head");
+  return table;
+}
+
 LossConfig LossConfig::fromConfig(const ConfigNode& n)
 {
-  LossConfig c;
-  c.sim = n.getDouble("sim", c.sim, 0.0, 1e4);
-  c.std = n.getDouble("std", c.std, 0.0, 1e4);
-  c.cov = n.getDouble("cov", c.cov, 0.0, 1e4);
-  c.std_t = n.getDouble("std_t", c.std_t, 0.0, 1e4);
-  c.cov_t = n.getDouble("cov_t", c.cov_t, 0.0, 1e4);
-  c.sim_t = n.getDouble("sim_t", c.sim_t, 0.0, 1e4);
-  c.idm = n.getDouble("idm", c.idm, 0.0, 1e4);
-  c.propio = n.getDouble("propio", c.propio, 0.0, 1e4);
-  c.var_cov_all_steps = n.getBool("var_cov_all_steps", c.var_cov_all_steps);
-  c.idm_trained = n.getBool("idm_trained", c.idm_trained);
-  c.reduction = n.getEnum("reduction", c.reduction, {"mean", "sum"});
-  c.vicreg_channels = static_cast<int>(n.getInt("vicreg_channels", c.vicreg_channels, -1, 100000));
+  const LossConfig c = params().make(n);
   if (c.vicreg_channels == 0)
     n.fail("vicreg_channels", "= 0: use -1 for all channels");
-  c.idm_channels = static_cast<int>(n.getInt("idm_channels", c.idm_channels, -1, 100000));
   if (c.idm_channels == 0)
     n.fail("idm_channels", "= 0: use -1 for all channels, or set loss.idm to 0 to drop the term");
-  c.propio_channels = static_cast<int>(n.getInt("propio_channels", c.propio_channels, -1, 100000));
   if (c.propio_channels == 0)
     n.fail("propio_channels", "= 0: use -1 for all channels, or set loss.propio to 0 to drop the term");
-  c.idm_hidden = static_cast<int>(n.getInt("idm_hidden", c.idm_hidden, 8, 8192));
   return c;
 }
 
 nlohmann::json LossConfig::toJson() const
 {
-  nlohmann::json j = {{"sim", sim},
-          {"std", std},
-          {"cov", cov},
-          {"std_t", std_t},
-          {"cov_t", cov_t},
-          {"sim_t", sim_t},
-          {"idm", idm},
-          {"propio", propio},
-          {"var_cov_all_steps", var_cov_all_steps},
-          {"idm_trained", idm_trained},
-          {"reduction", reduction},
-          {"vicreg_channels", vicreg_channels},
-          {"idm_channels", idm_channels},
-          {"idm_hidden", idm_hidden}};
-  if (propio_channels != -1)  // written only when set, so that every earlier config keeps its JSON and hash
-    j["propio_channels"] = propio_channels;
+  nlohmann::json j = params().toJson(*this);
+  if (propio_channels == -1)  // written only when set, so that every earlier config keeps its JSON and hash
+    j.erase("propio_channels");
   return j;
 }
 

@@ -47,27 +47,51 @@ const std::string& builtPredictor(const EncoderEntry& e, const std::string& requ
 }
 }  // namespace
 
+const Params<ModelConfig>& ModelConfig::params()
+{
+  using C = ModelConfig;
+  static const auto table =
+      Params<C>()
+          .add("encoder", &C::encoder, "impala", encoderRegistry().names(),
+               "impala (paper, Two-Rooms), fast_cnn (ours, Two-Rooms), menet6 (paper, maze), maze_cnn (ours, maze), "
+               "maze_spatial (ours, maze: one latent pixel per maze cell), maze_glimpse (ours, maze: flat latent + "
+               "keypoint + wall map), ant_mlp (paper, Ant)")
+          .add("predictor", &C::predictor, "gru", predictorRegistry().names(),
+               "gru (paper, Two-Rooms), mlp (ours), conv (paper, maze), cell_conv and cell_pool (ours, maze_spatial), "
+               "glimpse (ours, maze_glimpse), ant_mlp (paper, Ant)")
+          .add("input_channels", &C::input_channels, 2, 1, 16, "image channels")
+          .add("image_size", &C::image_size, 65, 16, 512, "square image side, px")
+          .add("action_dim", &C::action_dim, 2, 1, 64, "action components")
+          .add("proprio_dim", &C::proprio_dim, 0, 0, 256,
+               "proprioceptive inputs (the maze: 2 velocities; the Ant: 27 state dims)")
+          .add("latent_dim", &C::latent_dim, 512, 2, 4096, "flat latents (impala: 512; fast_cnn: configurable)")
+          .add("ensemble", &C::ensemble, 1, 1, 32, "K predictors sharing the encoder")
+          .add("tie_ln", &C::tie_ln, true,
+               "the predictor's output LayerNorm is the encoder's final one (the reference's tie_backbone_ln)")
+          .add("hidden", &C::hidden, 256, 8, 4096, "hidden width of MLP predictors, fast_cnn and cell_conv channels")
+          .add("fast_channels", &C::fast_channels, 32, 4, 256, "fast_cnn, maze_cnn and maze_spatial conv width")
+          .add("action_chunk", &C::action_chunk, 1, 1, 16,
+               "actions one predictor call consumes (ours, chunked predictors): z_t, a_t..a_{t+c-1} -> z_{t+c}; 1 is "
+               "the paper's one-step predictor")
+          .add("spatial_channels", &C::spatial_channels, 4, 1, 256,
+               "maze_spatial: latent channels per cell (the velocity planes come on top); maze_glimpse: wall-map "
+               "channels")
+          .add("spatial_side", &C::spatial_side, 6, 1, 64,
+               "maze_spatial: latent grid side (6 = the maze's 6 x 6 cells, border included); maze_glimpse: keypoint "
+               "and map grid side (16 for a 64 px frame)")
+          .add("spatial_pool", &C::spatial_pool, "avg", {"avg", "s2d"},
+               "maze_spatial: avg (an average pool onto the grid, then a 1x1 conv) or s2d (a pool onto a grid twice "
+               "as fine, then a 2x2 stride-2 conv: where in its cell the agent is, to half a cell)")
+          .add("glimpse_obs", &C::glimpse_obs, "shared", {"shared", "maze_cnn"},
+               "maze_glimpse: shared (the obs part is pooled from the keypoint trunk's features) or maze_cnn (its own "
+               "maze_cnn trunk, as in fast_5maps)");
+  return table;
+}
+
 ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
 {
-  const EncoderRegistry& encoders = encoderRegistry();
   const PredictorRegistry& predictors = predictorRegistry();
-  ModelConfig c;
-  c.encoder = n.getEnum("encoder", c.encoder, encoders.names());
-  c.predictor = n.getEnum("predictor", c.predictor, predictors.names());
-  c.input_channels = static_cast<int>(n.getInt("input_channels", c.input_channels, 1, 16));
-  c.image_size = static_cast<int>(n.getInt("image_size", c.image_size, 16, 512));
-  c.action_dim = static_cast<int>(n.getInt("action_dim", c.action_dim, 1, 64));
-  c.proprio_dim = static_cast<int>(n.getInt("proprio_dim", c.proprio_dim, 0, 256));
-  c.latent_dim = static_cast<int>(n.getInt("latent_dim", c.latent_dim, 2, 4096));
-  c.ensemble = static_cast<int>(n.getInt("ensemble", c.ensemble, 1, 32));
-  c.tie_ln = n.getBool("tie_ln", c.tie_ln);
-  c.hidden = static_cast<int>(n.getInt("hidden", c.hidden, 8, 4096));
-  c.fast_channels = static_cast<int>(n.getInt("fast_channels", c.fast_channels, 4, 256));
-  c.action_chunk = static_cast<int>(n.getInt("action_chunk", c.action_chunk, 1, 16));
-  c.spatial_channels = static_cast<int>(n.getInt("spatial_channels", c.spatial_channels, 1, 256));
-  c.spatial_side = static_cast<int>(n.getInt("spatial_side", c.spatial_side, 1, 64));
-  c.spatial_pool = n.getEnum("spatial_pool", c.spatial_pool, {"avg", "s2d"});
-  c.glimpse_obs = n.getEnum("glimpse_obs", c.glimpse_obs, {"shared", "maze_cnn"});
+  ModelConfig c = params().make(n);
   if (c.action_chunk > 1 && !predictors.find(c.predictor)->action_chunks)
   {
     std::vector<std::string> chunked;
@@ -77,7 +101,7 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
     n.fail("action_chunk", fmt::format("= {} needs the {} predictor (predictor = {} takes one action per call)",
                                        c.action_chunk, joined(chunked, " or "), c.predictor));
   }
-  const EncoderEntry& e = *encoders.find(c.encoder);
+  const EncoderEntry& e = *encoderRegistry().find(c.encoder);
   if (!contains(e.predictors, c.predictor))
     n.fail("predictor", fmt::format("= {} cannot follow encoder {} ({})", c.predictor, c.encoder, pairings()));
   if (e.check)
@@ -87,42 +111,27 @@ ModelConfig ModelConfig::fromConfig(const ConfigNode& n)
 
 nlohmann::json ModelConfig::toJson() const
 {
-  nlohmann::json j = {{"encoder", encoder},       {"predictor", predictor}, {"input_channels", input_channels},
-                      {"image_size", image_size}, {"action_dim", action_dim}, {"proprio_dim", proprio_dim},
-                      {"latent_dim", latent_dim}, {"ensemble", ensemble},     {"tie_ln", tie_ln},
-                      {"hidden", hidden},         {"fast_channels", fast_channels}, {"action_chunk", action_chunk}};
+  nlohmann::json j = params().toJson(*this);
   // Written only where they are read, so that the configs (and hashes) of every other architecture stay as they were.
-  if (encoder == "maze_spatial" || encoder == "maze_glimpse")
-  {
-    j["spatial_channels"] = spatial_channels;
-    j["spatial_side"] = spatial_side;
-  }
-  if (encoder == "maze_spatial")
-    j["spatial_pool"] = spatial_pool;
-  if (encoder == "maze_glimpse" && glimpse_obs != "shared")  // the first glimpse checkpoints had only "shared"
-    j["glimpse_obs"] = glimpse_obs;
+  if (encoder != "maze_spatial" && encoder != "maze_glimpse")
+    j.erase("spatial_channels"), j.erase("spatial_side");
+  if (encoder != "maze_spatial")
+    j.erase("spatial_pool");
+  if (encoder != "maze_glimpse" || glimpse_obs == "shared")  // the first glimpse checkpoints had only "shared"
+    j.erase("glimpse_obs");
   return j;
 }
 
 ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
 {
+  // Every checkpoint has these; action_chunk came later (older ones are one-step models: the default) and the
+  // encoder-specific keys only where they are read.
+  for (const char* key : {"encoder", "predictor", "input_channels", "image_size", "action_dim", "proprio_dim",
+                          "latent_dim", "ensemble", "tie_ln", "hidden", "fast_channels"})
+    if (!j.contains(key))
+      throw ConfigError(fmt::format("model config: no `{}`", key));
   ModelConfig c;
-  c.encoder = j.at("encoder").get<std::string>();
-  c.predictor = j.at("predictor").get<std::string>();
-  c.input_channels = j.at("input_channels").get<int>();
-  c.image_size = j.at("image_size").get<int>();
-  c.action_dim = j.at("action_dim").get<int>();
-  c.proprio_dim = j.at("proprio_dim").get<int>();
-  c.latent_dim = j.at("latent_dim").get<int>();
-  c.ensemble = j.at("ensemble").get<int>();
-  c.tie_ln = j.at("tie_ln").get<bool>();
-  c.hidden = j.at("hidden").get<int>();
-  c.fast_channels = j.at("fast_channels").get<int>();
-  c.action_chunk = j.value("action_chunk", 1);  // checkpoints before action chunks were one-step models
-  c.spatial_channels = j.value("spatial_channels", c.spatial_channels);  // only maze_spatial reads them
-  c.spatial_side = j.value("spatial_side", c.spatial_side);
-  c.spatial_pool = j.value("spatial_pool", c.spatial_pool);
-  c.glimpse_obs = j.value("glimpse_obs", c.glimpse_obs);
+  params().readJson(j, c, "model config");
   return c;
 }
 

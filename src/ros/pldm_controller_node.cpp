@@ -24,6 +24,9 @@
 
 #include <dynamic_reconfigure/config_tools.h>
 #include <dynamic_reconfigure/server.h>
+#include <tf2_geometry_msgs/tf2_geometry_msgs.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 #include <geometry_msgs/Accel.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
@@ -240,7 +243,28 @@ private:
   void onObservation(const sensor_msgs::ImageConstPtr& msg)
   {
     std::lock_guard<std::mutex> lock(obs_mutex_);
+    // A second publisher interleaves its stamps with the simulator's: say so instead of controlling on either.
+    if (last_obs_ && msg->header.stamp < last_obs_->header.stamp)
+    {
+      backwards_warning_ = fmt::format("observation stamps went backwards ({:.3f} s after {:.3f} s): is a second node "
+                                       "publishing on {}?", msg->header.stamp.toSec(),
+                                       last_obs_->header.stamp.toSec(), obs_sub_.getTopic());
+      backwards_at_ = ros::WallTime::now();
+    }
     last_obs_ = msg;
+  }
+
+  /// A problem with the observation stream that does not stop control by itself (empty if none): more than one
+  /// publisher, or stamps that went backwards in the last 5 s.
+  std::string observationWarning()
+  {
+    if (obs_sub_.getNumPublishers() > 1)
+      return fmt::format("{} publishers on {}: observations of two sources are interleaved", obs_sub_.getNumPublishers(),
+                         obs_sub_.getTopic());
+    std::lock_guard<std::mutex> lock(obs_mutex_);
+    if (!backwards_warning_.empty() && (ros::WallTime::now() - backwards_at_).toSec() < 5.0)
+      return backwards_warning_;
+    return "";
   }
 
   void onOdom(const nav_msgs::Odometry& msg)
@@ -348,7 +372,10 @@ private:
       publishPath(*env, out.planned_path, now);
     if (env && visualize_ && !out.sample_paths.empty())
       publishRollouts(*env, out.sample_paths, now);
-    publishStatus(out, now);
+    const std::string warning = observationWarning();
+    if (!warning.empty())
+      ROS_WARN_THROTTLE(5.0, "pldm_controller: %s", warning.c_str());
+    publishStatus(out, now, warning);
   }
 
   /// `command` as MpcEnv::actionToCommand made it; empty = stop.
@@ -423,7 +450,7 @@ private:
     marker_pub_.publish(arr);
   }
 
-  void publishStatus(const pldm::control::MpcOutput& out, const ros::Time& now)
+  void publishStatus(const pldm::control::MpcOutput& out, const ros::Time& now, const std::string& warning)
   {
     pldm::ControllerStatus st;
     st.header.stamp = now;
@@ -445,18 +472,45 @@ private:
     st.horizon = out.horizon;
     st.steps = out.steps;
     st.last_error = out.error;
+    st.warning = warning;
     status_pub_.publish(st);
   }
 
+  /// `pose` in the map frame: as it is when it is there already (or names no frame), else through tf2 (the sim's
+  /// odom, or any frame tf can transform into the map).
+  std::string toMapFrame(const geometry_msgs::PoseStamped& pose, geometry_msgs::PoseStamped* out) const
+  {
+    *out = pose;
+    const std::string& frame = pose.header.frame_id;
+    if (frame.empty() || frame == map_frame_ || frame == "/" + map_frame_)
+      return "";
+    try
+    {
+      geometry_msgs::PoseStamped latest = pose;
+      latest.header.stamp = ros::Time(0);  // a target is a place, not a moment: the latest transform
+      *out = tf_buffer_.transform(latest, map_frame_, ros::Duration(0.5));
+      return "";
+    }
+    catch (const tf2::TransformException& e)
+    {
+      return fmt::format("the pose is in frame `{}`, which tf cannot transform into `{}`: {}", frame, map_frame_,
+                         e.what());
+    }
+  }
+
   /// Validates a target pose and gets its observation (from the request's image, or rendered by the simulator).
-  std::string targetObservation(const geometry_msgs::PoseStamped& pose, const sensor_msgs::Image& image,
+  std::string targetObservation(const geometry_msgs::PoseStamped& given, const sensor_msgs::Image& image,
                                 std::vector<uint8_t>* obs, std::array<double, 2>* px)
   {
     const auto env = ctrl_->env();
     if (!env)
       return "no checkpoint loaded: call load_checkpoint first";
+    geometry_msgs::PoseStamped pose;
+    std::string why = toMapFrame(given, &pose);
+    if (!why.empty())
+      return why;
     Eigen::Vector2d xy;
-    std::string why = poseToMap(pose, map_frame_, &xy);
+    why = poseToMap(pose, map_frame_, &xy);
     if (!why.empty())
       return why;
     why = env->checkPosition(xy);
@@ -498,9 +552,9 @@ private:
         reported_reached_ = false;
     }
     if (res.success)
-      ROS_INFO("pldm_controller: set_goal: %s", res.message.c_str());
+      ROS_DEBUG("pldm_controller: set_goal: %s", res.message.c_str());  // a client may send many
     else
-      ROS_WARN("pldm_controller: set_goal rejected: %s", res.message.c_str());
+      ROS_WARN_THROTTLE(1.0, "pldm_controller: set_goal rejected: %s", res.message.c_str());
     return true;
   }
 
@@ -522,9 +576,9 @@ private:
       }
     }
     if (res.success)
-      ROS_INFO("pldm_controller: set_avoid_target: %s", res.message.c_str());
+      ROS_DEBUG("pldm_controller: set_avoid_target: %s", res.message.c_str());
     else
-      ROS_WARN("pldm_controller: set_avoid_target rejected: %s", res.message.c_str());
+      ROS_WARN_THROTTLE(1.0, "pldm_controller: set_avoid_target rejected: %s", res.message.c_str());
     return true;
   }
 
@@ -573,6 +627,8 @@ private:
   }
 
   ros::NodeHandle nh_, pnh_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_{tf_buffer_};
   std::unique_ptr<pldm::control::MpcController> ctrl_;
   double rate_ = 10.0, observation_timeout_ = 1.0;
   static constexpr int kDefaultVisualizeSamples = 16;
@@ -580,6 +636,8 @@ private:
   std::string map_frame_, render_service_;
   std::mutex obs_mutex_;
   sensor_msgs::ImageConstPtr last_obs_;
+  std::string backwards_warning_;  // guarded by obs_mutex_
+  ros::WallTime backwards_at_;
   std::vector<std::pair<ros::Time, std::array<float, 2>>> velocities_;  // recent odom twists, oldest first
   bool was_active_ = false;         // control thread only
   pldm::plan::CommandKind last_kind_ = pldm::plan::CommandKind::kVelocity;  // control thread only

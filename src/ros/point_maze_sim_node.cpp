@@ -62,22 +62,13 @@ pldm::env::PointMazeSimConfig readConfig(const ros::NodeHandle& pnh, const std::
   return cfg;
 }
 
-SimNodeOptions pointMazeOptions()
-{
-  SimNodeOptions o;
-  o.name = "point_maze_sim";
-  o.command_topic = "cmd_accel";
-  o.ignored_reason = "a point mass";
-  o.watchdog_action = "braking";
-  return o;
-}
 }  // namespace
 
 class PointMazeSimNode : public SimNodeBase
 {
 public:
   PointMazeSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
-    : SimNodeBase(nh, pnh, pointMazeOptions()),
+    : SimNodeBase(nh, pnh, {"point_maze_sim", "cmd_accel", "a point mass", "braking"}),
       layouts_dir_(pnh.param<std::string>("layouts_dir", "")),
       sim_(readConfig(pnh, layouts_dir_))  // throws with the reason on a bad config
   {

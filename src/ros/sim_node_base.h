@@ -56,7 +56,7 @@ struct StampedCommand<geometry_msgs::Accel>
   static geometry_msgs::Accel& body(Type& m) { return m.accel; }
 };
 
-/// What a simulator node's shared part needs to know about it besides its sim.
+/// What a simulator node's shared part needs to know about it besides its sim, in this order (nodes brace-initialise it).
 struct SimNodeOptions
 {
   std::string name;             ///< the node's name, and the prefix of its log lines ("two_rooms_sim")

@@ -63,8 +63,9 @@ void warnCommandResult(const std::string& node, bool accepted, bool limited, con
 void warnWatchdogEdge(const std::string& node, bool engaged, bool* was_engaged, const std::string& topic,
                       double timeout_s, const std::string& action)
 {
+  // Throttled: a controller that goes idle between goals stops its commands on purpose, every time.
   if (engaged && !*was_engaged)
-    ROS_WARN("%s: no %s for %.2f s: %s", node.c_str(), topic.c_str(), timeout_s, action.c_str());
+    ROS_WARN_THROTTLE(30.0, "%s: no %s for %.2f s: %s", node.c_str(), topic.c_str(), timeout_s, action.c_str());
   *was_engaged = engaged;
 }
 

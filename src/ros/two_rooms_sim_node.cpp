@@ -46,24 +46,14 @@ pldm::env::TwoRoomsSimConfig readConfig(const ros::NodeHandle& pnh)
   cfg.start_px = cfg.frame.toPixel(start);
   return cfg;
 }
-
-SimNodeOptions twoRoomsOptions()
-{
-  SimNodeOptions o;
-  o.name = "two_rooms_sim";
-  o.command_topic = "cmd_vel";
-  o.ignored_reason = "a holonomic point robot";
-  o.watchdog_action = "stopping";
-  o.rgb_image = observationToRgbImage;
-  return o;
-}
 }  // namespace
 
 class TwoRoomsSimNode : public SimNodeBase
 {
 public:
   TwoRoomsSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
-    : SimNodeBase(nh, pnh, twoRoomsOptions()), sim_(readConfig(pnh))  // throws with the reason on a bad config
+    : SimNodeBase(nh, pnh, {"two_rooms_sim", "cmd_vel", "a holonomic point robot", "stopping", observationToRgbImage}),
+      sim_(readConfig(pnh))  // throws with the reason on a bad config
   {
     walls_pub_ = nh.advertise<visualization_msgs::Marker>("walls", 1, true);
     walls_pub_.publish(wallsMarker(start<geometry_msgs::Twist>(sim_)));

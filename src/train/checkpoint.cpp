@@ -80,13 +80,19 @@ torch::serialize::InputArchive openArchive(const std::string& path)
 {
   if (!std::filesystem::exists(path))
     throw CheckpointError(fmt::format("{}: no such checkpoint file", path));
+  if (std::filesystem::is_directory(path))
+    throw CheckpointError(fmt::format("{}: a directory, not a checkpoint file (its checkpoint.pt?)", path));
   try
   {
     data::verifyZipArchive(path);
   }
   catch (const data::DataError& e)
   {
-    throw CheckpointError(fmt::format("{}: not a readable pldm checkpoint (truncated or corrupt?): {}", path, e.what()));
+    // The zip reader names the file itself; say it once.
+    std::string what = e.what();
+    if (what.rfind(path + ": ", 0) == 0)
+      what = what.substr(path.size() + 2);
+    throw CheckpointError(fmt::format("{}: not a readable pldm checkpoint (truncated or corrupt?): {}", path, what));
   }
   torch::serialize::InputArchive ar;
   try
@@ -138,12 +144,6 @@ CheckpointMeta parseMeta(torch::serialize::InputArchive& ar, const std::string& 
     throw CheckpointError(fmt::format("{}: checkpoint metadata is incomplete: {}", path, e.what()));
   }
   return m;
-}
-
-void verifyChecksum(torch::nn::Module& m, const CheckpointMeta& meta, const std::string& path)
-{
-  if (std::to_string(checksum(namedTensors(m))) != meta.weights_checksum)
-    throw CheckpointError(fmt::format("{}: the weights do not match their checksum (corrupt file)", path));
 }
 }  // namespace
 
@@ -255,7 +255,11 @@ CheckpointMeta loadCheckpoint(const std::string& path, const CheckpointParts& pa
   {
     torch::serialize::InputArchive a;
     if (!ar.try_read(m.name, a))
+    {
+      if (m.optional)
+        continue;
       throw CheckpointError(fmt::format("{}: the checkpoint holds no `{}` weights", path, m.name));
+    }
     const auto tensors = namedTensors(*m.module);
     readModule(a, tensors, path, m.name);
     if (m.checked)
@@ -288,9 +292,8 @@ CheckpointMeta readCheckpointMeta(const std::string& path)
 
 LoadedModel loadModel(const std::string& path)
 {
-  auto ar = openArchive(path);
   LoadedModel out;
-  out.meta = parseMeta(ar, path);
+  out.meta = readCheckpointMeta(path);
   if (out.meta.method != "pldm")
     throw CheckpointError(fmt::format("{}: a checkpoint of method `{}`; this loader reads PLDM world models (load it "
                                       "through its method's registry entry)", path, out.meta.method));
@@ -304,11 +307,7 @@ LoadedModel loadModel(const std::string& path)
     throw CheckpointError(fmt::format("{}: the checkpoint's model config is unreadable: {}", path, e.what()));
   }
   out.model = model::makeWorldModel(mc);
-  torch::serialize::InputArchive m;
-  if (!ar.try_read("model", m))
-    throw CheckpointError(fmt::format("{}: the checkpoint holds no model weights", path));
-  readModule(m, namedTensors(*out.model), path, "model");
-  verifyChecksum(*out.model, out.meta, path);
+  loadCheckpoint(path, {{{"model", out.model.get(), true}}, {}}, false);
   out.model->eval();
   return out;
 }
@@ -316,30 +315,14 @@ LoadedModel loadModel(const std::string& path)
 CheckpointMeta restoreTraining(const std::string& path, const model::ModelConfig& expected_model,
                                model::WorldModel& model, model::JepaLoss& loss, torch::optim::Optimizer& optimizer)
 {
-  auto ar = openArchive(path);
-  CheckpointMeta meta = parseMeta(ar, path);
+  const CheckpointMeta meta = readCheckpointMeta(path);
   const auto diff = jsonDifferences(meta.config.at("model"), expected_model.toJson(), "model");
   if (!diff.empty())
     throw CheckpointError(fmt::format("{}: the checkpoint's architecture differs from the config: {}", path,
                                       fmt::join(diff, ", ")));
-  torch::serialize::InputArchive m, l, o;
-  if (!ar.try_read("model", m))
-    throw CheckpointError(fmt::format("{}: the checkpoint holds no model weights", path));
-  readModule(m, namedTensors(*model), path, "model");
-  verifyChecksum(*model, meta, path);
-  if (ar.try_read("loss", l))
-    readModule(l, namedTensors(*loss), path, "loss");
-  if (!ar.try_read("optimizer", o))
-    throw CheckpointError(fmt::format("{}: the checkpoint holds no optimizer state: it cannot be resumed", path));
-  try
-  {
-    optimizer.load(o);
-  }
-  catch (const std::exception& e)
-  {
-    throw CheckpointError(fmt::format("{}: the optimizer state does not match the model: {}", path, e.what()));
-  }
-  return meta;
+  // The IDM head is optional: exported models leave it out.
+  CheckpointParts parts{{{"model", model.get(), true}, {"loss", loss.get(), false, true}}, {{"optimizer", &optimizer}}};
+  return loadCheckpoint(path, parts, true);
 }
 
 }  // namespace train

@@ -123,6 +123,15 @@ TEST(TwoRoomsSim, TeleportResetAndRenderValidatePositions)
   EXPECT_THROW(TwoRoomsSim{bad}, std::invalid_argument);
 }
 
+TEST(TwoRoomsSim, AHugeCommandIsClampedWithItsDirectionKept)
+{
+  // 5e300 m/s overflows a plain norm; the clamp still moves the robot at the bound, north-east-ish.
+  TwoRoomsSim sim(config());
+  const auto r = test::expectAcceptedClamped(sim.setCommand({3e300, 4e300}, 1.0));
+  EXPECT_NE(r.message.find("clamped a 5e+300 m/s command"), std::string::npos) << r.message;
+  EXPECT_TRUE(sim.step(1.1).action.isApprox(Eigen::Vector2d(1.2, -1.6))) << "px, image rows down";
+}
+
 TEST(TwoRoomsSim, ClampsRejectsAndStopsThroughTheRobotSimInterface)
 {
   TwoRoomsSim two_rooms(config());

@@ -88,7 +88,8 @@ TEST(Eval, TrainedModelPlansEasyEpisodesToSuccess)
     }
   }
   const auto j = r.toJson();
-  for (const char* k : {"success_rate", "episodes", "replan_ms_median", "replan_ms_p95", "threads"})
+  for (const char* k : {"success_rate", "episodes", "replan_ms_median", "replan_ms_p95", "threads",
+                        "replan_ms_per_call_median", "replan_ms_per_robot_median"})
     EXPECT_TRUE(j.contains(k)) << k;
 }
 

@@ -88,6 +88,9 @@ TEST(MpcController, LoadFailuresKeepThePreviousModel)
   r = c.loadCheckpoint(dir.file("garbage.pt"));
   EXPECT_FALSE(r.success);
   EXPECT_NE(r.message.find("previous model stays"), std::string::npos) << r.message;
+  EXPECT_EQ(r.message.find(dir.file("garbage.pt"), 1), std::string::npos) << "the path is named once: " << r.message;
+  r = c.loadCheckpoint(dir.file("."));
+  EXPECT_NE(r.message.find("a directory, not a checkpoint file"), std::string::npos) << r.message;
   EXPECT_EQ(c.checkpointPath(), good);
 }
 

@@ -52,6 +52,9 @@ TEST(MazeLayout, RejectsMalformedLayoutsWithAClearMessage)
   EXPECT_NE(layoutError("######\\OOOOO#\\######").find("open border cell at row 1, column 0"), std::string::npos);
   EXPECT_NE(layoutError("####/####/####/####").find("no open cell"), std::string::npos);
   EXPECT_NE(layoutError("OO##/####/##OO/####").find("not 4-connected"), std::string::npos);
+  EXPECT_NE(layoutError("OO##/####/##OO/####").find("the open cell at row 3, column 3 cannot be reached from the one "
+                                                    "at row 1, column 1"), std::string::npos)
+      << layoutError("OO##/####/##OO/####");
   EXPECT_NE(layoutError("####/#OOO\\OO#O/#O#O").find("mixes"), std::string::npos);
   EXPECT_NE(layoutError("O").find("at least 3"), std::string::npos);
   // Diagonal neighbours do not connect.
@@ -227,6 +230,17 @@ TEST(MazeLayout, OodTrialsFormGroupsByDmin)
   EXPECT_EQ(back[17].layout, trials[17].layout);
   EXPECT_EQ(back[17].goal, trials[17].goal);
   EXPECT_THROW(trialsFromJson(nlohmann::json::parse(R"([{"layout": "bad"}])")), std::invalid_argument);
+  // A start in a wall or a goal outside the maze is refused, naming the trial and the cell.
+  auto wrong = trialsToJson(trials);
+  Cell wall{0, 0};  // the border is wall
+  wrong[17]["start"] = {cellCentre(wall).x(), cellCentre(wall).y()};
+  const auto in_wall = test::errorOf([&] { trialsFromJson(wrong); });
+  EXPECT_NE(in_wall.find("maze trials[17]: the start"), std::string::npos) << in_wall;
+  EXPECT_NE(in_wall.find("is in the wall cell (0, 0)"), std::string::npos) << in_wall;
+  wrong = trialsToJson(trials);
+  wrong[3]["goal"] = {40.0, 2.0};
+  const auto outside = test::errorOf([&] { trialsFromJson(wrong); });
+  EXPECT_NE(outside.find("maze trials[3]: the goal (40, 2) is outside the"), std::string::npos) << outside;
   // Too few candidates for a group is an error naming D_min.
   TrialGeneratorConfig few = cfg;
   few.candidates = 10;

@@ -111,21 +111,12 @@ private:
   Eigen::Vector2d p_{0.0, 0.0}, v_{0.0, 0.0};
 };
 
-SimNodeOptions planeOptions()
-{
-  SimNodeOptions o;
-  o.name = "plane_sim";
-  o.command_topic = "cmd_vel";
-  o.ignored_reason = "a point on a plane";
-  o.watchdog_action = "stopping";
-  return o;
-}
 }  // namespace
 
 class PlaneSimNode : public SimNodeBase
 {
 public:
-  PlaneSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : SimNodeBase(nh, pnh, planeOptions())
+  PlaneSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : SimNodeBase(nh, pnh, {"plane_sim", "cmd_vel", "a point on a plane", "stopping"})
   {
     start<geometry_msgs::Twist>(sim_);
   }

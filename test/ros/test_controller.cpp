@@ -17,6 +17,7 @@
 #include <pldm/SetGoal.h>
 #include <pldm/Teleport.h>
 #include <ros/ros.h>
+#include <sensor_msgs/Image.h>
 #include <std_srvs/Trigger.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -207,9 +208,9 @@ TEST_F(ControllerTest, RejectsBadGoals)
   r = setGoal(pose(3.2, 2.4));
   EXPECT_FALSE(r.success);
   EXPECT_NE(r.message.find("wall"), std::string::npos) << r.message;
-  r = setGoal(pose(1.6, 3.2, "base_link"));
+  r = setGoal(pose(1.6, 3.2, "nowhere"));
   EXPECT_FALSE(r.success);
-  EXPECT_NE(r.message.find("frame"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("frame `nowhere`, which tf cannot transform into `map`"), std::string::npos) << r.message;
   // All-zero goal images: the wrong encoding, the wrong size, and the right size with no robot in the agent channel.
   struct BadImage
   {
@@ -233,6 +234,26 @@ TEST_F(ControllerTest, RejectsBadGoals)
   const size_t n = statusCount();
   EXPECT_TRUE(waitFor([&] { return statusCount() > n + 2; }, 5.0)) << "the controller stopped after bad goals";
   EXPECT_EQ(lastStatus().mode, pldm::ControllerStatus::MODE_IDLE);
+}
+
+TEST_F(ControllerTest, ASecondObservationPublisherIsNamedInTheStatus)
+{
+  EXPECT_TRUE(waitFor([&] { return statusCount() > 0; }, 5.0));
+  EXPECT_EQ(lastStatus().warning, "");
+  {
+    ros::Publisher second = nh_.advertise<sensor_msgs::Image>("observation", 1);
+    EXPECT_TRUE(waitFor([&] { return lastStatus().warning.find("2 publishers on") != std::string::npos; }, 10.0))
+        << lastStatus().warning;
+  }
+  EXPECT_TRUE(waitFor([&] { return lastStatus().warning.empty(); }, 10.0)) << lastStatus().warning;
+}
+
+TEST_F(ControllerTest, GoalsInAnyTfFrameAreTransformedIntoTheMap)
+{
+  // odom is the simulator's identity child of map: the same goal, accepted.
+  const auto r = setGoal(pose(1.6, 3.2, "odom"));
+  EXPECT_TRUE(r.success) << r.message;
+  EXPECT_TRUE(waitFor([&] { return lastStatus().mode == pldm::ControllerStatus::MODE_GOAL; }, 5.0));
 }
 
 TEST_F(ControllerTest, BadCheckpointsAreRejectedAndControlGoesOn)

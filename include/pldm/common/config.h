@@ -3,6 +3,7 @@
 /// Typed, bounded, documented access to YAML config files. Every value read names its full key path,
 /// so a bad value fails with a message like `good.yaml: dataset.actions.good.kappa = -1 is out of range [1e-09, 1e+09]`.
 
+#include "pldm/common/error.h"
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
@@ -17,11 +18,7 @@
 namespace pldm
 {
 /// Thrown for any invalid configuration: unknown key, wrong type, out-of-range value, unreadable file.
-class ConfigError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using ConfigError = Error<struct ConfigErrorTag>;
 
 /// A view of one YAML mapping. Reads record the keys they touch, so `checkNoUnknownKeys()` on the root
 /// can reject typos (an unknown key is an error, never silently ignored).

@@ -4,6 +4,7 @@
 /// dataset file opens with `numpy.load` alone. Writes are atomic: a file appears under its final name only
 /// once complete (written to a temporary sibling, fsync'ed, then renamed).
 
+#include "pldm/common/error.h"
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -15,11 +16,7 @@ namespace pldm
 namespace data
 {
 /// Raised for unreadable, truncated, corrupt or malformed data files. The message names the file and the problem.
-class DataError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using DataError = Error<struct DataErrorTag>;
 
 /// Element types pldm reads and writes.
 enum class DType

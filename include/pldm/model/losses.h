@@ -3,6 +3,7 @@
 /// The PLDM training objective (docs/reference_implementation.md section 3.3): prediction similarity, VICReg variance and
 /// covariance, per-trajectory variance over time, time-similarity, inverse dynamics and (maze) proprioception.
 
+#include "pldm/common/params.h"
 #include "pldm/common/config.h"
 
 #include <nlohmann/json.hpp>
@@ -19,33 +20,19 @@ namespace model
 /// Coefficients and variants. Defaults are the reference's Two-Rooms best case (seqlen90_3M).
 struct LossConfig
 {
-  double sim = 1.0;         ///< prediction similarity
-  double std = 3.9843;      ///< VICReg variance (alpha)
-  double cov = 6.9238;      ///< VICReg covariance (beta)
-  double std_t = 0.24535;   ///< variance over time within a trajectory
-  double cov_t = 0.0;       ///< covariance over time (off in every paper config)
-  double sim_t = 0.74242;   ///< time-similarity (delta)
-  double idm = 1.072;       ///< inverse dynamics (omega)
-  double propio = 0.0;      ///< maze: predicted vs encoded proprio planes
-  /// Reference: variance/covariance on the t = 0 encodings only. Paper: at every t.
-  bool var_cov_all_steps = false;
-  /// Reference: the IDM head is frozen at its random init (never in the optimizer). Paper: trained.
-  bool idm_trained = false;
-  /// Reference: means over time and ensemble members. Paper: sums.
-  std::string reduction = "mean";
-  /// Leading latent channels the VICReg terms see (-1 = all; maze: 16 obs channels; Ant: 256 xy dims).
-  int vicreg_channels = -1;
-  /// Leading latent channels the inverse-dynamics head sees (-1 = all, the reference). Ours for the maze: the
-  /// observation channels only, so that the action must be read from how the agent moved in the image and not
-  /// from the change of the velocity planes alone (docs/envs/point_maze.md).
-  int idm_channels = -1;
-  /// Channels after the VICReg ones that the propio term compares (-1 = all of them, the reference). Ours for
-  /// maze_glimpse: the velocity only, so that its wall map, which the predictor carries unchanged, is not pulled
-  /// toward a constant.
-  int propio_channels = -1;
-  int idm_hidden = 512;
+  LossConfig() { params().defaults(*this); }
+  // Declared, with defaults, ranges and docs, in params() (src/model/losses.cpp).
+  double sim, std, cov, std_t, cov_t, sim_t, idm, propio;
+  bool var_cov_all_steps;  ///< reference: variance/covariance on the t = 0 encodings only; paper: at every t
+  bool idm_trained;        ///< reference: the IDM head is frozen at its random init; paper: trained
+  std::string reduction;   ///< reference: means over time and members; paper: sums
+  int vicreg_channels, idm_channels, propio_channels;  ///< leading latent channels each term sees (-1 = all)
+  int idm_hidden;
 
+  static const Params<LossConfig>& params();
+  /// Reads `node` through params(), then refuses 0 channels (-1 means all).
   static LossConfig fromConfig(const ConfigNode& node);
+  /// Every knob; propio_channels only where set, so that every earlier config keeps its JSON and hash.
   nlohmann::json toJson() const;
 };
 

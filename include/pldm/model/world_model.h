@@ -5,6 +5,7 @@
 /// (docs/reference_implementation.md sections 3, 5.6 and 6).
 
 #include "pldm/common/config.h"
+#include "pldm/common/params.h"
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
@@ -46,38 +47,33 @@ public:
 /// names are those of the registries in pldm/model/registry.h.
 struct ModelConfig
 {
-  /// impala (paper, Two-Rooms) | fast_cnn (ours, Two-Rooms) | menet6 (paper, maze) | maze_cnn (ours, maze) |
-  /// maze_spatial (ours, maze: one latent pixel per maze cell) | maze_glimpse (ours, maze: flat latent + keypoint +
-  /// wall map) | ant_mlp (paper, Ant)
-  std::string encoder = "impala";
-  /// gru (paper, Two-Rooms) | mlp (ours) | conv (paper, maze) | cell_conv, cell_pool (ours, maze_spatial) |
-  /// glimpse (ours, maze_glimpse: reads the wall map at the keypoint) | ant_mlp (paper, Ant)
-  std::string predictor = "gru";
-  int input_channels = 2;     ///< image channels
-  int image_size = 65;        ///< square image side
-  int action_dim = 2;
-  int proprio_dim = 0;        ///< proprioceptive inputs (maze: 2 velocities; Ant: 27 state dims)
-  int latent_dim = 512;       ///< flat latents (impala: 512; fast_cnn: configurable)
-  int ensemble = 1;           ///< K predictors sharing the encoder
-  bool tie_ln = true;         ///< the predictor's output LayerNorm is the encoder's final one (reference tie_backbone_ln)
-  int hidden = 256;           ///< hidden width of MLP predictors / fast_cnn / cell_conv channels
-  int fast_channels = 32;     ///< fast_cnn / maze_cnn / maze_spatial conv width
-  int spatial_channels = 4;   ///< maze_spatial: latent channels per cell (the velocity planes come on top);
-                              ///< maze_glimpse: wall-map channels
-  int spatial_side = 6;       ///< maze_spatial: latent grid side (6 = the maze's 6 x 6 cells, border included);
-                              ///< maze_glimpse: keypoint and map grid side (16 for a 64 px frame)
-  /// maze_spatial: avg (an average pool onto the grid, then a 1x1 conv) | s2d (an average pool onto a grid twice as
-  /// fine, then a 2x2 stride-2 conv, which keeps where in its cell the agent is to half a cell)
-  std::string spatial_pool = "avg";
-  /// maze_glimpse: shared (the obs part is pooled from the keypoint trunk's 16 x 16 features) | maze_cnn (the obs
-  /// part is maze_cnn's own trunk, as in fast_5maps, and the keypoint and map get a small trunk of their own)
-  std::string glimpse_obs = "shared";
-  /// Actions one predictor call consumes (ours, mlp only): the predictor maps z_t and a_t..a_{t+c-1} to z_{t+c},
-  /// so a plan of H steps needs H / c calls. 1 is the paper's one-step predictor.
-  int action_chunk = 1;
+  ModelConfig() { params().defaults(*this); }
+  // Declared, with defaults, ranges, choices and docs, in params() (src/model/world_model.cpp).
+  std::string encoder;    ///< an encoder of the registry (model/registry.h): impala, fast_cnn, menet6, maze_cnn, ...
+  std::string predictor;  ///< a predictor of the registry the encoder pairs with: gru, mlp, conv, ...
+  int input_channels;
+  int image_size;
+  int action_dim;
+  int proprio_dim;
+  int latent_dim;
+  int ensemble;
+  bool tie_ln;
+  int hidden;
+  int fast_channels;
+  int spatial_channels;
+  int spatial_side;
+  std::string spatial_pool;
+  std::string glimpse_obs;
+  int action_chunk;
 
+  static const Params<ModelConfig>& params();
+  /// Reads `node` through params(), then the checks between knobs (encoder and predictor pairing, chunks, the
+  /// encoder's own).
   static ModelConfig fromConfig(const ConfigNode& node);
+  /// Every knob, except the encoder-specific ones where the encoder does not read them (so that the configs, and
+  /// hashes, of every other architecture stay as they were).
   nlohmann::json toJson() const;
+  /// Inverse of toJson(); the keys every checkpoint has are required.
   static ModelConfig fromJson(const nlohmann::json& j);
 };
 

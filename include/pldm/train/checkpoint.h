@@ -4,6 +4,7 @@
 /// format version in one file, written atomically, and validated on load (a truncated or corrupt file, another
 /// format version, or a different architecture each fail with a message that names the problem).
 
+#include "pldm/common/error.h"
 #include "pldm/data/normalizer.h"
 #include "pldm/model/losses.h"
 #include "pldm/model/world_model.h"
@@ -21,11 +22,7 @@ namespace pldm
 namespace train
 {
 /// Any problem reading or writing a checkpoint.
-class CheckpointError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using CheckpointError = Error<struct CheckpointErrorTag>;
 
 constexpr int kCheckpointFormatVersion = 1;
 
@@ -53,6 +50,7 @@ struct CheckpointParts
     std::string name;
     torch::nn::Module* module = nullptr;
     bool checked = true;
+    bool optional = false;  ///< absent from a checkpoint: left as it is (loading)
   };
   std::vector<Module> modules;
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> optimizers;

@@ -9,26 +9,36 @@ namespace pldm
 {
 namespace data
 {
+const Params<MazeDatasetConfig>& MazeDatasetConfig::params()
+{
+  using C = MazeDatasetConfig;
+  static const auto table =
+      Params<C>()
+          .add("name", &C::name, "maze_5maps", {}, "the dataset's name")
+          .add("num_layouts", &C::num_layouts, 0, 0, 100000, "use the first N layouts of the file (0 = all)")
+          .add("transitions", &C::transitions, 1000000, 1, 2000000000,
+               "agent steps in total: episodes = transitions / episode_length, split evenly over the layouts")
+          .add("episode_length", &C::episode_length, 100, 1, 100000, "agent steps per episode (one more state)")
+          .add("seed", &C::seed, 0, 0, std::numeric_limits<int64_t>::max(), "the generator's random stream")
+          .add("start_jitter", &C::start_jitter, 0.1, 0.0, 0.29, "d4rl's reset: qpos = cell index + U(-jitter, jitter)")
+          .add("max_start_speed", &C::max_start_speed, 5.0, 0.0, 100.0, "initial |qvel| ~ U[0, this]")
+          .add("max_action_norm", &C::max_action_norm, 1.0, 0.0, 1.0, "|action| ~ U[0, this]")
+          .add("store_images", &C::store_images, false, "also render and store every frame (small sets only)")
+          .add("max_image_gib", &C::max_image_gib, 2.0, 0.0, 64.0, "refuse store_images beyond this many GiB of frames")
+          .add("batch_envs", &C::batch_envs, 256, 1, 100000, "environments stepped together");
+  return table;
+}
+
 MazeDatasetConfig MazeDatasetConfig::fromConfig(const ConfigNode& root, const std::string& config_dir)
 {
   MazeDatasetConfig c;
   root.getEnum("env", "point_maze", {"point_maze"});  // pldm_generate's choice of environment
-  c.name = root.getString("name", c.name);
+  params().read(root, c);
   const std::string rel = root.getString("layouts", "");
   if (rel.empty())
     root.fail("layouts", "is missing (path of a layout file, relative to the config file)");
   const std::filesystem::path p(rel);
   c.layouts_file = (p.is_absolute() ? p : std::filesystem::path(config_dir) / p).lexically_normal().string();
-  c.num_layouts = static_cast<int>(root.getInt("num_layouts", c.num_layouts, 0, 100000));
-  c.transitions = root.getInt("transitions", c.transitions, 1, 2000000000);
-  c.episode_length = static_cast<int>(root.getInt("episode_length", c.episode_length, 1, 100000));
-  c.seed = static_cast<uint64_t>(root.getInt("seed", 0, 0, std::numeric_limits<int64_t>::max()));
-  c.start_jitter = root.getDouble("start_jitter", c.start_jitter, 0.0, 0.29);
-  c.max_start_speed = root.getDouble("max_start_speed", c.max_start_speed, 0.0, 100.0);
-  c.max_action_norm = root.getDouble("max_action_norm", c.max_action_norm, 0.0, 1.0);
-  c.store_images = root.getBool("store_images", c.store_images);
-  c.max_image_gib = root.getDouble("max_image_gib", c.max_image_gib, 0.0, 64.0);
-  c.batch_envs = static_cast<int>(root.getInt("batch_envs", c.batch_envs, 1, 100000));
   c.physics = env::PointMazePhysics::fromConfig(root.child("physics"));
   c.camera = env::MazeCameraConfig::fromConfig(root.child("render"));
   c.backend = env::renderBackendFromString(root.child("render").getEnum("backend", "fast", {"fast", "mujoco"}));
@@ -68,17 +78,11 @@ void MazeDatasetConfig::validate(const std::string& source) const
 
 nlohmann::json MazeDatasetConfig::toJson() const
 {
-  nlohmann::json j;
-  j["name"] = name;
+  nlohmann::json j = params().toJson(*this);
+  // How the data were made, not how fast: the metadata has never held these.
+  j.erase("max_image_gib"), j.erase("batch_envs");
   j["layouts_file"] = layouts_file;
   j["num_layouts"] = layouts.size();
-  j["transitions"] = transitions;
-  j["episode_length"] = episode_length;
-  j["seed"] = seed;
-  j["start_jitter"] = start_jitter;
-  j["max_start_speed"] = max_start_speed;
-  j["max_action_norm"] = max_action_norm;
-  j["store_images"] = store_images;
   j["physics"] = physics.toJson();
   j["render"] = camera.toJson();
   j["render"]["backend"] = env::toString(backend);

@@ -94,7 +94,14 @@ MazeLayout MazeLayout::fromRows(const std::vector<std::string>& rows, bool requi
   if (m.numOpen() == 0)
     throw LayoutError("no open cell");
   if (require_connected && !m.connected())
-    throw LayoutError("open cells are not 4-connected (some cell cannot be reached)");
+  {
+    const auto open = m.openCells();
+    const auto d = m.bfsDistances(open.front());
+    const Cell far = *std::find_if(open.begin(), open.end(), [&](const Cell& c) { return d[c.i * m.cols_ + c.j] < 0; });
+    throw LayoutError(fmt::format("open cells are not 4-connected: the open cell at row {}, column {} cannot be "
+                                  "reached from the one at row {}, column {}", far.i, far.j, open.front().i,
+                                  open.front().j));
+  }
   return m;
 }
 
@@ -494,9 +501,22 @@ std::vector<MazeTrial> trialsFromJson(const nlohmann::json& j)
     try
     {
       MazeTrial t;
-      t.layout = MazeLayout::parse(e.at("layout").get<std::string>()).key();
+      const MazeLayout layout = MazeLayout::parse(e.at("layout").get<std::string>());
+      t.layout = layout.key();
       t.start = {e.at("start").at(0).get<double>(), e.at("start").at(1).get<double>()};
       t.goal = {e.at("goal").at(0).get<double>(), e.at("goal").at(1).get<double>()};
+      // A start or goal in a wall (a file in another cell convention, say) would only lower the score silently.
+      for (const auto& [what, q] : {std::pair<const char*, Eigen::Vector2d>{"start", t.start}, {"goal", t.goal}})
+      {
+        const bool near = q.allFinite() && q.cwiseAbs().maxCoeff() < 1e6;  // before any cast to a cell index
+        const Cell c = near ? cellOf(q) : Cell{-1, -1};
+        if (!layout.inside(c.i, c.j))
+          throw std::invalid_argument(fmt::format("the {} ({}, {}) is outside the {} x {} maze", what, q.x(), q.y(),
+                                                  layout.rows(), layout.cols()));
+        if (layout.isWall(c.i, c.j))
+          throw std::invalid_argument(fmt::format("the {} ({}, {}) is in the wall cell ({}, {})", what, q.x(), q.y(),
+                                                  c.i, c.j));
+      }
       t.block_distance = e.value("block_distance", 0);
       t.ood_distance = e.value("ood_distance", 0);
       t.group = e.value("group", std::string());

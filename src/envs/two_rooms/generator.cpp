@@ -102,24 +102,50 @@ int64_t TwoRoomsDatasetConfig::numTrajectories() const
   return std::max<int64_t>(1, std::llround(static_cast<double>(transitions) / rowsPerTrajectory()));
 }
 
+const Params<TwoRoomsDatasetConfig>& TwoRoomsDatasetConfig::params()
+{
+  using C = TwoRoomsDatasetConfig;
+  static const auto table =
+      Params<C>()
+          .add("name", &C::name, "two_rooms", {}, "the dataset's name")
+          .add("transitions", &C::transitions, 3000000, 1, 2000000000,
+               "target row count: the set holds round(transitions / (episode_length - 1)) trajectories")
+          .add("seed", &C::seed, 0, 0, std::numeric_limits<int64_t>::max(), "the generator's random stream")
+          .add("episode_length", &C::episode_length, 91, 2, 100000,
+               "states generated per trajectory (the reference's n_steps); episode_length - 1 rows are stored")
+          .add("batch_size", &C::batch_size, 1024, 1, 1000000,
+               "the door-crossing quota applies per batch of this many trajectories")
+          .add("door_crossing_rate", &C::door_crossing_rate, 0.6, 0.0, 1.0,
+               "share of each batch constructed to pass the door (the reference's cross_wall_rate)")
+          .add("non_random_fraction", &C::non_random_fraction, 1.0, 0.0, 1.0,
+               "share of trajectories from the good generator; the rest are uniformly random");
+  return table;
+}
+
+const Params<TwoRoomsDatasetConfig>& TwoRoomsDatasetConfig::actionParams()
+{
+  using C = TwoRoomsDatasetConfig;
+  static const auto table =
+      Params<C>()
+          .add("good_kappa", &C::good_kappa, 5.0, 1e-9, 1e9,
+               "Von Mises concentration of the heading increments (good quality)")
+          .add("random_kappa", &C::random_kappa, 1e-6, 1e-9, 1e9,
+               "the same for the uniformly random generator (i.i.d. uniform headings)")
+          .add("step_mean", &C::step_mean, 1.0, 0.0, 20.0, "mean of the truncated-normal step size, px")
+          .add("step_std", &C::step_std, 0.4, 1e-6, 20.0, "its standard deviation, px")
+          .add("step_min", &C::step_min, 0.2, 0.0, 20.0, "its lower bound, px")
+          .add("step_max", &C::step_max, 1.8, 0.0, 20.0, "its upper bound, px");
+  return table;
+}
+
 TwoRoomsDatasetConfig TwoRoomsDatasetConfig::fromConfig(const ConfigNode& root)
 {
   TwoRoomsDatasetConfig c;
   root.getEnum("env", "two_rooms", {"two_rooms"});  // pldm_generate's choice of environment; a maze config fails here
-  c.name = root.getString("name", c.name);
+  params().read(root, c);
   c.geometry = env::TwoRoomsGeometry::fromConfig(root.child("geometry"));
-  c.transitions = root.getInt("transitions", c.transitions, 1, 2000000000);
-  c.seed = static_cast<uint64_t>(root.getInt("seed", 0, 0, std::numeric_limits<int64_t>::max()));
-  c.episode_length = static_cast<int>(root.getInt("episode_length", c.episode_length, 2, 100000));
-  c.batch_size = static_cast<int>(root.getInt("batch_size", c.batch_size, 1, 1000000));
-  c.door_crossing_rate = root.getDouble("door_crossing_rate", c.door_crossing_rate, 0.0, 1.0);
   const ConfigNode a = root.child("actions");
-  c.good_kappa = a.getDouble("good_kappa", c.good_kappa, 1e-9, 1e9);
-  c.random_kappa = a.getDouble("random_kappa", c.random_kappa, 1e-9, 1e9);
-  c.step_mean = a.getDouble("step_mean", c.step_mean, 0.0, 20.0);
-  c.step_std = a.getDouble("step_std", c.step_std, 1e-6, 20.0);
-  c.step_min = a.getDouble("step_min", c.step_min, 0.0, 20.0);
-  c.step_max = a.getDouble("step_max", c.step_max, 0.0, 20.0);
+  actionParams().read(a, c);
   if (!(c.step_min < c.step_max))
     a.fail("step_min", fmt::format("= {} must be below step_max = {}", c.step_min, c.step_max));
   // Rejection sampling needs a reasonable mass inside [min, max].
@@ -127,7 +153,6 @@ TwoRoomsDatasetConfig TwoRoomsDatasetConfig::fromConfig(const ConfigNode& root)
                              std::erf((c.step_min - c.step_mean) / (c.step_std * M_SQRT2)));
   if (mass < 1e-3)
     a.fail("step_mean", fmt::format("/ step_std leave only {:.2g} of the mass in [step_min, step_max]", mass));
-  c.non_random_fraction = root.getDouble("non_random_fraction", c.non_random_fraction, 0.0, 1.0);
   c.wall_crossing_rate = root.getOptionalDouble("wall_crossing_rate", 0.0, 1.0);
   c.collision = env::collisionModelFromString(root.getEnum("collision", "reject", {"reject", "slide"}));
   return c;
@@ -135,18 +160,10 @@ TwoRoomsDatasetConfig TwoRoomsDatasetConfig::fromConfig(const ConfigNode& root)
 
 nlohmann::json TwoRoomsDatasetConfig::toJson() const
 {
-  nlohmann::json j;
+  nlohmann::json j = params().toJson(*this);
   j["env"] = "two_rooms";
-  j["name"] = name;
   j["geometry"] = geometry.toJson();
-  j["transitions"] = transitions;
-  j["seed"] = seed;
-  j["episode_length"] = episode_length;
-  j["batch_size"] = batch_size;
-  j["door_crossing_rate"] = door_crossing_rate;
-  j["actions"] = {{"good_kappa", good_kappa}, {"random_kappa", random_kappa}, {"step_mean", step_mean},
-                  {"step_std", step_std},     {"step_min", step_min},         {"step_max", step_max}};
-  j["non_random_fraction"] = non_random_fraction;
+  j["actions"] = actionParams().toJson(*this);
   j["wall_crossing_rate"] = wall_crossing_rate ? nlohmann::json(*wall_crossing_rate) : nlohmann::json(nullptr);
   j["collision"] = env::toString(collision);
   return j;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace pldm
@@ -88,13 +89,19 @@ TwoRoomsSim::TwoRoomsSim(const TwoRoomsSimConfig& config)
 
 Eigen::Vector2d TwoRoomsSim::limitCommand(const Eigen::Vector2d& v, CommandResult* r) const
 {
-  Eigen::Vector2d a = cfg_.frame.velocityToAction(v, 1.0 / cfg_.rate_hz);
-  const double n = a.norm();
+  const double dt = 1.0 / cfg_.rate_hz;
+  Eigen::Vector2d a = cfg_.frame.velocityToAction(v, dt);
+  double n = a.norm();
+  if (!std::isfinite(n))  // a huge (finite) command overflows: keep its direction, and a length past any bound
+  {
+    a = cfg_.frame.velocityToAction(v / v.stableNorm(), dt);
+    n = std::numeric_limits<double>::infinity();
+  }
   if (n > cfg_.max_step_px)
   {
-    a *= cfg_.max_step_px / n;
+    a *= cfg_.max_step_px / a.norm();
     r->clamped = true;
-    r->message = fmt::format("clamped a {:.3f} m/s command to the bound {:.3f} m/s ({} px per step)", v.norm(),
+    r->message = fmt::format("clamped a {:.4g} m/s command to the bound {:.3f} m/s ({} px per step)", v.stableNorm(),
                              cfg_.maxSpeed(), cfg_.max_step_px);
   }
   return a;

@@ -7,6 +7,7 @@
 /// State of one environment: (qpos_x, qpos_y, qvel_x, qvel_y); world position = qpos + 1.2 (see layout.h).
 /// Action: motor controls in [-1, 1]^2 (gear 100), repeated `action_repeat` physics steps per agent step.
 
+#include "pldm/common/error.h"
 #include "pldm/common/config.h"
 #include "pldm/common/params.h"
 #include "pldm/common/rng.h"
@@ -31,11 +32,7 @@ namespace pldm
 namespace env
 {
 /// Raised when MuJoCo or the OSMesa GL library is missing or unusable at run time (message says what to install).
-class RenderError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+using RenderError = Error<struct RenderErrorTag>;
 
 /// d4rl point-maze physics (maze_model.py : point_maze, MazeEnv.step). Defaults are d4rl's; every knob is bounded.
 struct PointMazePhysics

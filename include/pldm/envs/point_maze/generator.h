@@ -6,6 +6,7 @@
 /// physics steps. Every episode draws from its own stream Rng::derive(seed, episode), so the data does not depend
 /// on batching. Needs MuJoCo (pldm_mujoco).
 
+#include "pldm/common/params.h"
 #include "pldm/common/config.h"
 #include "pldm/envs/point_maze/dataset.h"
 #include "pldm/envs/point_maze/layout.h"
@@ -24,19 +25,21 @@ namespace data
 /// A maze dataset's recipe (config/point_maze/datasets/*.yaml). Defaults are the paper's 5-layout set.
 struct MazeDatasetConfig
 {
-  std::string name = "maze_5maps";
+  MazeDatasetConfig() { params().defaults(*this); }
+  // The knobs are declared, with defaults, ranges and docs, in params(); `layouts` (a path) is read beside them.
+  std::string name;
   std::string layouts_file;          ///< resolved path of the layout file
-  int num_layouts = 0;               ///< use the first N layouts of the file (0 = all)
+  int num_layouts;
   std::vector<env::MazeLayout> layouts;  ///< loaded from layouts_file
-  int64_t transitions = 1000000;     ///< agent steps in total: episodes = transitions / episode_length, split evenly
-  int episode_length = 100;          ///< agent steps per episode (101 states)
-  uint64_t seed = 0;
-  double start_jitter = 0.1;         ///< d4rl reset: qpos = cell index + U(-jitter, jitter)
-  double max_start_speed = 5.0;      ///< initial |qvel| ~ U[0, this]
-  double max_action_norm = 1.0;      ///< |action| ~ U[0, this]
-  bool store_images = false;         ///< also render and store every frame (only for small sets)
-  double max_image_gib = 2.0;        ///< refuse store_images beyond this many GiB of frames
-  int batch_envs = 256;              ///< environments stepped together
+  int64_t transitions;
+  int episode_length;
+  uint64_t seed;
+  double start_jitter;
+  double max_start_speed;
+  double max_action_norm;
+  bool store_images;
+  double max_image_gib;
+  int batch_envs;
   env::PointMazePhysics physics;
   env::MazeCameraConfig camera;
   env::MazeRenderBackend backend = env::MazeRenderBackend::kFast;  ///< renderer of stored images
@@ -46,6 +49,7 @@ struct MazeDatasetConfig
   /// Reads a config; `layouts` paths are relative to the config file's folder. Rejects unknown keys, bad values and
   /// transition counts that do not split into whole episodes per layout.
   static MazeDatasetConfig fromConfig(const ConfigNode& root, const std::string& config_dir);
+  static const Params<MazeDatasetConfig>& params();
   /// Re-checks the cross-field constraints (after command-line overrides).
   void validate(const std::string& source) const;
   nlohmann::json toJson() const;

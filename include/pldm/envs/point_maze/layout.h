@@ -8,6 +8,7 @@
 /// string form: rows joined by a backslash, e.g. `######\##OOO#\...` for the 6x6 grid with the wall border. The
 /// "compact" form lists only the interior rows joined by '/', e.g. `####/#OOO/OO#O/#O#O` (as in section 5.3).
 
+#include "pldm/common/error.h"
 #include "pldm/common/config.h"
 #include "pldm/common/rng.h"
 
@@ -24,11 +25,7 @@ namespace pldm
 namespace env
 {
 /// Thrown for a malformed or invalid layout (bad characters, ragged rows, open border, disconnected cells).
-class LayoutError : public std::invalid_argument
-{
-public:
-  using std::invalid_argument::invalid_argument;
-};
+using LayoutError = Error<struct LayoutErrorTag, std::invalid_argument>;
 
 /// A grid cell (i = row of the layout string, j = column).
 struct Cell

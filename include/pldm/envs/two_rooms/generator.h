@@ -2,6 +2,7 @@
 /// @file generator.h
 /// Offline Two-Rooms dataset generation with every dataset knob of the paper (docs/reference_implementation.md sections 1.4-1.7).
 
+#include "pldm/common/params.h"
 #include "pldm/common/config.h"
 #include "pldm/envs/two_rooms/dataset.h"
 #include "pldm/envs/two_rooms/env.h"
@@ -17,19 +18,27 @@ namespace data
 /// Parameters of a Two-Rooms dataset. Defaults reproduce the reference's good-quality 3M dataset.
 struct TwoRoomsDatasetConfig
 {
-  std::string name = "two_rooms";
+  TwoRoomsDatasetConfig()
+  {
+    params().defaults(*this);
+    actionParams().defaults(*this);
+  }
+  // The knobs are declared, with defaults, ranges and docs, in params() (top level) and actionParams() (`actions:`).
+  std::string name;
   env::TwoRoomsGeometry geometry;
-  int64_t transitions = 3000000;  ///< target row count; the set holds round(transitions / (episode_length-1)) trajectories
-  uint64_t seed = 0;
-  int episode_length = 91;        ///< states generated per trajectory (reference n_steps); episode_length-1 rows are stored
-  int batch_size = 1024;          ///< the door-crossing quota applies per batch of this many trajectories
-  double door_crossing_rate = 0.6;  ///< fraction of each batch constructed to pass the door (reference cross_wall_rate)
-  double good_kappa = 5.0;        ///< Von Mises concentration of the heading increments ("good quality")
-  double random_kappa = 1e-6;     ///< ... of the "uniform random" generator (i.i.d. uniform headings)
-  double step_mean = 1.0, step_std = 0.4, step_min = 0.2, step_max = 1.8;  ///< TruncNormal step size, px
-  double non_random_fraction = 1.0;  ///< share of trajectories from the good generator; the rest are random
+  int64_t transitions;
+  uint64_t seed;
+  int episode_length;
+  int batch_size;
+  double door_crossing_rate;
+  double good_kappa, random_kappa;
+  double step_mean, step_std, step_min, step_max;
+  double non_random_fraction;
   std::optional<double> wall_crossing_rate;  ///< if set, select exactly this share of door-passing trajectories
   env::CollisionModel collision = env::CollisionModel::kReject;  ///< the reference generator rejects blocked moves
+
+  static const Params<TwoRoomsDatasetConfig>& params();
+  static const Params<TwoRoomsDatasetConfig>& actionParams();
 
   /// Rows stored per trajectory.
   int rowsPerTrajectory() const { return episode_length - 1; }
