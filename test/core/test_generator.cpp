@@ -5,6 +5,7 @@
 #include "pldm/envs/two_rooms/generator.h"
 #include "test_util.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 namespace pldm
@@ -112,6 +113,25 @@ TEST(Generator, DeterministicForASeed)
   EXPECT_EQ(a.actions, b.actions);
   c.seed = 1;
   EXPECT_NE(generateTwoRoomsDataset(c).locations, a.locations);
+}
+
+// Golden draws: the first states of a small good-quality set (random starts and door-crossing trajectories), seed
+// 3. A change in the order of the generator's draws fails here on any compiler.
+TEST(Generator, FirstDrawsArePinned)
+{
+  TwoRoomsDatasetConfig c;
+  c.transitions = 90;
+  c.episode_length = 10;
+  c.batch_size = 10;
+  c.seed = 3;
+  const auto ds = generateTwoRoomsDataset(c);
+  const std::vector<int64_t> rows = {0, 9, 18, 45};  // the first state of four trajectories
+  const double golden[4][2] = {
+      {28.6513805, 14.3327427}, {36.311512, 15.384655}, {37.5575027, 10.0067291}, {38.8446083, 14.2165756}};
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (int k = 0; k < 2; ++k)
+      EXPECT_FLOAT_EQ(ds.locations[2 * rows[r] + k], golden[r][k])
+          << "row " << rows[r] << " axis " << k << ": " << fmt::format("{:.9g}", ds.locations[2 * rows[r] + k]);
 }
 
 TEST(Generator, EpisodeLengthsAndSizes)

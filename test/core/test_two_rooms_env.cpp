@@ -3,6 +3,7 @@
 
 #include "pldm/envs/two_rooms/env.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -178,6 +179,25 @@ TEST_F(TwoRoomsTest, BatchedEnvMatchesSingleSteps)
   std::vector<uint8_t> single(env.observationSpec().size());
   renderObservation(g, Vec2(31.8, 10), single.data());
   EXPECT_TRUE(std::equal(single.begin(), single.end(), obs.begin() + 2 * single.size()));
+}
+
+// Golden draws: a slide into the middle wall, one into the top border and one into the bottom border, with seed
+// 7. A change in the order of the jitter's draws (or of the random stream) fails here on any compiler.
+TEST_F(TwoRoomsTest, SlideJitterDrawsArePinned)
+{
+  TwoRoomsEnv e(TwoRoomsGeometry(), 3, CollisionModel::kSlide, 7);
+  BatchMatrix s(3, 2), a(3, 2);
+  s << 28.0, 40.0, 40.0, 5.0, 20.0, 58.0;
+  a << 6.0, 0.0, 0.0, -4.0, 0.0, 4.0;
+  e.reset(s);
+  e.step(a);
+  const double golden[3][2] = {{30.764326346890385, 40.45026372600077},
+                               {40.17666086152569, 4.1773942461964575},
+                               {19.836638571683295, 59.305785121768032}};
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 2; ++k)
+      EXPECT_DOUBLE_EQ(e.states()(i, k), golden[i][k]) << "robot " << i << " axis " << k << ": "
+                                                        << fmt::format("{:.17g}", e.states()(i, k));
 }
 
 TEST_F(TwoRoomsTest, EnvRejectsBadInput)

@@ -2,8 +2,10 @@
 // layout files and the OOD trial generator.
 
 #include "pldm/envs/point_maze/layout.h"
+#include "pldm/envs/point_maze/trials.h"
 #include "test_util.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -182,6 +184,20 @@ TEST(MazeLayout, LayoutFileErrorsNameTheEntry)
   EXPECT_NE(err("layouts: []\n").find("non-empty"), std::string::npos);
   EXPECT_NE(err("name: x\n").find("layouts"), std::string::npos);
   EXPECT_NE(err("layouts: [\"####/#OOO/OO#O/#O#O\"]\nlayout_count: 3\n").find("layout_count"), std::string::npos);
+}
+
+// Golden draws: the goals of trials on one layout, seed 5 (the goal jitter draws two numbers per goal). A change in
+// their order fails here on any compiler.
+TEST(MazeLayout, TrialGoalDrawsArePinned)
+{
+  const auto layout = MazeLayout::parse("####/#OOO/OO#O/#O#O");
+  const auto set = trialsOnLayout(layout, {}, 2, 5);
+  ASSERT_EQ(set.trials.size(), 2u);
+  const double golden[2][2] = {{3.7505128539165575, 1.6963248215413862}, {2.9866480620936744, 3.7248076723287071}};
+  for (int t = 0; t < 2; ++t)
+    for (int k = 0; k < 2; ++k)
+      EXPECT_DOUBLE_EQ(set.trials[t].goal[k], golden[t][k])
+          << "trial " << t << " axis " << k << ": " << fmt::format("{:.17g}", set.trials[t].goal[k]);
 }
 
 TEST(MazeLayout, CoordinatesKeepTheD4rlOffset)

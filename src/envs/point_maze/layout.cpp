@@ -424,7 +424,10 @@ MazeTrial sampleTrial(const MazeLayout& m, const TrialGeneratorConfig& cfg, Rng&
   t.layout = m.key();
   t.start = cellCentre(s);
   const double half = 0.5 - cfg.goal_margin;
-  t.goal = cellCentre(g) + Eigen::Vector2d(rng.uniform(-half, half), rng.uniform(-half, half));
+  // y is drawn before x: the order GCC has always used for these two arguments, sequenced
+  // so that every compiler draws alike (C++ leaves the order of arguments unspecified).
+  const double dy = rng.uniform(-half, half);
+  t.goal = cellCentre(g) + Eigen::Vector2d(rng.uniform(-half, half), dy);
   t.block_distance = dist[g.i * m.cols() + g.j];
   return t;
 }

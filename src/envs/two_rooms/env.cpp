@@ -147,7 +147,10 @@ Vec2 stepSlide(const TwoRoomsGeometry& g, const Vec2& p, const Vec2& a, Rng& rng
     const double x = crossingX(p, q, door_top);
     if (lwc <= x && x <= rwc)
     {
-      Vec2 noise(rng.normal() * 0.5, rng.normal() * 0.5);
+      // y is drawn before x: the order GCC has always used for these two arguments, sequenced
+      // so that every compiler draws alike (C++ leaves the order of arguments unspecified).
+      const double ny = rng.normal() * 0.5;
+      Vec2 noise(rng.normal() * 0.5, ny);
       noise.y() = -std::fabs(noise.y());
       return Vec2(x, door_top) + noise;
     }
@@ -157,7 +160,8 @@ Vec2 stepSlide(const TwoRoomsGeometry& g, const Vec2& p, const Vec2& a, Rng& rng
     const double x = crossingX(p, q, door_bot);
     if (lwc <= x && x <= rwc)
     {
-      Vec2 noise(rng.normal() * 0.5, rng.normal() * 0.5);
+      const double ny = rng.normal() * 0.5;  // y before x, as above
+      Vec2 noise(rng.normal() * 0.5, ny);
       noise.y() = std::fabs(noise.y());
       return Vec2(x, door_bot) + noise;
     }
@@ -189,12 +193,14 @@ Vec2 stepSlide(const TwoRoomsGeometry& g, const Vec2& p, const Vec2& a, Rng& rng
   Vec2 v_noise, h_noise;
   if (vi)
   {
-    v_noise = Vec2(rng.normal() * 0.5, rng.normal() * 0.5);
+    const double ny = rng.normal() * 0.5;  // y before x, as above
+    v_noise = Vec2(rng.normal() * 0.5, ny);
     v_noise.x() = std::fabs(v_noise.x()) * sign(p.x() - vi->x());
   }
   if (hi)
   {
-    h_noise = Vec2(rng.normal() * 0.5, rng.normal() * 0.5);
+    const double ny = rng.normal() * 0.5;  // y before x, as above
+    h_noise = Vec2(rng.normal() * 0.5, ny);
     h_noise.y() = std::fabs(h_noise.y()) * sign(p.y() - hi->y());
   }
 

@@ -40,7 +40,10 @@ void headingWalk(const TwoRoomsDatasetConfig& c, double kappa, double theta0, in
 Vec2 randomStart(const env::TwoRoomsGeometry& g, Rng& rng)
 {
   const double lo = g.borderLow(), hi = g.borderHigh();
-  Vec2 p(lo + rng.uniform() * (hi - lo), lo + rng.uniform() * (hi - lo));
+  // y is drawn before x: the order GCC has always used for these two arguments, sequenced
+  // so that every compiler draws alike (C++ leaves the order of arguments unspecified).
+  const double y = lo + rng.uniform() * (hi - lo);
+  Vec2 p(lo + rng.uniform() * (hi - lo), y);
   const bool in_slab = p.x() >= g.wallLeft() && p.x() <= g.wallRight();
   const bool off_door = p.y() < g.doorBottom() || p.y() > g.doorTop();
   if (in_slab && off_door)
@@ -54,8 +57,8 @@ void doorTrajectory(const TwoRoomsDatasetConfig& c, double kappa, Rng& rng, Vec2
   const env::TwoRoomsGeometry& g = c.geometry;
   const int n = c.episode_length;
   const int n_act = n - 1;
-  const Vec2 door(rng.uniform(g.wallLeft(), g.wallRight()),
-                  rng.truncatedNormal(g.door_y, 1.4, g.doorBottom(), g.doorTop()));
+  const double door_y = rng.truncatedNormal(g.door_y, 1.4, g.doorBottom(), g.doorTop());  // y before x, as above
+  const Vec2 door(rng.uniform(g.wallLeft(), g.wallRight()), door_y);
   const int step = static_cast<int>(rng.uniformInt(1, n - 1));
   const double theta = M_PI + (rng.uniform() - 0.5) * M_PI / 2.0;  // pointing left
   std::vector<double> left, right;
