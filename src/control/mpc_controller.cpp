@@ -333,6 +333,7 @@ MpcController::MpcController(const MpcSettings& settings) : settings_(settings)
 {
   if (const std::string why = resolve(settings, &planner_file_); !why.empty())
     throw std::invalid_argument("MpcController: " + why);
+  in_force_ = std::make_shared<const MppiConfig>(mergePlannerConfig(settings, planner_file_.get(), nullptr));
 }
 
 MpcController::~MpcController() = default;
@@ -362,15 +363,6 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
   try
   {
     s = openSession(path, settings().units, &note);
-    if (s->model)
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      const std::string why = mergePlannerConfig(settings_, planner_file_.get(), recommendedOf(*s)).check();
-      if (!why.empty())
-        throw std::runtime_error("its recommended planner with these settings: " + why);
-    }
-    if (s->recommended && settings().checkpoint_planner && settings().planner_config.empty())
-      note += "; planning with its recommended planner";
   }
   catch (const std::exception& e)
   {
@@ -384,6 +376,18 @@ MpcResult MpcController::loadCheckpoint(const std::string& path, std::string* su
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    // The planner settings in force change with the session (its recommended planner), under the same lock.
+    auto in_force = std::make_shared<const MppiConfig>(
+        mergePlannerConfig(settings_, planner_file_.get(), recommendedOf(*s)));
+    if (const std::string why = in_force->check(); !why.empty())
+    {
+      r.message = fmt::format("{}: not loaded (its recommended planner with these settings: {}); the previous model "
+                              "stays", path, why);
+      return r;
+    }
+    if (s->recommended && settings_.checkpoint_planner && !planner_file_)  // mergePlannerConfig's base
+      note += "; planning with its recommended planner";
+    in_force_ = std::move(in_force);
     const auto old = session_;
     if (const std::string why = carriesOver(*s); !why.empty())
     {
@@ -517,31 +521,21 @@ MpcResult MpcController::updateSettings(const MpcSettings& settings)
   MpcResult r;
   std::shared_ptr<const MppiConfig> file;
   r.message = resolve(settings, &file);
-  if (r.message.empty())
-    r.message = inForceCheck(settings, file.get());
   if (!r.message.empty())
     return r;
   std::lock_guard<std::mutex> lock(mutex_);
+  auto in_force = std::make_shared<const MppiConfig>(
+      mergePlannerConfig(settings, file.get(), session_ ? recommendedOf(*session_) : nullptr));
+  r.message = in_force->check();
+  if (!r.message.empty())
+    return r;
   settings_ = settings;
   planner_file_ = std::move(file);
+  in_force_ = std::move(in_force);
   ++settings_version_;
   r.success = true;
   r.message = "settings applied";
   return r;
-}
-
-/// Empty if `settings` (planner_config's section `file`) give valid planner settings over the loaded checkpoint's
-/// recommended planner, else why not.
-std::string MpcController::inForceCheck(const MpcSettings& settings, const MppiConfig* file) const
-{
-  std::shared_ptr<Session> s;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    s = session_;
-  }
-  if (!s || !s->model)
-    return "";
-  return mergePlannerConfig(settings, file, recommendedOf(*s)).check();
 }
 
 std::optional<MppiConfig> MpcController::plannerInForce() const
@@ -549,7 +543,7 @@ std::optional<MppiConfig> MpcController::plannerInForce() const
   std::lock_guard<std::mutex> lock(mutex_);
   if (!session_ || !session_->model)
     return std::nullopt;
-  return mergePlannerConfig(settings_, planner_file_.get(), recommendedOf(*session_));
+  return *in_force_;
 }
 
 MpcSettings MpcController::settings() const
@@ -563,7 +557,7 @@ struct MpcController::TickContext
 {
   std::shared_ptr<Session> session;
   MpcSettings settings;
-  std::shared_ptr<const MppiConfig> planner_file;
+  std::shared_ptr<const MppiConfig> planner;  // the planner settings in force
   uint64_t settings_version = 0;
   Target target;
 };
@@ -571,33 +565,33 @@ struct MpcController::TickContext
 namespace
 {
 /// An inactive output that still reports the planner's size.
-MpcOutput emptyOutput(const MpcSettings& st)
+MpcOutput emptyOutput(const MppiConfig& planner)
 {
   MpcOutput out;
-  out.samples = st.planner.num_samples;
-  out.horizon = st.horizon;
+  out.samples = planner.num_samples;
+  out.horizon = planner.max_horizon;
   return out;
 }
 
 /// Builds the session's planner on its first tick and applies newer settings to it afterwards, with the settings
-/// in force: the knobs merged over the planner_config section (`file`) or the checkpoint's recommended planner.
-void syncPlanner(MpcController::Session& s, const MpcSettings& st, const MppiConfig* file, uint64_t settings_version)
+/// in force (`pc`: the knobs merged over the planner_config section or the checkpoint's recommended planner).
+void syncPlanner(MpcController::Session& s, const MppiConfig& pc, int visualize_samples, uint64_t settings_version)
 {
   if (!s.planner)
   {
     // Built once per loaded model; later settings are applied by configure() below.
-    s.planner_cfg = mergePlannerConfig(st, file, recommendedOf(s));
+    s.planner_cfg = pc;
     s.planner = std::make_unique<MppiPlanner>(s.model, s.meta.normalizer, s.planner_cfg);
     s.settings_version = settings_version;
     s.mode_version = s.target_version = kNever;
   }
   else if (s.settings_version != settings_version)
   {
-    s.planner_cfg = mergePlannerConfig(st, file, recommendedOf(s));
+    s.planner_cfg = pc;
     s.planner->configure(s.planner_cfg);  // keeps the warm start, the targets and the random streams
     s.settings_version = settings_version;
   }
-  s.planner->setRecordSamples(s.probe ? st.visualize_samples : 0);
+  s.planner->setRecordSamples(s.probe ? visualize_samples : 0);
 }
 
 torch::Tensor encodeObservation(MpcController::Session& s, const uint8_t* obs, const std::vector<float>& proprio)
@@ -674,7 +668,7 @@ MpcController::TickContext MpcController::snapshot() const
   std::lock_guard<std::mutex> lock(mutex_);
   c.session = session_;
   c.settings = settings_;
-  c.planner_file = planner_file_;
+  c.planner = in_force_;
   c.settings_version = settings_version_;
   c.target = target_;
   return c;
@@ -747,9 +741,7 @@ void MpcController::controlStep(const TickContext& c, const uint8_t* obs, const 
     policyStep(c, obs, proprio, out);
     return;
   }
-  syncPlanner(s, c.settings, c.planner_file.get(), c.settings_version);
-  out->samples = s.planner_cfg.num_samples;
-  out->horizon = s.planner_cfg.max_horizon;
+  syncPlanner(s, *c.planner, c.settings.visualize_samples, c.settings_version);
   syncTarget(c);
   const auto t0 = SteadyClock::now();  // replan_ms includes this encode
   const auto z = encodeObservation(s, obs, proprio);
@@ -814,7 +806,7 @@ void MpcController::checkGoalReached(const TickContext& c, MpcOutput* out)
 MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector<float>& proprio)
 {
   const TickContext c = snapshot();
-  MpcOutput out = emptyOutput(c.settings);
+  MpcOutput out = emptyOutput(*c.planner);
   if (!checkInput(c, obs, size, proprio, &out))
     return out;
   try
@@ -825,7 +817,7 @@ MpcOutput MpcController::tick(const uint8_t* obs, size_t size, const std::vector
   {
     // A failed tick reports only why, never a partial command.
     std::string what = e.what();
-    out = emptyOutput(c.settings);
+    out = emptyOutput(*c.planner);
     out.error = fmt::format("control tick failed: {}", what.substr(0, what.find('\n')));
     return out;
   }

@@ -141,25 +141,25 @@ void fromReconfig(const Reconfig& c, MpcSettings& s)
   }
 }
 
+/// The knobs whose values differ between `a` and `b`.
+std::vector<std::string> changedKnobs(const MpcSettings& a, const MpcSettings& b)
+{
+  std::vector<std::string> out;
+  for (const auto& p : MpcSettings::params().all())
+    if (p.get(a) != p.get(b))
+      out.push_back(p.name);
+  return out;
+}
+
 /// The knobs that differ between `a` and `b`, for the log ("" if none).
 std::string changes(const MpcSettings& a, const MpcSettings& b)
 {
   const auto& table = MpcSettings::params();
   const auto ja = table.toJson(a), jb = table.toJson(b);
   std::string out;
-  for (const auto& p : table.all())
-    if (ja[p.name] != jb[p.name])
-      out += fmt::format("{}{} {} -> {}", out.empty() ? "" : ", ", p.name, ja[p.name].dump(), jb[p.name].dump());
+  for (const auto& name : changedKnobs(a, b))
+    out += fmt::format("{}{} {} -> {}", out.empty() ? "" : ", ", name, ja[name].dump(), jb[name].dump());
   return out;
-}
-
-/// Marks the knobs whose values differ between `before` and `s` as overrides of `s` (a reconfigured knob applies
-/// over a checkpoint's recommended planner from then on).
-void markChanged(const MpcSettings& before, MpcSettings& s)
-{
-  for (const auto& p : MpcSettings::params().all())
-    if (p.get(before) != p.get(s))
-      s.overrides.insert(p.name);
 }
 
 /// The planner settings in force, for the log.
@@ -303,7 +303,8 @@ private:
     try
     {
       fromReconfig(c, s);
-      markChanged(before, s);
+      const auto changed = changedKnobs(before, s);  // a reconfigured knob overrides the checkpoint's planner
+      s.overrides.insert(changed.begin(), changed.end());
       r = ctrl_->updateSettings(s);
     }
     catch (const std::exception& e)

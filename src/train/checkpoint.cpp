@@ -246,10 +246,12 @@ void saveCheckpoint(const std::string& path, model::WorldModel& model, model::Je
   saveCheckpoint(path, parts, meta);
 }
 
-CheckpointMeta loadCheckpoint(const std::string& path, const CheckpointParts& parts, bool optimizers)
+namespace
 {
-  auto ar = openArchive(path);
-  CheckpointMeta meta = parseMeta(ar, path);
+/// Reads `parts` from an opened checkpoint whose metadata is `meta` (see loadCheckpoint).
+void readParts(torch::serialize::InputArchive& ar, const std::string& path, const CheckpointMeta& meta,
+               const CheckpointParts& parts, bool optimizers)
+{
   std::vector<std::pair<std::string, torch::Tensor>> checked;
   for (const auto& m : parts.modules)
   {
@@ -281,6 +283,14 @@ CheckpointMeta loadCheckpoint(const std::string& path, const CheckpointParts& pa
       throw CheckpointError(fmt::format("{}: the `{}` state does not match the networks: {}", path, o.first, e.what()));
     }
   }
+}
+}  // namespace
+
+CheckpointMeta loadCheckpoint(const std::string& path, const CheckpointParts& parts, bool optimizers)
+{
+  auto ar = openArchive(path);
+  CheckpointMeta meta = parseMeta(ar, path);
+  readParts(ar, path, meta, parts, optimizers);
   return meta;
 }
 
@@ -292,8 +302,9 @@ CheckpointMeta readCheckpointMeta(const std::string& path)
 
 LoadedModel loadModel(const std::string& path)
 {
+  auto ar = openArchive(path);  // once: the metadata names the architecture, then its weights are read
   LoadedModel out;
-  out.meta = readCheckpointMeta(path);
+  out.meta = parseMeta(ar, path);
   if (out.meta.method != "pldm")
     throw CheckpointError(fmt::format("{}: a checkpoint of method `{}`; this loader reads PLDM world models (load it "
                                       "through its method's registry entry)", path, out.meta.method));
@@ -307,7 +318,7 @@ LoadedModel loadModel(const std::string& path)
     throw CheckpointError(fmt::format("{}: the checkpoint's model config is unreadable: {}", path, e.what()));
   }
   out.model = model::makeWorldModel(mc);
-  loadCheckpoint(path, {{{"model", out.model.get(), true}}, {}}, false);
+  readParts(ar, path, out.meta, {{{"model", out.model.get(), true}}, {}}, false);
   out.model->eval();
   return out;
 }
@@ -315,14 +326,16 @@ LoadedModel loadModel(const std::string& path)
 CheckpointMeta restoreTraining(const std::string& path, const model::ModelConfig& expected_model,
                                model::WorldModel& model, model::JepaLoss& loss, torch::optim::Optimizer& optimizer)
 {
-  const CheckpointMeta meta = readCheckpointMeta(path);
+  auto ar = openArchive(path);
+  const CheckpointMeta meta = parseMeta(ar, path);
   const auto diff = jsonDifferences(meta.config.at("model"), expected_model.toJson(), "model");
   if (!diff.empty())
     throw CheckpointError(fmt::format("{}: the checkpoint's architecture differs from the config: {}", path,
                                       fmt::join(diff, ", ")));
   // The IDM head is optional: exported models leave it out.
   CheckpointParts parts{{{"model", model.get(), true}, {"loss", loss.get(), false, true}}, {{"optimizer", &optimizer}}};
-  return loadCheckpoint(path, parts, true);
+  readParts(ar, path, meta, parts, true);
+  return meta;
 }
 
 }  // namespace train

@@ -169,7 +169,6 @@ private:
                       const std::optional<std::array<double, 2>>& position_px, bool update_only,
                       const std::vector<float>& proprio);
   std::string carriesOver(const Session& s) const;
-  std::string inForceCheck(const MpcSettings& settings, const MppiConfig* file) const;
 
   // tick()'s stages (mpc_controller.cpp). A tick reads a TickContext under mutex_, controls under the session's
   // mutex alone, and takes mutex_ again only to count the step and latch the goal.
@@ -189,6 +188,7 @@ private:
   std::shared_ptr<Session> session_;
   MpcSettings settings_;
   std::shared_ptr<const MppiConfig> planner_file_;  // planner_config's planner: section (null: none), read when set
+  std::shared_ptr<const MppiConfig> in_force_;  // the planner settings in force: settings_ and the session's, merged
   uint64_t settings_version_ = 1;
   Target target_;
 };

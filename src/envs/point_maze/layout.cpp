@@ -93,14 +93,11 @@ MazeLayout MazeLayout::fromRows(const std::vector<std::string>& rows, bool requi
   }
   if (m.numOpen() == 0)
     throw LayoutError("no open cell");
-  if (require_connected && !m.connected())
+  if (const auto far = require_connected ? m.unreachableCell() : std::nullopt)
   {
-    const auto open = m.openCells();
-    const auto d = m.bfsDistances(open.front());
-    const Cell far = *std::find_if(open.begin(), open.end(), [&](const Cell& c) { return d[c.i * m.cols_ + c.j] < 0; });
+    const Cell from = m.openCells().front();
     throw LayoutError(fmt::format("open cells are not 4-connected: the open cell at row {}, column {} cannot be "
-                                  "reached from the one at row {}, column {}", far.i, far.j, open.front().i,
-                                  open.front().j));
+                                  "reached from the one at row {}, column {}", far->i, far->j, from.i, from.j));
   }
   return m;
 }
@@ -175,13 +172,19 @@ int MazeLayout::blockDistance(const Cell& a, const Cell& b) const
   return bfsDistances(a)[b.i * cols_ + b.j];
 }
 
-bool MazeLayout::connected() const
+std::optional<Cell> MazeLayout::unreachableCell() const
 {
   const auto open = openCells();
   if (open.empty())
-    return false;
+    return std::nullopt;
   const auto d = bfsDistances(open.front());
-  return std::all_of(open.begin(), open.end(), [&](const Cell& c) { return d[c.i * cols_ + c.j] >= 0; });
+  const auto far = std::find_if(open.begin(), open.end(), [&](const Cell& c) { return d[c.i * cols_ + c.j] < 0; });
+  return far == open.end() ? std::nullopt : std::optional<Cell>(*far);
+}
+
+bool MazeLayout::connected() const
+{
+  return numOpen() > 0 && !unreachableCell();
 }
 
 int MazeLayout::longestShortestPath() const

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -67,6 +68,8 @@ public:
   int blockDistance(const Cell& a, const Cell& b) const;
   /// True iff every open cell is reachable from every other.
   bool connected() const;
+  /// An open cell the first open cell cannot reach (nullopt when every open cell is reachable, or there is none).
+  std::optional<Cell> unreachableCell() const;
   /// Longest shortest path between two open cells (the reference's `max_path_len` test uses < 8).
   int longestShortestPath() const;
 
