@@ -98,6 +98,16 @@ add_library(pldm_learning
   src/eval/experiment.cpp
   src/methods/pldm/pldm_agent.cpp
   src/methods/pldm/pldm_learner.cpp
+  # The goal-conditioned baselines: shared machinery, then one folder per method
+  src/plan/model_input.cpp
+  src/methods/gcrl/goal_sampler.cpp
+  src/methods/gcrl/networks.cpp
+  src/methods/gcrl/method.cpp
+  src/methods/gcbc/gcbc.cpp
+  src/methods/gciql/gciql.cpp
+  src/methods/hiql/hiql.cpp
+  src/methods/crl/crl.cpp
+  src/methods/hilp/hilp.cpp
   # Two-Rooms' registry entry, training data, controller conventions and PLDM evaluation
   src/envs/two_rooms/entry.cpp
   src/envs/two_rooms/data_source.cpp
@@ -159,6 +169,14 @@ if(CATKIN_ENABLE_TESTING)
     PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
   target_precompile_headers(test_learning PRIVATE <torch/torch.h>)
   add_dependencies(test_learning pldm_train pldm_latent_map pldm_experiment)
+
+  file(GLOB BASELINE_TESTS CONFIGURE_DEPENDS test/baselines/*.cpp)
+  catkin_add_gtest(test_baselines ${BASELINE_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_baselines pldm_learning gtest_main)
+  target_compile_definitions(test_baselines PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+  target_precompile_headers(test_baselines PRIVATE <torch/torch.h>)
+  add_dependencies(test_baselines pldm_train pldm_eval)
 
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
   target_link_libraries(test_runtime pldm_runtime gtest_main)

@@ -12,6 +12,11 @@ void registerBuiltins()
   envs::registerTwoRooms();
   envs::registerPointMaze();
   methods::registerPldm();
+  methods::registerGcbc();
+  methods::registerGciql();
+  methods::registerHiql();
+  methods::registerCrl();
+  methods::registerHilp();
 }
 
 }  // namespace pldm

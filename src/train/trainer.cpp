@@ -188,6 +188,8 @@ nlohmann::json TrainConfig::toJson() const
   // Only where set, so that configs without one keep their resolved form (and sweep keys).
   if (!eval_config.empty())
     j["eval_config"] = eval_config, j["recommended"] = recommended;
+  if (!method_settings.is_null())
+    j[method] = method_settings;
   return j;
 }
 
@@ -323,6 +325,8 @@ struct Trainer::Run
   void seekToStep()
   {
     epoch = s.step / s.steps_per_epoch;
+    if (s.learner->drawsOwnSamples())
+      return;
     s.data->startEpoch(epoch);
     s.data->skipBatches(s.step % s.steps_per_epoch);
   }
@@ -351,6 +355,9 @@ struct Trainer::Run
   /// The next batch, rolling over into the next epoch at the end of one.
   void nextBatch()
   {
+    batch.step = s.step;
+    if (s.learner->drawsOwnSamples())
+      return;
     if (!s.data->next(batch, device, s.cfg.run.channels_last))
     {
       s.data->startEpoch(++epoch);

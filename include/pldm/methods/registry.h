@@ -71,6 +71,12 @@ MethodRegistry& registry();
 
 /// Registers PLDM (library pldm_learning).
 void registerPldm();
+/// Register the goal-conditioned baselines (library pldm_learning; docs/baselines.md).
+void registerGcbc();
+void registerGciql();
+void registerHiql();
+void registerCrl();
+void registerHilp();
 
 }  // namespace methods
 }  // namespace pldm

@@ -14,6 +14,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace pldm
 {
@@ -30,7 +31,31 @@ struct TrainBatch
   torch::Tensor proprio;    ///< [T * B, P] or undefined (maze: the raw velocity)
   torch::Tensor actions;    ///< [T - 1, B, A] in model units
   torch::Tensor locations;  ///< [T, B, 2] true positions on the CPU (probe targets only; never a model input)
+  int64_t step = 0;         ///< the optimisation step this batch is for (the trainer sets it)
 };
+
+/// Random access to the dataset's frames, for methods that draw their own samples (goal-conditioned RL: a state,
+/// its successor and goals anywhere in its trajectory). Rows are numbered as the dataset stores them; within a
+/// trajectory, row r's action leads to row r + 1, and the last row's action leads out of the stored data.
+class FrameSource
+{
+public:
+  virtual ~FrameSource() = default;
+  /// The first row of each trajectory, then the row count.
+  virtual const std::vector<int64_t>& trajectoryStarts() const = 0;
+  /// The observations of `rows` as the model takes them: obs [n, C, H, W] (normalised as PLDM's, on `device`) and
+  /// proprio [n, P] (undefined if the environment has none). A state-only environment fills proprio alone.
+  virtual void frames(const std::vector<int64_t>& rows, const torch::Device& device, bool channels_last,
+                      torch::Tensor& obs, torch::Tensor& proprio) = 0;
+  /// The actions of `rows` in environment units, [n, A] on the CPU.
+  virtual torch::Tensor actions(const std::vector<int64_t>& rows) const = 0;
+  /// The observation's image channels and side (0 for a state-only environment) and proprio size.
+  virtual int channels() const = 0;
+  virtual int imageSize() const = 0;
+  virtual int proprioDim() const = 0;
+  virtual int actionDim() const = 0;
+};
+
 
 /// An environment's training data.
 class TrainingDataSource
@@ -52,6 +77,8 @@ public:
   virtual nlohmann::json checkpointInfo() const = 0;
   /// Throws ConfigError naming the model knob if the architecture cannot take this data.
   virtual void checkModel(const model::ModelConfig& m) const = 0;
+  /// Random access to single frames (FrameSource), or null if this environment's data has none.
+  virtual FrameSource* frames() { return nullptr; }
 };
 
 /// Builds the data source of a training config; it may generate the dataset into `out_dir` (dataset.npz, reused on

@@ -28,6 +28,9 @@ public:
   virtual ~Learner() = default;
   /// The method's registry name, recorded in its checkpoints.
   virtual std::string method() const = 0;
+  /// True when the learner draws its own samples through TrainingDataSource::frames(): the trainer then passes
+  /// batches holding only `step`, and never reads a window (goal-conditioned RL).
+  virtual bool drawsOwnSamples() const { return false; }
   /// One optimisation step on `batch` with every optimiser at learning rate `lr`. Returns the loss terms as scalar
   /// tensors, "total" among them (the trainer averages them over its logging window).
   virtual LossTerms step(const TrainBatch& batch, double lr) = 0;

@@ -79,6 +79,9 @@ struct TrainConfig
   model::ModelConfig model;
   model::LossConfig loss;
   ProbeConfig probe;
+  /// Any other method's own section, resolved by its read_training ({knob: value}), written into the checkpoint's
+  /// config under the method's name. Null for PLDM.
+  nlohmann::json method_settings;
 
   static TrainConfig fromFile(const std::string& path);
   static TrainConfig fromConfig(const ConfigNode& root, const std::string& base_dir);

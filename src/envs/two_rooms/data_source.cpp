@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 namespace
 {
-class TwoRoomsDataSource : public TrainingDataSource
+class TwoRoomsDataSource : public TrainingDataSource, public FrameSource
 {
 public:
   TwoRoomsDataSource(const TrainConfig& cfg, const std::string& out_dir, const CheckpointMeta* prior)
@@ -65,6 +65,35 @@ public:
       throw ConfigError(fmt::format("model.image_size = {} / input_channels = {} do not match the dataset's {}x{} "
                                     "2-channel observations", m.image_size, m.input_channels, geometry_.img_size,
                                     geometry_.img_size));
+  }
+
+  FrameSource* frames() override { return this; }
+  const std::vector<int64_t>& trajectoryStarts() const override { return dataset_->starts; }
+  int channels() const override { return 2; }
+  int imageSize() const override { return geometry_.img_size; }
+  int proprioDim() const override { return 0; }
+  int actionDim() const override { return 2; }
+
+  void frames(const std::vector<int64_t>& rows, const torch::Device& device, bool channels_last, torch::Tensor& obs,
+              torch::Tensor& proprio) override
+  {
+    const int64_t n = static_cast<int64_t>(rows.size()), H = geometry_.img_size;
+    obs = torch::empty({n, 2, H, H});
+    loader_->frames(rows, obs.data_ptr<float>());
+    obs = obs.to(device);
+    if (channels_last)
+      obs = obs.contiguous(torch::MemoryFormat::ChannelsLast);
+    proprio = torch::Tensor();
+  }
+
+  torch::Tensor actions(const std::vector<int64_t>& rows) const override
+  {
+    auto out = torch::empty({static_cast<int64_t>(rows.size()), 2});
+    auto a = out.accessor<float, 2>();
+    for (size_t i = 0; i < rows.size(); ++i)
+      for (int k = 0; k < 2; ++k)
+        a[static_cast<int64_t>(i)][k] = dataset_->actions[2 * rows[i] + k];
+    return out;
   }
 
   bool next(TrainBatch& out, const torch::Device& device, bool channels_last) override

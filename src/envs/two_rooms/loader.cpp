@@ -175,9 +175,7 @@ void WindowLoader::fill(const std::vector<int64_t>& window_ids, WindowBatch& out
   const int n = g.img_size;
   const int64_t plane = static_cast<int64_t>(n) * n;
   const Normalizer& nz = normalizer_;
-  // The dot channel is zero outside a small window, so each frame is a constant fill plus a few writes.
   std::vector<uint8_t> dot(static_cast<size_t>(plane));
-  const float inv_std0 = 1.f / (nz.stateStd(0) + 1e-6f);
   for (int i = 0; i < b; ++i)
   {
     const int64_t wid = window_ids[static_cast<size_t>(i)];
@@ -199,23 +197,45 @@ void WindowLoader::fill(const std::vector<int64_t>& window_ids, WindowBatch& out
           const float a = ds_->actions[2 * r + k];
           out.actions[(static_cast<size_t>(i) * (T - 1) + t) * 2 + k] = cfg_.normalize ? nz.normalizeAction(a, k) : a;
         }
-      float* frame = out.states.data() + (static_cast<size_t>(i) * T + t) * 2 * plane;
-      env::renderDot(g, Eigen::Vector2d(x, y), dot.data());
-      float lo = 0.f, scale = 1.f;
-      if (nz.min_max)
-      {
-        const auto mm = std::minmax_element(dot.begin(), dot.end());
-        lo = *mm.first;
-        scale = 1.f / (static_cast<float>(*mm.second) - lo + 1e-6f);
-      }
-      if (cfg_.normalize)
-        for (int64_t p = 0; p < plane; ++p)
-          frame[p] = ((static_cast<float>(dot[static_cast<size_t>(p)]) - lo) * scale - nz.stateMean(0)) * inv_std0;
-      else
-        for (int64_t p = 0; p < plane; ++p)
-          frame[p] = static_cast<float>(dot[static_cast<size_t>(p)]);
-      std::memcpy(frame + plane, wall_plane_.data(), static_cast<size_t>(plane) * sizeof(float));
+      renderFrame(x, y, dot, out.states.data() + (static_cast<size_t>(i) * T + t) * 2 * plane);
     }
+  }
+}
+
+void WindowLoader::renderFrame(float x, float y, std::vector<uint8_t>& dot, float* frame) const
+{
+  const env::TwoRoomsGeometry& g = geometry_;
+  const int64_t plane = static_cast<int64_t>(g.img_size) * g.img_size;
+  const Normalizer& nz = normalizer_;
+  // The dot channel is zero outside a small window, so each frame is a constant fill plus a few writes.
+  const float inv_std0 = 1.f / (nz.stateStd(0) + 1e-6f);
+  env::renderDot(g, Eigen::Vector2d(x, y), dot.data());
+  float lo = 0.f, scale = 1.f;
+  if (nz.min_max)
+  {
+    const auto mm = std::minmax_element(dot.begin(), dot.end());
+    lo = *mm.first;
+    scale = 1.f / (static_cast<float>(*mm.second) - lo + 1e-6f);
+  }
+  if (cfg_.normalize)
+    for (int64_t p = 0; p < plane; ++p)
+      frame[p] = ((static_cast<float>(dot[static_cast<size_t>(p)]) - lo) * scale - nz.stateMean(0)) * inv_std0;
+  else
+    for (int64_t p = 0; p < plane; ++p)
+      frame[p] = static_cast<float>(dot[static_cast<size_t>(p)]);
+  std::memcpy(frame + plane, wall_plane_.data(), static_cast<size_t>(plane) * sizeof(float));
+}
+
+void WindowLoader::frames(const std::vector<int64_t>& rows, float* out) const
+{
+  const int64_t plane = static_cast<int64_t>(geometry_.img_size) * geometry_.img_size;
+  std::vector<uint8_t> dot(static_cast<size_t>(plane));
+  for (size_t i = 0; i < rows.size(); ++i)
+  {
+    const int64_t r = rows[i];
+    if (r < 0 || r >= ds_->rows())
+      throw std::out_of_range(fmt::format("WindowLoader: row {} outside [0, {})", r, ds_->rows()));
+    renderFrame(ds_->locations[2 * r], ds_->locations[2 * r + 1], dot, out + static_cast<int64_t>(i) * 2 * plane);
   }
 }
 

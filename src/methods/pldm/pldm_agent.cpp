@@ -3,6 +3,7 @@
 
 #include "pldm/common/config.h"
 #include "pldm/common/stopwatch.h"
+#include "pldm/plan/model_input.h"
 #include "pldm/train/checkpoint.h"
 
 #include <fmt/format.h>
@@ -72,26 +73,12 @@ torch::Tensor WorldModelEncoder::stateInput(const agent::ObservationBatch& obs) 
 
 torch::Tensor WorldModelEncoder::imageInput(const agent::ObservationBatch& obs) const
 {
-  const int c = io_->channels(), s = io_->imageSize();
-  if (obs.image.size() != io_->observationSize())
-    throw std::invalid_argument(fmt::format("PldmAgent: observations of {}x{}x{}, the model takes {}x{}x{}",
-                                            obs.image.channels, obs.image.height, obs.image.width, c, s, s));
-  auto x = torch::empty({obs.n, c, s, s});
-  float* dst = x.data_ptr<float>();
-  for (int i = 0; i < obs.n; ++i)
-    io_->modelInput(obs.pixelsOf(i), dst + static_cast<int64_t>(i) * io_->observationSize());
-  return io_->channelsLast() ? x.contiguous(torch::MemoryFormat::ChannelsLast) : x;
+  return plan::imageInput(obs, *io_, "PldmAgent");
 }
 
 torch::Tensor WorldModelEncoder::proprioInput(const agent::ObservationBatch& obs) const
 {
-  const int pd = static_cast<int>(model_->config().proprio_dim);
-  if (pd == 0)
-    return torch::Tensor();
-  if (obs.proprio_dim != pd)
-    throw std::invalid_argument(fmt::format("PldmAgent: the model takes {} proprio inputs, the observations have {}",
-                                            pd, obs.proprio_dim));
-  return torch::from_blob(const_cast<float*>(obs.proprio.data()), {obs.n, pd}).clone();
+  return plan::vectorInput(obs, static_cast<int>(model_->config().proprio_dim), "PldmAgent");
 }
 
 PldmAgent::PldmAgent(model::WorldModel model, std::shared_ptr<const plan::MpcEnv> io,

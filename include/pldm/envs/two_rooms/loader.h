@@ -53,9 +53,13 @@ public:
   bool next(WindowBatch& out);
   /// Fills `out` with the given windows (no shuffling), e.g. for a fixed validation batch.
   void fill(const std::vector<int64_t>& window_ids, WindowBatch& out) const;
+  /// Renders the dataset rows `rows` as single frames, [n][2][H][W] floats into `out` (normalised as windows are).
+  void frames(const std::vector<int64_t>& rows, float* out) const;
   const Normalizer& normalizer() const { return normalizer_; }
 
 private:
+  /// One frame of the agent at (x, y) into `frame` (2 planes); `dot` is scratch of one plane.
+  void renderFrame(float x, float y, std::vector<uint8_t>& dot, float* frame) const;
   void locate(int64_t window_id, int64_t& traj, int64_t& offset) const;
   void prepare(WindowBatch& out, int batch) const;
 

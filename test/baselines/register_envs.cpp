@@ -1,0 +1,11 @@
+// The environment and methods this test binary links, registered before any test runs (the tools call
+// pldm::registerBuiltins()).
+#include "pldm/envs/registry.h"
+#include "pldm/methods/registry.h"
+
+namespace
+{
+const bool kRegistered = (pldm::envs::registerTwoRooms(), pldm::methods::registerPldm(), pldm::methods::registerGcbc(),
+                          pldm::methods::registerGciql(), pldm::methods::registerHiql(), pldm::methods::registerCrl(),
+                          pldm::methods::registerHilp(), true);
+}  // namespace
