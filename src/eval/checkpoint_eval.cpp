@@ -89,6 +89,7 @@ nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNod
     request.io = environment.io(meta.config, meta.normalizer, plan::MpcUnits{});
     request.replan_every = protocol.replan_every;
     agent = method.make_agent(request);
+    methods::checkEvalSections(root);
     root.checkNoUnknownKeys();
   }
   catch (const ConfigError& e)

@@ -201,6 +201,35 @@ std::string methodOf(const std::string& train_file)
   return t["method"] ? t["method"].as<std::string>() : "pldm";
 }
 
+/// A point's `methods: {name: {train, eval}}`: overrides for one method of the sweep.
+void readPerMethod(const YAML::Node& p, const std::string& path, const std::string& where,
+                   const std::vector<SweepMethod>& methods, const fs::path& dir, SweepPoint& sp)
+{
+  if (!p["methods"])
+    return;
+  if (!p["methods"].IsMap())
+    fail(path, where + ".methods", "must map method names to {train, eval} overrides");
+  for (const auto& kv : p["methods"])
+  {
+    const std::string name = kv.first.as<std::string>(), at = where + ".methods." + name;
+    bool known = false;
+    for (const auto& m : methods)
+      known = known || m.name == name;
+    if (!known)
+      fail(path, at, "names no method of this sweep");
+    std::pair<YAML::Node, YAML::Node> o{YAML::Node(YAML::NodeType::Map), YAML::Node(YAML::NodeType::Map)};
+    for (const auto& e : kv.second)
+    {
+      const std::string k = e.first.as<std::string>();
+      if ((k != "train" && k != "eval") || !e.second.IsMap())
+        fail(path, at + "." + k, "must be `train` or `eval`, a mapping of config overrides");
+      (k == "train" ? o.first : o.second) = YAML::Clone(e.second);
+    }
+    absolutizeDataPaths(o.first, dir);
+    sp.per_method[name] = o;
+  }
+}
+
 /// `methods: [{name, train, eval}]`, or the one method of the top-level train and eval files.
 std::vector<SweepMethod> readMethods(const YAML::Node& root, const std::string& path, const fs::path& dir)
 {
@@ -315,8 +344,8 @@ ExperimentConfig ExperimentConfig::fromFile(const std::string& path)
     for (const auto& kv : p)
     {
       const auto k = kv.first.as<std::string>();
-      if (k != "label" && k != "x" && k != "train" && k != "eval")
-        fail(path, where + "." + k, "is not a known key (label, x, train, eval)");
+      if (k != "label" && k != "x" && k != "train" && k != "eval" && k != "methods")
+        fail(path, where + "." + k, "is not a known key (label, x, train, eval, methods)");
     }
     SweepPoint sp;
     sp.label = p["label"].as<std::string>();
@@ -337,6 +366,7 @@ ExperimentConfig ExperimentConfig::fromFile(const std::string& path)
       *out = p[key] ? YAML::Clone(p[key]) : YAML::Node(YAML::NodeType::Map);
     }
     absolutizeDataPaths(sp.train, dir);
+    readPerMethod(p, path, where, c.methods, dir, sp);
     c.points.push_back(sp);
   }
   if (root["paper"])
@@ -367,6 +397,8 @@ ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t method, size_t point,
   {
     YAML::Node t = YAML::LoadFile(m.train_file);
     mergeInto(t, p.train);
+    if (const auto it = p.per_method.find(m.name); it != p.per_method.end())
+      mergeInto(t, it->second.first);
     if (cfg.transitions > 0)
       t["data"]["transitions"] = cfg.transitions;
     if (cfg.max_steps > 0)
@@ -380,6 +412,8 @@ ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t method, size_t point,
   {
     YAML::Node e = YAML::LoadFile(m.eval_file);
     mergeInto(e, p.eval);
+    if (const auto it = p.per_method.find(m.name); it != p.per_method.end())
+      mergeInto(e, it->second.second);
     r.eval_yaml = YAML::Dump(e);
     r.eval_base_dir = fs::path(m.eval_file).parent_path().string();
     r.eval_source = fmt::format("{} ({}, eval config {})", cfg.source_file, who, m.eval_file);
@@ -392,6 +426,7 @@ ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t method, size_t point,
     nlohmann::json resolved;
     envs::registry().at(r.train.env).tasks(node.child("eval"), r.eval_base_dir, nlohmann::json(), protocol, resolved);
     r.eval_settings["eval"] = resolved.value("eval", nlohmann::json::object());
+    methods::checkEvalSections(node);
     node.checkNoUnknownKeys();
   }
   return r;
@@ -425,7 +460,12 @@ struct SweepState
   std::map<std::string, fs::path> models;       // resolved training config -> run folder
   std::map<std::string, fs::path> reusable;     // other sweeps' finished runs, by reuseKey
   std::map<std::string, fs::path> reusable_evals;
-  bool complete = true;
+  bool complete = true;      // every run so far has its evaluation
+  bool interrupted = false;  // a stop request ended a run: do nothing more
+  int64_t next_run = 0;      // the sweep-order number of the next run (shards)
+
+  /// Whether this invocation's shard owns the next run (and counts it).
+  bool ownsNextRun() { return next_run++ % o.shard_count == o.shard_index; }
 
   void log(const std::string& s) const
   {
@@ -650,10 +690,19 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
     run.dir = pdir / fmt::format("seed{}", seed);
     run.ensure_dataset = ensure_dataset;
     keyRun(run, episodes);
+    // Another shard's run counts where its evaluation is already there; otherwise it is left to that shard.
+    const bool mine = st.ownsNextRun();
+    const fs::path eval_path = run.dir / "eval.json";
+    if (!mine && !(fs::exists(eval_path) && readJson(eval_path).value("config_hash", "") == run.hash))
+    {
+      st.complete = false;
+      continue;
+    }
     const auto ej = doRun(st, run, episodes);
     if (!ej)
     {
       st.complete = false;
+      st.interrupted = true;
       break;
     }
     rates.push_back(ej->at("success_rate").get<double>());
@@ -682,12 +731,12 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
   nlohmann::json results = {{"name", cfg.name},   {"knob", cfg.knob},   {"log_x", cfg.log_x},
                             {"experiment", cfg.source_file}, {"seeds", cfg.seeds}, {"methods", nlohmann::json::array()},
                             {"points", nlohmann::json::array()}, {"complete", false}};
-  for (size_t m = 0; m < cfg.methods.size() && st.complete; ++m)
+  for (size_t m = 0; m < cfg.methods.size() && !st.interrupted; ++m)
   {
     // One method keeps today's layout (<out>/<point>/seed<k>); a comparison puts each method in its own folder.
     const fs::path mdir = cfg.methods.size() > 1 ? out / sanitize(cfg.methods[m].name) : out;
     results["methods"].push_back({{"name", cfg.methods[m].name}, {"points", nlohmann::json::array()}});
-    for (size_t i = 0; i < cfg.points.size() && st.complete; ++i)
+    for (size_t i = 0; i < cfg.points.size() && !st.interrupted; ++i)
     {
       if (auto pj = runPoint(st, m, i, mdir))
         results["methods"][m]["points"].push_back(std::move(*pj));

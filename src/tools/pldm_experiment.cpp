@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 int main(int argc, char** argv)
 {
@@ -29,6 +30,18 @@ int main(int argc, char** argv)
       ->check(CLI::PositiveNumber);
   app.add_flag("--dry-run", dry_run, "resolve and validate every run's config, print them, run nothing");
   app.add_flag("--no-plot", no_plot, "skip the matplotlib plot");
+  std::string shard;
+  app.add_option("--shard", shard,
+                 "k/n: train and evaluate only runs k, k + n, ... of the sweep (0 <= k < n), into the same --output "
+                 "as the other shards; a later invocation without --shard collects the results")
+      ->check([](const std::string& s) {
+        int k = -1, n = 0;
+        char slash = 0;
+        std::istringstream in(s);
+        in >> k >> slash >> n;
+        return (in && slash == '/' && n >= 1 && k >= 0 && k < n && in.peek() == EOF) ? std::string()
+                                                                                       : "expected k/n with 0 <= k < n";
+      });
   std::vector<std::string> reuse;
   app.add_option("--reuse", reuse,
                  "another sweep's output folder: its finished runs with the same training config are not trained "
@@ -69,11 +82,19 @@ int main(int argc, char** argv)
     o.max_steps_override = max_steps;
     o.stop = stop;
     o.reuse_dirs = reuse;
+    if (!shard.empty())
+      std::sscanf(shard.c_str(), "%d/%d", &o.shard_index, &o.shard_count);
     o.log = [](const std::string& s) { std::fprintf(stderr, "[pldm_experiment] %s\n", s.c_str()); };
     const auto results = pldm::eval::runSweep(cfg, o);
     std::ofstream(fs::path(output) / "results.md") << pldm::eval::resultsMarkdown(results);
     if (!results.at("complete").get<bool>())
     {
+      if (o.shard_count > 1 && !stop->load())
+      {
+        std::fprintf(stderr, "[pldm_experiment] shard %d/%d done; the others' runs are not all finished yet\n",
+                     o.shard_index, o.shard_count);
+        return 0;
+      }
       std::fprintf(stderr, "[pldm_experiment] interrupted; run the same command again to resume\n");
       return 130;
     }

@@ -87,9 +87,9 @@ TEST(Gciql, EachLossTrainsOnlyItsOwnNetworkAndTheTargetFollowsByEma)
   torch::Tensor online, target;
   for (const auto& kv : named)
   {
-    if (kv.key() == "critic.q1.fc0.weight")
+    if (kv.key() == "critic.head0.fc0.weight")
       online = kv.value();
-    if (kv.key() == "target_critic.q1.fc0.weight")
+    if (kv.key() == "target_critic.head0.fc0.weight")
       target = kv.value();
   }
   ASSERT_TRUE(online.defined() && target.defined());

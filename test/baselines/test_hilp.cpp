@@ -318,9 +318,9 @@ TEST(Hilp, TargetsFollowTheOnlineNetworksByEma)
   Fixture f;
   auto params = f.method->named_parameters();
   const double tau = 0.1;
-  for (const std::string net : {"phi_1", "phi_2", "skill_q_1", "skill_q_2"})
+  for (const std::string net : {"phi.head0", "phi.head1", "skill_q.head0", "skill_q.head1"})
   {
-    const auto key = net + ".mlp.fc0.weight";
+    const auto key = net + ".fc0.weight";
     ASSERT_TRUE(params.contains(key)) << key;
     ASSERT_TRUE(params.contains("target_" + key)) << key;
     // Built as copies.
@@ -328,13 +328,13 @@ TEST(Hilp, TargetsFollowTheOnlineNetworksByEma)
     torch::NoGradGuard ng;
     params[key].add_(1.0);
   }
-  const auto before = params["target_phi_1.mlp.fc0.weight"].clone();
-  const auto online = params["phi_1.mlp.fc0.weight"].clone();
+  const auto before = params["target_phi.head0.fc0.weight"].clone();
+  const auto online = params["phi.head0.fc0.weight"].clone();
   f.method->afterStep();
-  expectNear(params["target_phi_1.mlp.fc0.weight"], before + tau * (online - before));
-  for (const std::string net : {"phi_2", "skill_q_1", "skill_q_2"})
+  expectNear(params["target_phi.head0.fc0.weight"], before + tau * (online - before));
+  for (const std::string net : {"phi.head1", "skill_q.head0", "skill_q.head1"})
   {
-    const auto key = net + ".mlp.fc0.weight";
+    const auto key = net + ".fc0.weight";
     const auto gap = (params[key] - params["target_" + key]).abs().max().item<double>();
     EXPECT_NEAR(gap, 1.0 - tau, 1e-5) << key;  // a gap of 1 shrinks to 1 - tau
   }

@@ -22,7 +22,9 @@ using env::ObservationBatch;
 /// What the last act() call did.
 struct ActTiming
 {
-  bool planned = false;   ///< false: the action came from a plan made earlier (or a policy that does not plan)
+  /// true: the call decided from the current observation (a re-plan, or a policy's forward pass), and its time is a
+  /// decision latency (reports' replan_ms); false: the action came from a plan made earlier.
+  bool planned = false;
   double encode_ms = 0.0;
   double total_ms = 0.0;  ///< the whole call
 };

@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct SweepPoint
   double x = 0.0;      ///< numeric position on the x-axis (the index if the label is not a number)
   YAML::Node train;    ///< merged into the base training config (paths relative to the experiment file)
   YAML::Node eval;     ///< merged into the base evaluation config
+  /// Per method (`methods: {gciql: {train: ..., eval: ...}}`): merged after `train` and `eval` for that method only
+  /// (a baseline's paper settings that differ by dataset).
+  std::map<std::string, std::pair<YAML::Node, YAML::Node>> per_method;
 };
 
 /// One method of a sweep and its base configs.
@@ -93,6 +97,11 @@ struct SweepOptions
   /// (its generated dataset compared by generator file content and size, not by path) is not trained again, and its
   /// evaluation is reused when the planner and eval configs match too.
   std::vector<std::string> reuse_dirs;
+  /// Runs numbered in sweep order (method, point, seed); this invocation trains and evaluates only those with
+  /// number % shard_count == shard_index, and reports the others where an earlier invocation finished them. Several
+  /// invocations with the same output folder and different indices split a sweep over processes, cores or a job
+  /// array; one without a shard then collects the results.
+  int shard_index = 0, shard_count = 1;
 };
 
 /// Runs (or resumes) the sweep and returns results.json's content: per method (`methods`) and point the per-seed

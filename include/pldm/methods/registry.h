@@ -69,6 +69,10 @@ using MethodRegistry = Registry<MethodEntry>;
 /// The process-wide registry.
 MethodRegistry& registry();
 
+/// Validates the sections of every registered method in an eval config (each method's resolve_eval), so that one
+/// eval config serves every method and a typo in any section fails whichever method it evaluates.
+void checkEvalSections(const ConfigNode& root);
+
 /// Registers PLDM (library pldm_learning).
 void registerPldm();
 /// Register the goal-conditioned baselines (library pldm_learning; docs/baselines.md).

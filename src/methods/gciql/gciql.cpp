@@ -50,30 +50,17 @@ torch::Tensor gciqlCriticLoss(const torch::Tensor& q, const torch::Tensor& rewar
 
 namespace
 {
-/// Q_1, Q_2: two heads over one encoder of the fused observation (OGBench: the ensemble shares its encoder).
-class TwinCriticImpl : public torch::nn::Module
+/// Q_1, Q_2(s, g, a): two heads over one encoder of the fused observation, as OGBench's ensemble; [2, B].
+EnsembleNet twinCritic(const GciqlConfig& c, const GcShapes& s)
 {
-public:
-  TwinCriticImpl(const GciqlConfig& c, const GcShapes& s)
-  {
-    obs_ = register_module("obs", ObsEncoder(encoderOptions(c.gc, s, 2), 2 * s.vec_dim));
-    auto m = mlpOptions(c.gc, 1, true);
-    m.in = obs_->dim() + s.action_dim;
-    q1_ = register_module("q1", Mlp(m));
-    q2_ = register_module("q2", Mlp(m));
-  }
-  /// [2, B]
-  torch::Tensor forward(const Frames& in, const torch::Tensor& a)
-  {
-    const auto x = torch::cat({obs_->forward(in), a}, 1);
-    return torch::stack({q1_->forward(x).squeeze(1), q2_->forward(x).squeeze(1)});
-  }
+  return EnsembleNet(encoderOptions(c.gc, s, 2), 2 * s.vec_dim, s.action_dim, mlpOptions(c.gc, 1, true), 2);
+}
 
-private:
-  ObsEncoder obs_{nullptr};
-  Mlp q1_{nullptr}, q2_{nullptr};
-};
-TORCH_MODULE(TwinCritic);
+torch::Tensor criticOf(EnsembleNet& q, const Frames& in, const torch::Tensor& a)
+{
+  return q->forward(in, a).squeeze(2);
+}
+
 
 class Gciql : public GcMethod
 {
@@ -81,8 +68,8 @@ public:
   Gciql(const GciqlConfig& c, const GcShapes& s) : c_(c)
   {
     value_ = register_module("value", GcNet(encoderOptions(c.gc, s, 2), 2 * s.vec_dim, 0, mlpOptions(c.gc, 1, true)));
-    critic_ = register_module("critic", TwinCritic(c, s));
-    target_critic_ = register_module("target_critic", TwinCritic(c, s));
+    critic_ = register_module("critic", twinCritic(c, s));
+    target_critic_ = register_module("target_critic", twinCritic(c, s));
     hardCopy(*target_critic_, *critic_);
     actor_ = register_module("actor", GaussianActor(encoderOptions(c.gc, s, 2), 2 * s.vec_dim, 0, s.action_dim,
                                                     mlpOptions(c.gc, s.action_dim, false), c.gc.const_std));
@@ -104,11 +91,11 @@ public:
     torch::Tensor qbar_min, v_next;
     {
       torch::NoGradGuard ng;
-      qbar_min = std::get<0>(target_critic_->forward(sg, a).min(0));
+      qbar_min = std::get<0>(criticOf(target_critic_, sg, a).min(0));
       v_next = value_->forward(sg_next).squeeze(1);  // the online value, without gradient (as the reference)
     }
     const auto value_loss = gciqlValueLoss(qbar_min, v, c_.expectile);
-    const auto q = critic_->forward(sg, a);
+    const auto q = criticOf(critic_, sg, a);
     const auto critic_loss = gciqlCriticLoss(q, rewards, masks, v_next, c_.gc.discount);
     const auto actor_loss = actorLoss(sg_pi, a);
     return {{"value", value_loss, value_->parameters()},
@@ -141,20 +128,20 @@ private:
       torch::Tensor adv;
       {
         torch::NoGradGuard ng;
-        adv = std::get<0>(critic_->forward(sg_pi, a).min(0)) - value_->forward(sg_pi).squeeze(1);
+        adv = std::get<0>(criticOf(critic_, sg_pi, a).min(0)) - value_->forward(sg_pi).squeeze(1);
       }
       return awrLoss(adv, log_prob, c_.alpha);
     }
     auto pi_a = mu;
     if (!c_.gc.const_std)  // the reference samples the action when the std is learnt
       pi_a = mu + torch::exp(actor_->logStd().to(mu.device())) * torch::randn_like(mu);
-    const auto q = std::get<0>(critic_->forward(sg_pi, pi_a.clamp(-1.0, 1.0)).min(0));
+    const auto q = std::get<0>(criticOf(critic_, sg_pi, pi_a.clamp(-1.0, 1.0)).min(0));
     return ddpgBcLoss(q, log_prob, c_.alpha);
   }
 
   GciqlConfig c_;
   GcNet value_{nullptr};
-  TwinCritic critic_{nullptr}, target_critic_{nullptr};
+  EnsembleNet critic_{nullptr}, target_critic_{nullptr};
   GaussianActor actor_{nullptr};
 };
 }  // namespace

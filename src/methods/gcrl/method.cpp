@@ -333,7 +333,7 @@ public:
     const auto a = (method_->act(f, goals_).clamp(-1.0, 1.0) * scale_).to(torch::kDouble).contiguous();
     env::BatchMatrix out(a.size(0), a.size(1));
     std::memcpy(out.data(), a.data_ptr<double>(), sizeof(double) * static_cast<size_t>(a.numel()));
-    timing_.planned = false;
+    timing_.planned = true;  // a decision from this observation: its latency is the report's replan_ms
     timing_.encode_ms = 0.0;
     timing_.total_ms = msSince(t0);
     return out;

@@ -197,6 +197,31 @@ torch::Tensor GcNetImpl::forward(const Frames& in, const torch::Tensor& extra)
   return mlp_(x);
 }
 
+EnsembleNetImpl::EnsembleNetImpl(const EncoderOptions& enc, int64_t vec_dim, int64_t extra_dim, MlpOptions mlp,
+                                 int k)
+  : extra_dim_(extra_dim)
+{
+  obs_ = register_module("obs", ObsEncoder(enc, vec_dim));
+  mlp.in = obs_->dim() + extra_dim;
+  for (int i = 0; i < k; ++i)
+    heads_.push_back(register_module(fmt::format("head{}", i), Mlp(mlp)));
+}
+
+torch::Tensor EnsembleNetImpl::forward(const Frames& in, const torch::Tensor& extra)
+{
+  auto x = obs_->forward(in);
+  if (extra_dim_ > 0)
+  {
+    if (!extra.defined() || extra.size(1) != extra_dim_)
+      throw std::invalid_argument(fmt::format("EnsembleNet: {} extra inputs expected", extra_dim_));
+    x = torch::cat({x, extra}, 1);
+  }
+  std::vector<torch::Tensor> out;
+  for (auto& h : heads_)
+    out.push_back(h->forward(x));
+  return torch::stack(out, 0);
+}
+
 GaussianActorImpl::GaussianActorImpl(const EncoderOptions& enc, int64_t vec_dim, int64_t extra_dim, int64_t action_dim,
                                      const MlpOptions& trunk, bool const_std)
   : const_std_(const_std), action_dim_(action_dim)

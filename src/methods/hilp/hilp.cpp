@@ -104,41 +104,20 @@ namespace
 {
 constexpr int kEnsemble = 2;
 
-std::vector<torch::Tensor> paramsOf(const std::vector<GcNet>& nets)
-{
-  std::vector<torch::Tensor> out;
-  for (const auto& n : nets)
-    for (const auto& p : n->parameters())
-      out.push_back(p);
-  return out;
-}
-
-/// The [K, B] stack of one value per ensemble member.
-torch::Tensor stackHeads(const std::vector<torch::Tensor>& heads)
-{
-  return torch::stack(heads, 0);
-}
 }  // namespace
 
 Hilp::Hilp(const HilpConfig& c, const GcShapes& s) : c_(c)
 {
   const auto enc = encoderOptions(c.gc, s, 1);  // every network reads one observation; z and a come as extras
   const int64_t z_dim = c.skill_dim;
-  for (int k = 0; k < kEnsemble; ++k)
-  {
-    const auto name = fmt::format("phi_{}", k + 1);
-    phi_.push_back(register_module(name, GcNet(enc, s.vec_dim, 0, mlpOptions(c.gc, z_dim, true))));
-    target_phi_.push_back(register_module("target_" + name, GcNet(enc, s.vec_dim, 0, mlpOptions(c.gc, z_dim, true))));
-    hardCopy(*target_phi_.back(), *phi_.back());
-  }
-  for (int k = 0; k < kEnsemble; ++k)
-  {
-    const auto name = fmt::format("skill_q_{}", k + 1);
-    const int64_t extra = z_dim + s.action_dim;
-    q_.push_back(register_module(name, GcNet(enc, s.vec_dim, extra, mlpOptions(c.gc, 1, true))));
-    target_q_.push_back(register_module("target_" + name, GcNet(enc, s.vec_dim, extra, mlpOptions(c.gc, 1, true))));
-    hardCopy(*target_q_.back(), *q_.back());
-  }
+  // Each ensemble shares its encoder between its two heads, as HILP's ensemblized MLPs after one encoder.
+  phi_ = register_module("phi", EnsembleNet(enc, s.vec_dim, 0, mlpOptions(c.gc, z_dim, true), kEnsemble));
+  target_phi_ = register_module("target_phi", EnsembleNet(enc, s.vec_dim, 0, mlpOptions(c.gc, z_dim, true), kEnsemble));
+  hardCopy(*target_phi_, *phi_);
+  const int64_t extra = z_dim + s.action_dim;
+  q_ = register_module("skill_q", EnsembleNet(enc, s.vec_dim, extra, mlpOptions(c.gc, 1, true), kEnsemble));
+  target_q_ = register_module("target_skill_q", EnsembleNet(enc, s.vec_dim, extra, mlpOptions(c.gc, 1, true), kEnsemble));
+  hardCopy(*target_q_, *q_);
   v_ = register_module("skill_value", GcNet(enc, s.vec_dim, z_dim, mlpOptions(c.gc, 1, true)));
   // jaxrl_m's Policy: a ReLU MLP without LayerNorm and a learnt state-independent log-std, whatever const_std says.
   auto trunk = mlpOptions(c.gc, s.action_dim, false);
@@ -153,7 +132,7 @@ Hilp::Hilp(const HilpConfig& c, const GcShapes& s) : c_(c)
 
 torch::Tensor Hilp::phi(int k, const Frames& obs)
 {
-  return phi_.at(static_cast<size_t>(k))->forward(obs);
+  return phi_->forward(obs)[k];
 }
 
 torch::Tensor Hilp::skills(GcBatch& b)
@@ -173,37 +152,27 @@ torch::Tensor Hilp::skills(GcBatch& b)
 GcLoss Hilp::representationLoss(const Frames& s, const Frames& next, const Frames& g, const torch::Tensor& success,
                                 torch::Tensor& phi1_s, torch::Tensor& v_mean)
 {
-  std::vector<torch::Tensor> v, target_v, target_next_v;
-  for (int k = 0; k < kEnsemble; ++k)
+  const auto phi_s = phi_->forward(s);  // [K, B, d]
+  phi1_s = phi_s[0];
+  const auto vs = hilbertValue(phi_s, phi_->forward(g));  // [K, B]
+  torch::Tensor target_v, target_next_v;
   {
-    const auto phi_s = phi_[static_cast<size_t>(k)]->forward(s);
-    if (k == 0)
-      phi1_s = phi_s;
-    v.push_back(hilbertValue(phi_s, phi_[static_cast<size_t>(k)]->forward(g)));
-    {
-      torch::NoGradGuard ng;
-      auto& target = target_phi_[static_cast<size_t>(k)];
-      const auto target_g = target->forward(g);
-      target_v.push_back(hilbertValue(target->forward(s), target_g));
-      target_next_v.push_back(hilbertValue(target->forward(next), target_g));
-    }
+    torch::NoGradGuard ng;
+    const auto target_g = target_phi_->forward(g);
+    target_v = hilbertValue(target_phi_->forward(s), target_g);
+    target_next_v = hilbertValue(target_phi_->forward(next), target_g);
   }
   // OGBench's gc_negative rewards: 0 at the goal, -1 elsewhere; the goal ends the episode.
   const auto rewards = success - 1.0, masks = 1.0 - success;
-  const auto vs = stackHeads(v);
   v_mean = vs.mean().detach();
-  const auto loss = hilpValueLoss(vs, stackHeads(target_v), stackHeads(target_next_v), rewards, masks,
-                                  c_.gc.discount, c_.expectile);
-  return {"repr", loss, paramsOf(phi_)};
+  const auto loss = hilpValueLoss(vs, target_v, target_next_v, rewards, masks, c_.gc.discount, c_.expectile);
+  return {"repr", loss, phi_->parameters()};
 }
 
 torch::Tensor Hilp::targetQMin(const Frames& s, const torch::Tensor& za)
 {
   torch::NoGradGuard ng;
-  std::vector<torch::Tensor> q;
-  for (auto& t : target_q_)
-    q.push_back(t->forward(s, za).squeeze(1));
-  return std::get<0>(stackHeads(q).min(0));
+  return std::get<0>(target_q_->forward(s, za).squeeze(2).min(0));
 }
 
 std::vector<GcLoss> Hilp::losses(GcBatch& b)
@@ -222,7 +191,7 @@ std::vector<GcLoss> Hilp::losses(GcBatch& b)
   torch::Tensor r_z, next_v;
   {
     torch::NoGradGuard ng;
-    r_z = skillReward(phi1_s.detach(), phi_[0]->forward(next), z);
+    r_z = skillReward(phi1_s.detach(), phi_->forward(next)[0], z);
     next_v = v_->forward(next, z).squeeze(1);
   }
   const auto za = torch::cat({z, a}, 1);
@@ -231,17 +200,15 @@ std::vector<GcLoss> Hilp::losses(GcBatch& b)
   const auto v = v_->forward(s, z).squeeze(1);
   const auto skill_value = skillValueLoss(target_q_min, v, c_.skill_expectile);
 
-  std::vector<torch::Tensor> q;
-  for (auto& net : q_)
-    q.push_back(net->forward(s, za).squeeze(1));
-  const auto skill_critic = skillCriticLoss(stackHeads(q), r_z, next_v, c_.skill_discount);
+  const auto q = q_->forward(s, za).squeeze(2);
+  const auto skill_critic = skillCriticLoss(q, r_z, next_v, c_.skill_discount);
 
   const auto log_prob = actor_->logProb(actor_->mean(s, z), a);
   const auto actor = awrLoss(target_q_min - v.detach(), log_prob, c_.skill_temperature);
 
   return {repr,
           {"skill_value", skill_value, v_->parameters()},
-          {"skill_critic", skill_critic, paramsOf(q_)},
+          {"skill_critic", skill_critic, q_->parameters()},
           {"actor", actor, actor_->parameters()},
           {"v_mean", v_mean, {}},
           {"r_z_mean", r_z.mean(), {}}};
@@ -250,24 +217,21 @@ std::vector<GcLoss> Hilp::losses(GcBatch& b)
 void Hilp::afterStep()
 {
   // HILP's EMA reads the parameters from before the optimiser step; ours runs after it (a lag of one step).
-  for (int k = 0; k < kEnsemble; ++k)
-  {
-    emaUpdate(*target_phi_[static_cast<size_t>(k)], *phi_[static_cast<size_t>(k)], c_.gc.tau);
-    emaUpdate(*target_q_[static_cast<size_t>(k)], *q_[static_cast<size_t>(k)], c_.gc.tau);
-  }
+  emaUpdate(*target_phi_, *phi_, c_.gc.tau);
+  emaUpdate(*target_q_, *q_, c_.gc.tau);
 }
 
 torch::Tensor Hilp::act(const Frames& obs, const Frames& goals)
 {
   torch::NoGradGuard ng;
-  const auto z = goalSkill(phi_[0]->forward(obs), phi_[0]->forward(goals));
+  const auto z = goalSkill(phi(0, obs), phi(0, goals));
   return actor_->mean(obs, z);
 }
 
 std::vector<torch::Tensor> Hilp::trainable()
 {
-  auto out = paramsOf(phi_);
-  for (const auto& p : paramsOf(q_))
+  auto out = phi_->parameters();
+  for (const auto& p : q_->parameters())
     out.push_back(p);
   for (const auto& p : v_->parameters())
     out.push_back(p);

@@ -122,6 +122,21 @@ private:
 };
 TORCH_MODULE(GcNet);
 
+/// An ensemble of K MLP heads over one observation encoder (OGBench's and HILP's ensembles share the encoder):
+/// forward gives [K, B, out].
+class EnsembleNetImpl : public torch::nn::Module
+{
+public:
+  EnsembleNetImpl(const EncoderOptions& enc, int64_t vec_dim, int64_t extra_dim, MlpOptions mlp, int k);
+  torch::Tensor forward(const Frames& in, const torch::Tensor& extra = torch::Tensor());
+
+private:
+  ObsEncoder obs_{nullptr};
+  std::vector<Mlp> heads_;
+  int64_t extra_dim_ = 0;
+};
+TORCH_MODULE(EnsembleNet);
+
 /// OGBench's GCActor (or HILP's policy): a trunk and a mean head, and a diagonal Gaussian whose std is 1
 /// (`const_std`) or a learnt state-independent vector with log-std clipped to [-5, 2]. No tanh.
 class GaussianActorImpl : public torch::nn::Module

@@ -92,8 +92,8 @@ private:
   torch::Tensor targetQMin(const Frames& s, const torch::Tensor& za);
 
   HilpConfig c_;
-  std::vector<GcNet> phi_, target_phi_;    // the Hilbert representation, K = 2
-  std::vector<GcNet> q_, target_q_;        // skill critics Q_k(s, [z, a]), K = 2
+  EnsembleNet phi_{nullptr}, target_phi_{nullptr};  // the Hilbert representation, K = 2 heads on one encoder
+  EnsembleNet q_{nullptr}, target_q_{nullptr};      // skill critics Q_k(s, [z, a]), K = 2 heads on one encoder
   GcNet v_{nullptr};                       // skill value V(s, z)
   GaussianActor actor_{nullptr};           // pi(a | s, z)
   uint64_t fixed_seed_ = 0;                // fixed_skills: the seed of the one batch of skills

@@ -1,0 +1,30 @@
+# CRL on Two-Rooms at CPU scale: OGBench's objective and defaults (impls/agents/crl.py), as the paper ran it.
+# CPU-scale deviations from OGBench's defaults, stated beside every result: pldm's fast_cnn encoder instead of
+# impala_small, MLPs 256 x 2 instead of 512 x 3, batch 256 instead of 1024, max_steps instead of 1M updates, the
+# 300k-transition dataset of the fast PLDM model instead of 3M (docs/baselines.md).
+name: crl
+env: two_rooms
+method: crl
+data:
+  generate: ../../datasets/good_quality.yaml
+  transitions: 300000
+loader:
+  batch_size: 256
+  normalize: true          # the observations PLDM's fast model sees
+optim:
+  base_lr: 3.0e-4          # peak = base_lr * batch_size / 256 = 3e-4, OGBench's
+  weight_decay: 0.0
+  warmup_fraction: 0.0     # a constant LR, as OGBench's Adam
+  final_lr_fraction: 1.0
+  max_steps: 20000
+run:
+  seed: 101
+  threads: 1
+  log_every: 500
+  checkpoint_every: 2000
+crl:
+  encoder: fast_cnn
+  encoder_dim: 64
+  hidden: 256
+  depth: 2
+  latent_dim: 256    # ours: the representation as wide as the MLPs (OGBench: 512)
