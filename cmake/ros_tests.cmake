@@ -15,8 +15,15 @@ add_test(NAME pldm_ros_maze_test_model
     ${PLDM_ROS_MAZE_TEST_MODEL} maze_test_train.yaml)
 set_tests_properties(pldm_ros_maze_test_model PROPERTIES FIXTURES_SETUP pldm_ros_maze_model TIMEOUT 400)
 
-function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL|NEEDS_MAZE_MODEL] [LIBS ...] [DEPENDS ...])
-  cmake_parse_arguments(arg "NEEDS_MODEL;NEEDS_MAZE_MODEL" "" "LIBS;DEPENDS" ${ARGN})
+# The policy rostest's model: a small GCIQL (test/ros/ros_policy_train.yaml, about a minute).
+set(PLDM_ROS_POLICY_TEST_MODEL ${CMAKE_BINARY_DIR}/ros_policy_test_model)
+add_test(NAME pldm_ros_policy_test_model
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/train_test_model.sh ${PLDM_ROS_BIN}/pldm_train
+    ${PLDM_ROS_POLICY_TEST_MODEL} ros_policy_train.yaml)
+set_tests_properties(pldm_ros_policy_test_model PROPERTIES FIXTURES_SETUP pldm_ros_policy_model TIMEOUT 400)
+
+function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL|NEEDS_MAZE_MODEL|NEEDS_POLICY] [LIBS ...] [DEPENDS ...])
+  cmake_parse_arguments(arg "NEEDS_MODEL;NEEDS_MAZE_MODEL;NEEDS_POLICY" "" "LIBS;DEPENDS" ${ARGN})
   add_rostest_gtest(test_ros_${name} test/ros/${name}.test test/ros/test_${name}.cpp)
   target_link_libraries(test_ros_${name} pldm_ros_adapters ${arg_LIBS})
   add_dependencies(test_ros_${name} ${PROJECT_NAME}_generate_messages_cpp ${arg_DEPENDS})
@@ -27,6 +34,10 @@ function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL|NEEDS_MAZE_MODEL
   if(arg_NEEDS_MODEL)
     set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_model
       ENVIRONMENT "PLDM_TEST_MODEL=${PLDM_ROS_TEST_MODEL}/checkpoint.pt")
+  endif()
+  if(arg_NEEDS_POLICY)
+    set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_policy_model
+      ENVIRONMENT "PLDM_TEST_POLICY=${PLDM_ROS_POLICY_TEST_MODEL}/checkpoint.pt")
   endif()
   if(arg_NEEDS_MAZE_MODEL)
     set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_maze_model
@@ -40,6 +51,7 @@ pldm_rostest(bag DEPENDS two_rooms_sim pldm_bag_to_dataset)
 pldm_rostest(trainer LIBS pldm_learning DEPENDS world_model_trainer)
 pldm_rostest(bag_train LIBS pldm_builtins DEPENDS two_rooms_sim pldm_random_teleop)
 pldm_rostest(maze_controller NEEDS_MAZE_MODEL DEPENDS point_maze_sim pldm_controller)
+pldm_rostest(policy_controller NEEDS_POLICY DEPENDS two_rooms_sim pldm_controller)
 
 # The toy plane of docs/architecture.md as a simulator node over the generic SimNodeBase (test only, not installed).
 add_executable(plane_sim test/ros/plane_sim_node.cpp src/ros/sim_node_base.cpp)

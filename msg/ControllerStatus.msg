@@ -7,6 +7,8 @@ uint8 mode
 string mode_name
 bool model_loaded
 string checkpoint
+# the checkpoint's method: pldm (planned through with MPPI) or a policy (gcbc, gciql, hiql, crl, hilp)
+string method
 # true once the goal is reached: the probe puts the robot within goal_tolerance of the goal (or, without a probe,
 # the latent goal cost is below latent_tolerance)
 bool goal_reached

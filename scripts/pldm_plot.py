@@ -131,6 +131,18 @@ def _paper_value(text):
         return None
 
 
+def _paper_by_method(text):
+    """{method: value} of a per-method paper entry ("CRL 89.3, PLDM 97.8"), else {}."""
+    out = {}
+    for item in str(text).split(","):
+        words = item.split()
+        if len(words) == 2 and not words[0][0].isdigit():
+            v = _paper_value(words[1])
+            if v is not None:
+                out[words[0].lower()] = v
+    return out
+
+
 def cmd_sweep(args):
     r = json.load(open(args.results))
     # One line per method; a results.json of an older sweep has only `points` (PLDM's).
@@ -150,8 +162,16 @@ def cmd_sweep(args):
             ax.plot([p["x"]] * len(p["runs"]), [100 * q["success_rate"] for q in p["runs"]], ".", color=color,
                     alpha=0.35)
     pts = methods[0]["points"]
+    per_method = any(_paper_by_method(p.get("paper", "")) for p in pts)
+    if per_method:  # the paper's value of each method, as open squares in its colour
+        for k, meth in enumerate(methods):
+            vals = [(p["x"], _paper_by_method(p.get("paper", "")).get(meth["name"])) for p in meth["points"]]
+            vals = [v for v in vals if v[1] is not None]
+            if vals:
+                ax.plot(*zip(*vals), "s", color=f"C{k}", mfc="none", ms=8,
+                        label="paper" if k == 0 else None)
     paper = [(p["x"], _paper_value(p["paper"])) for p in pts if "paper" in p and _paper_value(p["paper"]) is not None]
-    if paper:
+    if paper and not per_method:
         ax.plot(*zip(*paper), "s--", color="C3", mfc="none", label="PLDM, paper")
     if r.get("log_x"):
         ax.set_xscale("log")

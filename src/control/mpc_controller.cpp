@@ -843,6 +843,12 @@ std::string MpcController::checkpointPath() const
   return session_ ? session_->path : "";
 }
 
+std::string MpcController::method() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return session_ ? session_->meta.method : "";
+}
+
 std::string MpcController::summaryJson() const
 {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -10,12 +10,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace pldm
@@ -748,6 +751,31 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
   return results;
 }
 
+namespace
+{
+/// A point's paper number for `method`: a `paper:` entry is one number ("97.8 +- 0.7"), or one per method ("CRL
+/// 89.3, PLDM 97.8"), of which the method's (by name, any case) is taken; "-" when it names none.
+std::string paperValueFor(const std::string& paper, const std::string& method)
+{
+  if (paper.find(',') == std::string::npos && !std::isalpha(static_cast<unsigned char>(paper.empty() ? ' ' : paper[0])))
+    return paper;
+  std::stringstream in(paper);
+  std::string item;
+  while (std::getline(in, item, ','))
+  {
+    std::stringstream words(item);
+    std::string name, value;
+    words >> name;
+    std::getline(words, value);
+    std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+    const auto start = value.find_first_not_of(' ');
+    if (name == method && start != std::string::npos)
+      return value.substr(start);
+  }
+  return "-";
+}
+}  // namespace
+
 std::string resultsMarkdown(const nlohmann::json& r)
 {
   const auto methods = r.value("methods", nlohmann::json::array());
@@ -759,7 +787,7 @@ std::string resultsMarkdown(const nlohmann::json& r)
   const auto row = [&](const nlohmann::json& p, const std::string& method) {
     s += fmt::format("| {} |{} {:.1f} ± {:.1f} % | {} | {:.0f} | {:.1f} |\n", p.at("label").get<std::string>(),
                      several ? " " + method + " |" : "", 100.0 * p.at("success_mean").get<double>(),
-                     100.0 * p.at("success_stderr").get<double>(), p.value("paper", "-"),
+                     100.0 * p.at("success_stderr").get<double>(), paperValueFor(p.value("paper", "-"), method),
                      p.value("train_seconds_mean", 0.0), p.value("replan_ms_median", 0.0));
   };
   if (methods.empty())  // results.json of an older sweep

@@ -463,6 +463,7 @@ private:
     st.mode_name = pldm::control::toString(mode);
     st.model_loaded = ctrl_->loaded();
     st.checkpoint = ctrl_->checkpointPath();
+    st.method = ctrl_->method();
     st.goal_reached = out.goal_reached;
     st.latent_distance = out.latent_distance;
     st.probe_distance = out.probe_distance_m;

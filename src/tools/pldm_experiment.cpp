@@ -7,6 +7,7 @@
 #include "pldm/runtime/torch_runtime.h"
 #include "tool_common.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -30,6 +31,9 @@ int main(int argc, char** argv)
       ->check(CLI::PositiveNumber);
   app.add_flag("--dry-run", dry_run, "resolve and validate every run's config, print them, run nothing");
   app.add_flag("--no-plot", no_plot, "skip the matplotlib plot");
+  std::vector<uint64_t> seeds;
+  app.add_option("--seeds", seeds, "train only these seeds of the experiment's (runs keep their folders and keys, so "
+                                   "a later invocation with all seeds reuses them)");
   std::string shard;
   app.add_option("--shard", shard,
                  "k/n: train and evaluate only runs k, k + n, ... of the sweep (0 <= k < n), into the same --output "
@@ -50,7 +54,12 @@ int main(int argc, char** argv)
   return pldm::tools::runTool("pldm_experiment", app, argc, argv, [&]() {
     pldm::registerBuiltins();
     namespace fs = std::filesystem;
-    const auto cfg = pldm::eval::ExperimentConfig::fromFile(config_path);
+    auto cfg = pldm::eval::ExperimentConfig::fromFile(config_path);
+    for (auto s : seeds)
+      if (std::find(cfg.seeds.begin(), cfg.seeds.end(), s) == cfg.seeds.end())
+        throw std::invalid_argument(fmt::format("--seeds {}: not one of the experiment's seeds", s));
+    if (!seeds.empty())
+      cfg.seeds = seeds;
     if (output.empty())
       output = (fs::path("runs") / "experiments" / cfg.name).string();
     // Validate every run up front, so that a typo in the last point fails now and not after hours of training.

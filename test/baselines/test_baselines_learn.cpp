@@ -16,6 +16,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 namespace pldm
 {
@@ -25,7 +26,7 @@ namespace fs = std::filesystem;
 
 /// A small Two-Rooms training config for `method` (its section: small fast_cnn networks), on `dataset`.
 std::string trainYaml(const std::string& method, const std::string& dataset, int64_t steps, int batch,
-                      const std::string& own = "")
+                      const std::string& own = "", const std::string& nets = "encoder_dim: 16, fast_channels: 8, hidden: 64")
 {
   return fmt::format(R"(name: tiny_{0}
 env: two_rooms
@@ -34,9 +35,9 @@ data: {{dataset: {1}}}
 loader: {{batch_size: {3}, normalize: true}}
 optim: {{base_lr: 0.001, weight_decay: 0.0, warmup_fraction: 0.0, final_lr_fraction: 1.0, max_steps: {2}}}
 run: {{seed: 11, threads: 1, log_every: 10, checkpoint_every: 10, normalizer_frames: 2000}}
-{0}: {{encoder: fast_cnn, encoder_dim: 16, fast_channels: 8, hidden: 64, depth: 2{4}}}
+{0}: {{encoder: fast_cnn, {5}, depth: 2{4}}}
 )",
-                     method, dataset, steps, batch, own);
+                     method, dataset, steps, batch, own, nets);
 }
 
 train::TrainConfig configOf(const test::TempDir& dir, const std::string& yaml)
@@ -46,29 +47,40 @@ train::TrainConfig configOf(const test::TempDir& dir, const std::string& yaml)
   return train::TrainConfig::fromFile(path);
 }
 
-/// One shared tiny good-quality dataset (generated once per test binary run).
-const std::string& tinyDataset()
+/// A good-quality dataset of `transitions` rows, generated once per size and test binary run.
+std::string dataset(int transitions)
 {
   static test::TempDir dir;
-  static const std::string path = [] {
-    std::ofstream(dir.file("gen.yaml")) << "name: tiny_pldm\nenv: two_rooms\nmethod: pldm\n"
-                                        << "data: {generate: " << test::source("config/two_rooms/datasets/good_quality.yaml")
-                                        << ", transitions: 18000}\n"
-                                        << "optim: {max_steps: 1}\nrun: {normalizer_frames: 2000}\n";
-    auto cfg = train::TrainConfig::fromFile(dir.file("gen.yaml"));
-    train::Trainer(cfg, dir.file("gen"), false);  // generates gen/dataset.npz
-    return dir.file("gen/dataset.npz");
-  }();
+  static std::map<int, std::string> made;
+  if (made.count(transitions))
+    return made[transitions];
+  const std::string name = fmt::format("gen{}", transitions);
+  std::ofstream(dir.file(name + ".yaml")) << "name: tiny_pldm\nenv: two_rooms\nmethod: pldm\n"
+                                          << "data: {generate: "
+                                          << test::source("config/two_rooms/datasets/good_quality.yaml")
+                                          << ", transitions: " << transitions << "}\n"
+                                          << "optim: {max_steps: 1}\nrun: {normalizer_frames: 2000}\n";
+  auto cfg = train::TrainConfig::fromFile(dir.file(name + ".yaml"));
+  train::Trainer(cfg, dir.file(name), false);  // generates <name>/dataset.npz
+  return made[transitions] = dir.file(name + "/dataset.npz");
+}
+
+const std::string& tinyDataset()
+{
+  static const std::string path = dataset(18000);
   return path;
 }
 
-double easySuccess(const std::string& checkpoint, int episodes)
+double easySuccess(const std::string& checkpoint, int episodes, int max_steps = 40)
 {
   const auto root = ConfigNode::loadString(
-      "eval: {level: easy, max_steps: 40, episodes: 40, batch_envs: 40, record_paths: 0, seed: 5}\n", "easy.yaml");
+      fmt::format("eval: {{level: easy, max_steps: {}, episodes: 40, batch_envs: 40, record_paths: 0, seed: 5}}\n",
+                  max_steps),
+      "easy.yaml");
   eval::EvalOverrides o;
   o.max_episodes = episodes;
   const auto report = eval::evaluateCheckpoint(checkpoint, root, ".", o);
+  EXPECT_EQ(report.at("episodes").get<int>(), episodes);
   EXPECT_EQ(report.at("method"), train::readCheckpointMeta(checkpoint).method);
   return report.at("success_rate").get<double>();
 }
@@ -103,6 +115,44 @@ TEST(Baselines, EveryMethodTrainsResumesExactlyAndEvaluates)
     EXPECT_GE(s, 0.0);
     EXPECT_LE(s, 1.0);
   }
+}
+
+// The acceptance test of each method: trained briefly on a small good-quality dataset, it reaches easy goals (16
+// steps away, 100-step budget) far more often than the same method after one update.
+TEST(Baselines, EachMethodLearnsToReachEasyGoals)
+{
+  const int steps = 1500;
+  const std::string nets = "encoder_dim: 32, fast_channels: 16, hidden: 128";
+  for (const std::string m : kMethods)
+  {
+    SCOPED_TRACE(m);
+    test::TempDir dir;
+    const std::string own = m == "hiql" ? ", low_actor_rep_grad: true" : "";
+    const auto data = dataset(90000);
+    const auto untrained = train::Trainer(configOf(dir, trainYaml(m, data, 1, 64, own, nets)), dir.file("u"), false).run();
+    const auto trained =
+        train::Trainer(configOf(dir, trainYaml(m, data, steps, 64, own, nets)), dir.file("t"), false).run();
+    const double before = easySuccess(untrained.checkpoint, 40, 100), after = easySuccess(trained.checkpoint, 40, 100);
+    std::printf("[ learns   ] %s: easy goals %.0f %% untrained, %.0f %% after %d updates\n", m.c_str(), 100 * before,
+                100 * after, steps);
+    EXPECT_GE(after, before + 0.3);
+  }
+}
+
+TEST(Baselines, EveryShippedBaselineConfigParses)
+{
+  int n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(test::source("config/two_rooms/train/baselines")))
+  {
+    if (e.path().extension() != ".yaml")
+      continue;
+    SCOPED_TRACE(e.path().string());
+    const auto cfg = train::TrainConfig::fromFile(e.path().string());
+    EXPECT_FALSE(cfg.method_settings.is_null());
+    EXPECT_GT(cfg.optim.max_steps, 0);
+    ++n;
+  }
+  EXPECT_EQ(n, 10);  // five methods at CPU scale and at OGBench's
 }
 
 TEST(Baselines, BadConfigsAndCheckpointsNameTheProblem)

@@ -209,6 +209,61 @@ TEST(Experiment, TinySweepRunsAndResumesWithoutRedoingWork)
   EXPECT_THROW(runSweep(changed, o), std::runtime_error);
 }
 
+TEST(Experiment, ShardsSplitTheRunsAndAnUnshardedInvocationCollectsThem)
+{
+  test::TempDir dir;
+  const auto cfg = ExperimentConfig::fromFile(writeExperiment(dir, kTwoPoints));
+  SweepOptions o;
+  o.output_dir = dir.file("out");
+  o.shard_count = 2;
+  o.shard_index = 1;
+  const auto second = runSweep(cfg, o);  // run 1 (point 16) only
+  EXPECT_FALSE(second.at("complete").get<bool>());
+  EXPECT_FALSE(fs::exists(fs::path(o.output_dir) / "8" / "seed5" / "eval.json"));
+  EXPECT_TRUE(fs::exists(fs::path(o.output_dir) / "16" / "seed5" / "eval.json"));
+  o.shard_index = 0;
+  const auto first = runSweep(cfg, o);  // run 0, and run 1 from shard 1's evaluation
+  EXPECT_TRUE(first.at("complete").get<bool>());
+  std::vector<std::string> lines;
+  o.shard_count = 1;
+  o.shard_index = 0;
+  o.log = [&](const std::string& s) { lines.push_back(s); };
+  const auto all = runSweep(cfg, o);
+  EXPECT_TRUE(all.at("complete").get<bool>());
+  EXPECT_EQ(all.at("points"), first.at("points"));
+  for (const auto& l : lines)
+    EXPECT_EQ(l.find("training"), std::string::npos) << l;  // nothing trained again
+}
+
+TEST(Experiment, APointsMethodOverridesApplyToThatMethodOnly)
+{
+  test::TempDir dir;
+  const std::string points = "  - label: a\n    methods: {pldm: {train: {model: {latent_dim: 8}}, eval: {planner: {num_samples: 40}}}}\n";
+  const auto cfg = ExperimentConfig::fromFile(writeExperiment(dir, points));
+  const auto r = resolveRun(cfg, 0, 5);
+  EXPECT_EQ(r.train.model.latent_dim, 8);
+  EXPECT_EQ(r.eval_settings.at("planner").at("num_samples"), 40);
+  const std::string other = "  - label: a\n    methods: {gciql: {train: {gciql: {alpha: 0.1}}}}\n";
+  EXPECT_THROW(ExperimentConfig::fromFile(writeExperiment(dir, other)), std::exception);
+}
+
+TEST(Experiment, ATableShowsEachMethodsPaperNumber)
+{
+  const auto point = [](double s) {
+    return nlohmann::json{{"label", "good"}, {"success_mean", s}, {"success_stderr", 0.01},
+                          {"paper", "CRL 89.3, PLDM 97.8 +- 0.7"}};
+  };
+  const nlohmann::json r = {{"knob", "data"},
+                            {"seeds", {1, 2}},
+                            {"methods", {{{"name", "pldm"}, {"points", {point(0.9)}}},
+                                         {{"name", "crl"}, {"points", {point(0.5)}}},
+                                         {{"name", "gcbc"}, {"points", {point(0.4)}}}}}};
+  const std::string md = resultsMarkdown(r);
+  EXPECT_NE(md.find("| good | pldm | 90.0 ± 1.0 % | 97.8 +- 0.7 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| good | crl | 50.0 ± 1.0 % | 89.3 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| good | gcbc | 40.0 ± 1.0 % | - |"), std::string::npos) << md;
+}
+
 TEST(Experiment, PointsThatDifferOnlyInEvaluationShareTheirModel)
 {
   test::TempDir dir;

@@ -141,6 +141,8 @@ public:
   bool loaded() const;
   bool hasProbe() const;
   std::string checkpointPath() const;
+  /// The loaded checkpoint's method ("pldm", "gciql", ...); empty if none is loaded.
+  std::string method() const;
   std::string summaryJson() const;
   MpcMode mode() const;
   /// The loaded checkpoint's environment conventions (null if none is loaded).

@@ -1,7 +1,8 @@
 # CRL on Two-Rooms at CPU scale: OGBench's objective and defaults (impls/agents/crl.py), as the paper ran it.
 # CPU-scale deviations from OGBench's defaults, stated beside every result: pldm's fast_cnn encoder instead of
 # impala_small, MLPs 256 x 2 instead of 512 x 3, batch 256 instead of 1024, max_steps instead of 1M updates, the
-# 300k-transition dataset of the fast PLDM model instead of 3M (docs/baselines.md).
+# 300k-transition dataset of the fast PLDM model instead of 3M (docs/baselines.md). faithful/crl.yaml has
+# OGBench's scale.
 name: crl
 env: two_rooms
 method: crl
@@ -16,7 +17,7 @@ optim:
   weight_decay: 0.0
   warmup_fraction: 0.0     # a constant LR, as OGBench's Adam
   final_lr_fraction: 1.0
-  max_steps: 20000
+  max_steps: 6000
 run:
   seed: 101
   threads: 1

@@ -17,7 +17,7 @@ optim:
   weight_decay: 0.0
   warmup_fraction: 0.0     # a constant LR, as OGBench's Adam
   final_lr_fraction: 1.0
-  max_steps: 20000
+  max_steps: 6000
 run:
   seed: 101
   threads: 1

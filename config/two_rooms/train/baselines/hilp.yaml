@@ -2,7 +2,8 @@
 # the paper's Two-Rooms settings (lr 3e-4, expectile 0.7, skill expectile 0.7).
 # CPU-scale deviations from OGBench's defaults, stated beside every result: pldm's fast_cnn encoder instead of
 # impala_small, MLPs 256 x 2 instead of 512 x 3, batch 256 instead of 1024, max_steps instead of 1M updates, the
-# 300k-transition dataset of the fast PLDM model instead of 3M (docs/baselines.md).
+# 300k-transition dataset of the fast PLDM model instead of 3M (docs/baselines.md). faithful/hilp.yaml has
+# OGBench's scale.
 name: hilp
 env: two_rooms
 method: hilp
@@ -17,7 +18,7 @@ optim:
   weight_decay: 0.0
   warmup_fraction: 0.0     # a constant LR, as OGBench's Adam
   final_lr_fraction: 1.0
-  max_steps: 20000
+  max_steps: 6000
 run:
   seed: 101
   threads: 1
