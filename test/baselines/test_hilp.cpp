@@ -1,5 +1,7 @@
 // HILP: the pure losses against hand-computed values, the method on a tiny state-only dataset, and its settings.
 
+#include "toy_frames.h"
+
 #include "pldm/common/config.h"
 #include "pldm/methods/gcrl/goal_sampler.h"
 #include "pldm/methods/hilp/hilp.h"
@@ -35,52 +37,6 @@ void expectNear(const torch::Tensor& got, const torch::Tensor& want, double tol 
   EXPECT_TRUE(torch::allclose(got, want, 0.0, tol)) << "got\n" << got << "\nwant\n" << want;
 }
 
-/// Three trajectories (6, 5 and 7 rows) of a point on a plane; state = position, action = a bounded function of
-/// the row.
-class HilpToyFrames : public train::FrameSource
-{
-public:
-  HilpToyFrames()
-  {
-    const int lengths[3] = {6, 5, 7};
-    for (int t = 0; t < 3; ++t)
-    {
-      for (int i = 0; i < lengths[t]; ++i)
-      {
-        states_.push_back(0.1f * static_cast<float>(i) + static_cast<float>(t));
-        states_.push_back(-0.2f * static_cast<float>(i));
-        actions_.push_back(std::sin(0.5f * static_cast<float>(i + t)));
-        actions_.push_back(std::cos(0.3f * static_cast<float>(i)));
-      }
-      starts_.push_back(starts_.back() + lengths[t]);
-    }
-  }
-  const std::vector<int64_t>& trajectoryStarts() const override { return starts_; }
-  void frames(const std::vector<int64_t>& rows, const torch::Device& device, bool, torch::Tensor& obs,
-              torch::Tensor& proprio) override
-  {
-    obs = torch::Tensor();
-    proprio = gather(states_, rows).to(device);
-  }
-  torch::Tensor actions(const std::vector<int64_t>& rows) const override { return gather(actions_, rows); }
-  int channels() const override { return 0; }
-  int imageSize() const override { return 0; }
-  int proprioDim() const override { return 2; }
-  int actionDim() const override { return 2; }
-
-private:
-  static torch::Tensor gather(const std::vector<float>& v, const std::vector<int64_t>& rows)
-  {
-    auto out = torch::empty({static_cast<int64_t>(rows.size()), 2});
-    for (size_t i = 0; i < rows.size(); ++i)
-      for (int k = 0; k < 2; ++k)
-        out[static_cast<int64_t>(i)][k] = v[2 * static_cast<size_t>(rows[i]) + static_cast<size_t>(k)];
-    return out;
-  }
-  std::vector<int64_t> starts_{0};
-  std::vector<float> states_, actions_;
-};
-
 HilpConfig tinyConfig(bool fixed_skills = false)
 {
   HilpConfig c;
@@ -107,7 +63,7 @@ struct Fixture
   {
     return GcBatch(sampler, source, seed, size, torch::ones({2}), torch::kCPU, false);
   }
-  HilpToyFrames source;
+  test::ToyFrames source{3, 6};
   GoalSampler sampler{source.trajectoryStarts()};
   std::shared_ptr<Hilp> method;
 };
@@ -133,7 +89,7 @@ std::string configErrorOf(const std::string& yaml)
 {
   try
   {
-    readHilpSettings(ConfigNode::loadString(yaml, "hilp_test.yaml").child("hilp"));
+    hilpSpec().read(ConfigNode::loadString(yaml, "hilp_test.yaml").child("hilp"));
   }
   catch (const ConfigError& e)
   {
@@ -363,7 +319,7 @@ TEST(Hilp, FixedSkillsReuseOneBatchOfSkills)
 // ---------------------------------------------------------------------------------------------------------------
 TEST(Hilp, SettingsHaveHilpsDefaults)
 {
-  const auto j = readHilpSettings(ConfigNode::empty().child("hilp"));
+  const auto j = hilpSpec().read(ConfigNode::empty().child("hilp"));
   EXPECT_DOUBLE_EQ(j.at("expectile").get<double>(), 0.95);
   EXPECT_DOUBLE_EQ(j.at("skill_expectile").get<double>(), 0.9);
   EXPECT_DOUBLE_EQ(j.at("skill_temperature").get<double>(), 10.0);
@@ -383,13 +339,13 @@ TEST(Hilp, SettingsHaveHilpsDefaults)
   s["hidden"] = 8;
   s["skill_dim"] = 3;
   torch::manual_seed(0);
-  const auto m = makeHilp(s, kShapes);
+  const auto m = hilpSpec().make(s, kShapes);
   ASSERT_TRUE(m);
   Frames obs;
   obs.vec = torch::zeros({2, 2});
   EXPECT_EQ(m->act(obs, obs).sizes(), (std::vector<int64_t>{2, 2}));
   s["skill_dim"] = "wide";
-  EXPECT_THROW(makeHilp(s, kShapes), ConfigError);
+  EXPECT_THROW(hilpSpec().make(s, kShapes), ConfigError);
 }
 
 TEST(Hilp, SettingsNameABadValueAndRefuseAMixThatDoesNotSumToOne)

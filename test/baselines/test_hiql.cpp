@@ -71,7 +71,7 @@ std::shared_ptr<GcMethod> tinyHiql(const std::string& extra = "")
   torch::manual_seed(0);
   const auto node = ConfigNode::loadString("encoder: none\nhidden: 16\ndepth: 2\nsubgoal_steps: 3\ntau: 0.25\n" + extra,
                                            "hiql.yaml");
-  return makeHiql(readHiqlSettings(node), kShapes);
+  return hiqlSpec().make(hiqlSpec().read(node), kShapes);
 }
 
 torch::Tensor namedParam(torch::nn::Module& m, const std::string& name)
@@ -95,7 +95,7 @@ std::string readError(const std::string& yaml)
 {
   try
   {
-    readHiqlSettings(ConfigNode::loadString(yaml, "hiql.yaml"));
+    hiqlSpec().read(ConfigNode::loadString(yaml, "hiql.yaml"));
   }
   catch (const ConfigError& e)
   {
@@ -450,7 +450,7 @@ TEST(Hiql, AfterStepMovesTheTargetByTau)
 
 TEST(HiqlSettings, DefaultsAreOgbenchs)
 {
-  const auto j = readHiqlSettings(ConfigNode::loadString("{}", "hiql.yaml"));
+  const auto j = hiqlSpec().read(ConfigNode::loadString("{}", "hiql.yaml"));
   EXPECT_EQ(j.at("expectile").get<double>(), 0.7);
   EXPECT_EQ(j.at("low_alpha").get<double>(), 3.0);
   EXPECT_EQ(j.at("high_alpha").get<double>(), 3.0);
@@ -465,8 +465,8 @@ TEST(HiqlSettings, DefaultsAreOgbenchs)
   EXPECT_FALSE(j.at("actor_geom_sample").get<bool>());
   EXPECT_EQ(j.at("tau").get<double>(), 0.005);
   // The settings rebuild the networks.
-  const auto small = readHiqlSettings(ConfigNode::loadString("{encoder: none, hidden: 8, depth: 1}", "h.yaml"));
-  auto m = makeHiql(small, kShapes);
+  const auto small = hiqlSpec().read(ConfigNode::loadString("{encoder: none, hidden: 8, depth: 1}", "h.yaml"));
+  auto m = hiqlSpec().make(small, kShapes);
   EXPECT_FALSE(m->trainable().empty());
 }
 

@@ -131,6 +131,33 @@ protected:
     EXPECT_TRUE(ros::service::call("/pldm_controller/set_goal", srv));
     return srv.response;
   }
+  /// Teleports to `start`, sets `goal` (map metres) and counts the robot's odometry steps until it is within the
+  /// success distance of the goal or `budget` steps have passed; returns whether it got there, and the steps in
+  /// `steps`.
+  bool driveToGoal(const Eigen::Vector2d& start, const Eigen::Vector2d& goal, int budget, int* steps_out = nullptr)
+  {
+    teleport(start);
+    const auto r = setGoal(pose(goal.x(), goal.y()));
+    EXPECT_TRUE(r.success) << r.message;
+    if (!r.success)
+      return false;
+    const size_t first = odomCount();
+    bool reached = false;
+    int steps = 0;
+    waitFor(
+        [&] {
+          while (odomCount() > first + static_cast<size_t>(steps) && steps < budget && !reached)
+          {
+            ++steps;
+            reached = (position(first + steps - 1) - goal).norm() < std::sqrt(2.0) * kMpp;
+          }
+          return reached || steps >= budget;
+        },
+        budget / 10.0 + 20.0);
+    if (steps_out)
+      *steps_out = steps;
+    return reached;
+  }
   pldm::LoadCheckpoint::Response load(const std::string& path)
   {
     pldm::LoadCheckpoint srv;

@@ -22,23 +22,8 @@ TEST_F(ControllerTest, ReachesEasyGoalsWithinTheStepBudget)
   for (int e = 0; e < kEpisodes; ++e)
   {
     const auto spec = pldm::env::sampleEpisode(g, "easy", rng);
-    const Eigen::Vector2d start = toMap(spec.start), goal = toMap(spec.goal);
-    teleport(start);
-    const auto r = setGoal(pose(goal.x(), goal.y()));
-    ASSERT_TRUE(r.success) << r.message;
-    const size_t first = odomCount();
-    bool reached = false;
     int steps = 0;
-    waitFor(
-        [&] {
-          while (odomCount() > first + static_cast<size_t>(steps) && steps < kBudget && !reached)
-          {
-            ++steps;
-            reached = (position(first + steps - 1) - goal).norm() < std::sqrt(2.0) * kMpp;
-          }
-          return reached || steps >= kBudget;
-        },
-        kBudget / 10.0 + 20.0);
+    const bool reached = driveToGoal(toMap(spec.start), toMap(spec.goal), kBudget, &steps);
     ROS_INFO("episode %d: start (%.1f, %.1f) px, goal (%.1f, %.1f) px: %s after %d steps", e, spec.start.x(),
              spec.start.y(), spec.goal.x(), spec.goal.y(), reached ? "reached" : "missed", steps);
     successes += reached ? 1 : 0;

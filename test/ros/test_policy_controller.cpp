@@ -7,7 +7,6 @@
 using pldm_ros_test::ControllerTest;
 using pldm_ros_test::pose;
 using pldm_ros_test::toMap;
-using pldm_ros_test::waitFor;
 
 namespace
 {
@@ -22,23 +21,8 @@ TEST_F(ControllerTest, APolicyReachesEasyGoalsAndRefusesAvoidance)
   for (int e = 0; e < kEpisodes; ++e)
   {
     const auto spec = pldm::env::sampleEpisode(g, "easy", rng);
-    const Eigen::Vector2d start = toMap(spec.start), goal = toMap(spec.goal);
-    teleport(start);
-    const auto r = setGoal(pose(goal.x(), goal.y()));
-    ASSERT_TRUE(r.success) << r.message;
-    const size_t first = odomCount();
-    bool reached = false;
     int steps = 0;
-    waitFor(
-        [&] {
-          while (odomCount() > first + static_cast<size_t>(steps) && steps < kBudget && !reached)
-          {
-            ++steps;
-            reached = (position(first + steps - 1) - goal).norm() < std::sqrt(2.0) * pldm_ros_test::kMpp;
-          }
-          return reached || steps >= kBudget;
-        },
-        kBudget / 10.0 + 20.0);
+    const bool reached = driveToGoal(toMap(spec.start), toMap(spec.goal), kBudget, &steps);
     ROS_INFO("episode %d: %s after %d steps", e, reached ? "reached" : "missed", steps);
     successes += reached ? 1 : 0;
     const auto st = lastStatus();

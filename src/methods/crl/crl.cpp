@@ -20,30 +20,23 @@ namespace methods
 const Params<CrlConfig>& CrlConfig::params()
 {
   using C = CrlConfig;
-  const auto& g = GcCommonConfig::params();
   // No tau: CRL has no target networks. Value goals: geometric future states of the same trajectory only, the
   // positives of the contrastive loss.
-  static const auto table =
-      Params<C>()
-          .nest(&C::gc, g, "encoder")
-          .nest(&C::gc, g, "encoder_dim")
-          .nest(&C::gc, g, "fast_channels")
-          .nest(&C::gc, g, "hidden")
-          .nest(&C::gc, g, "depth")
-          .nest(&C::gc, g, "discount")
-          .nest(&C::gc, g, "const_std")
-          .nest(&C::gc, g, "value_p_curgoal", ParamValue(0.0))
-          .nest(&C::gc, g, "value_p_trajgoal", ParamValue(1.0))
-          .nest(&C::gc, g, "value_p_randomgoal", ParamValue(0.0))
-          .nest(&C::gc, g, "value_geom_sample", ParamValue(true))
-          .nest(&C::gc, g, "actor_p_curgoal")
-          .nest(&C::gc, g, "actor_p_trajgoal")
-          .nest(&C::gc, g, "actor_p_randomgoal")
-          .nest(&C::gc, g, "actor_geom_sample")
-          .add("alpha", &C::alpha, 0.1, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
-          .add("latent_dim", &C::latent_dim, 512, 1, 8192, "the width of the bilinear representations phi and psi")
-          .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"},
-               "how the actor is extracted: DDPG+BC through the critic, or AWR on min Q - V (adds a bilinear V)");
+  static const auto table = [] {
+    Params<C> t;
+    nestShared(t, gcNetworkKnobs());
+    nestShared(t, gcValueGoalKnobs(),
+               {{"value_p_curgoal", ParamValue(0.0)},
+                {"value_p_trajgoal", ParamValue(1.0)},
+                {"value_p_randomgoal", ParamValue(0.0)},
+                {"value_geom_sample", ParamValue(true)}});
+    nestShared(t, gcActorGoalKnobs());
+    nestShared(t, {"discount", "const_std"});
+    return t.add("alpha", &C::alpha, 0.1, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
+        .add("latent_dim", &C::latent_dim, 512, 1, 8192, "the width of the bilinear representations phi and psi")
+        .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"},
+            "how the actor is extracted: DDPG+BC through the critic, or AWR on min Q - V (adds a bilinear V)");
+  }();
   return table;
 }
 
@@ -219,20 +212,8 @@ private:
 
 GcMethodSpec crlSpec()
 {
-  GcMethodSpec s;
-  s.name = "crl";
-  s.summary = "CRL: contrastive RL, twin bilinear critics, DDPG+BC or AWR actor (OGBench)";
-  s.read = [](const ConfigNode& node) {
-    const auto c = CrlConfig::params().make(node);
-    checkGoalMixes(c.gc, node);
-    return CrlConfig::params().toJson(c);
-  };
-  s.make = [](const nlohmann::json& j, const GcShapes& shapes) -> std::shared_ptr<GcMethod> {
-    CrlConfig c;
-    CrlConfig::params().readJson(j, c, "crl settings");
-    return std::make_shared<Crl>(c, shapes);
-  };
-  return s;
+  return gcMethodSpec<CrlConfig>("crl", "CRL: contrastive RL, twin bilinear critics, DDPG+BC or AWR actor (OGBench)",
+                                 [](const CrlConfig& c, const GcShapes& s) { return std::make_shared<Crl>(c, s); });
 }
 
 void registerCrl()

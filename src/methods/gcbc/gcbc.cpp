@@ -12,19 +12,13 @@ namespace methods
 const Params<GcbcConfig>& GcbcConfig::params()
 {
   using C = GcbcConfig;
-  const auto& g = GcCommonConfig::params();
-  static const auto table = Params<C>()
-                                .nest(&C::gc, g, "encoder")
-                                .nest(&C::gc, g, "encoder_dim")
-                                .nest(&C::gc, g, "fast_channels")
-                                .nest(&C::gc, g, "hidden")
-                                .nest(&C::gc, g, "depth")
-                                .nest(&C::gc, g, "discount")
-                                .nest(&C::gc, g, "const_std")
-                                .nest(&C::gc, g, "actor_p_curgoal")
-                                .nest(&C::gc, g, "actor_p_trajgoal")
-                                .nest(&C::gc, g, "actor_p_randomgoal")
-                                .nest(&C::gc, g, "actor_geom_sample");
+  static const auto table = [] {
+    Params<C> t;
+    nestShared(t, gcNetworkKnobs());
+    nestShared(t, gcActorGoalKnobs());
+    nestShared(t, {"discount", "const_std"});
+    return t;
+  }();
   return table;
 }
 
@@ -67,20 +61,7 @@ std::shared_ptr<GcMethod> makeGcbc(const GcbcConfig& config, const GcShapes& sha
 
 void registerGcbc()
 {
-  GcMethodSpec s;
-  s.name = "gcbc";
-  s.summary = "GCBC: goal-conditioned behaviour cloning (OGBench)";
-  s.read = [](const ConfigNode& node) {
-    const auto c = GcbcConfig::params().make(node);
-    checkGoalMixes(c.gc, node);
-    return GcbcConfig::params().toJson(c);
-  };
-  s.make = [](const nlohmann::json& j, const GcShapes& shapes) -> std::shared_ptr<GcMethod> {
-    GcbcConfig c;
-    GcbcConfig::params().readJson(j, c, "gcbc settings");
-    return makeGcbc(c, shapes);
-  };
-  registerGcMethod(s);
+  registerGcMethod(gcMethodSpec<GcbcConfig>("gcbc", "GCBC: goal-conditioned behaviour cloning (OGBench)", makeGcbc));
 }
 
 }  // namespace methods

@@ -11,28 +11,16 @@ namespace methods
 const Params<GciqlConfig>& GciqlConfig::params()
 {
   using C = GciqlConfig;
-  const auto& g = GcCommonConfig::params();
-  static const auto table =
-      Params<C>()
-          .nest(&C::gc, g, "encoder")
-          .nest(&C::gc, g, "encoder_dim")
-          .nest(&C::gc, g, "fast_channels")
-          .nest(&C::gc, g, "hidden")
-          .nest(&C::gc, g, "depth")
-          .nest(&C::gc, g, "discount")
-          .nest(&C::gc, g, "tau")
-          .nest(&C::gc, g, "const_std")
-          .nest(&C::gc, g, "value_p_curgoal")
-          .nest(&C::gc, g, "value_p_trajgoal")
-          .nest(&C::gc, g, "value_p_randomgoal")
-          .nest(&C::gc, g, "value_geom_sample")
-          .nest(&C::gc, g, "actor_p_curgoal")
-          .nest(&C::gc, g, "actor_p_trajgoal")
-          .nest(&C::gc, g, "actor_p_randomgoal")
-          .nest(&C::gc, g, "actor_geom_sample")
-          .add("expectile", &C::expectile, 0.9, 0.5, 0.999, "the value's expectile")
-          .add("alpha", &C::alpha, 0.3, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
-          .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"}, "how the actor is extracted");
+  static const auto table = [] {
+    Params<C> t;
+    nestShared(t, gcNetworkKnobs());
+    nestShared(t, gcValueGoalKnobs());
+    nestShared(t, gcActorGoalKnobs());
+    nestShared(t, {"discount", "tau", "const_std"});
+    return t.add("expectile", &C::expectile, 0.9, 0.5, 0.999, "the value's expectile")
+        .add("alpha", &C::alpha, 0.3, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
+        .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"}, "how the actor is extracted");
+  }();
   return table;
 }
 
@@ -153,20 +141,8 @@ std::shared_ptr<GcMethod> makeGciql(const GciqlConfig& config, const GcShapes& s
 
 void registerGciql()
 {
-  GcMethodSpec s;
-  s.name = "gciql";
-  s.summary = "GCIQL: goal-conditioned implicit Q-learning, DDPG+BC or AWR actor (OGBench)";
-  s.read = [](const ConfigNode& node) {
-    const auto c = GciqlConfig::params().make(node);
-    checkGoalMixes(c.gc, node);
-    return GciqlConfig::params().toJson(c);
-  };
-  s.make = [](const nlohmann::json& j, const GcShapes& shapes) -> std::shared_ptr<GcMethod> {
-    GciqlConfig c;
-    GciqlConfig::params().readJson(j, c, "gciql settings");
-    return makeGciql(c, shapes);
-  };
-  registerGcMethod(s);
+  registerGcMethod(gcMethodSpec<GciqlConfig>(
+      "gciql", "GCIQL: goal-conditioned implicit Q-learning, DDPG+BC or AWR actor (OGBench)", makeGciql));
 }
 
 }  // namespace methods

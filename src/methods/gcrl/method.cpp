@@ -59,6 +59,26 @@ void checkGoalMixes(const GcCommonConfig& c, const ConfigNode& section)
     section.fail("actor_p_randomgoal", why);
 }
 
+const std::vector<std::string>& gcNetworkKnobs()
+{
+  static const std::vector<std::string> k = {"encoder", "encoder_dim", "fast_channels", "hidden", "depth"};
+  return k;
+}
+
+const std::vector<std::string>& gcValueGoalKnobs()
+{
+  static const std::vector<std::string> k = {"value_p_curgoal", "value_p_trajgoal", "value_p_randomgoal",
+                                             "value_geom_sample"};
+  return k;
+}
+
+const std::vector<std::string>& gcActorGoalKnobs()
+{
+  static const std::vector<std::string> k = {"actor_p_curgoal", "actor_p_trajgoal", "actor_p_randomgoal",
+                                             "actor_geom_sample"};
+  return k;
+}
+
 nlohmann::json GcShapes::toJson() const
 {
   return {{"channels", channels}, {"image_size", image_size}, {"vec_dim", vec_dim}, {"action_dim", action_dim}};

@@ -18,30 +18,26 @@ namespace methods
 const Params<HilpConfig>& HilpConfig::params()
 {
   using C = HilpConfig;
-  const auto& g = GcCommonConfig::params();
   // HILP's goal mix (src/dataset_utils.py): no current-state goals, 0.625 geometric future, 0.375 random.
-  static const auto table =
-      Params<C>()
-          .nest(&C::gc, g, "encoder")
-          .nest(&C::gc, g, "encoder_dim")
-          .nest(&C::gc, g, "fast_channels")
-          .nest(&C::gc, g, "hidden")
-          .nest(&C::gc, g, "depth")
-          .nest(&C::gc, g, "discount")
-          .nest(&C::gc, g, "tau")
-          .nest(&C::gc, g, "value_p_curgoal", ParamValue(0.0))
-          .nest(&C::gc, g, "value_p_trajgoal", ParamValue(0.625))
-          .nest(&C::gc, g, "value_p_randomgoal", ParamValue(0.375))
-          .nest(&C::gc, g, "value_geom_sample", ParamValue(true))
-          .add("expectile", &C::expectile, 0.95, 0.0, 1.0, "the Hilbert representation value's expectile")
-          .add("skill_expectile", &C::skill_expectile, 0.9, 0.0, 1.0, "the skill value's expectile")
-          .add("skill_temperature", &C::skill_temperature, 10.0, 0.0, 1e4,
-               "the skill policy's AWR inverse temperature (beta)")
-          .add("skill_dim", &C::skill_dim, 32, 1, 4096, "width of the Hilbert representation and of the skills")
-          .add("skill_discount", &C::skill_discount, 0.99, 0.0, 0.9999, "the skill critic's discount")
-          .add("fixed_skills", &C::fixed_skills, false,
-               "reuse one batch of random skills at every step, as the original code did by accident; false: "
-               "fresh skills each step");
+  static const auto table = [] {
+    Params<C> t;
+    nestShared(t, gcNetworkKnobs());
+    nestShared(t, gcValueGoalKnobs(),
+               {{"value_p_curgoal", ParamValue(0.0)},
+                {"value_p_trajgoal", ParamValue(0.625)},
+                {"value_p_randomgoal", ParamValue(0.375)},
+                {"value_geom_sample", ParamValue(true)}});
+    nestShared(t, {"discount", "tau"});
+    return t.add("expectile", &C::expectile, 0.95, 0.0, 1.0, "the Hilbert representation value's expectile")
+        .add("skill_expectile", &C::skill_expectile, 0.9, 0.0, 1.0, "the skill value's expectile")
+        .add("skill_temperature", &C::skill_temperature, 10.0, 0.0, 1e4,
+            "the skill policy's AWR inverse temperature (beta)")
+        .add("skill_dim", &C::skill_dim, 32, 1, 4096, "width of the Hilbert representation and of the skills")
+        .add("skill_discount", &C::skill_discount, 0.99, 0.0, 0.9999, "the skill critic's discount")
+        .add("fixed_skills", &C::fixed_skills, false,
+            "reuse one batch of random skills at every step, as the original code did by accident; false: "
+            "fresh skills each step");
+  }();
   return table;
 }
 
@@ -241,28 +237,15 @@ std::vector<torch::Tensor> Hilp::trainable()
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-nlohmann::json readHilpSettings(const ConfigNode& section)
+GcMethodSpec hilpSpec()
 {
-  const auto c = HilpConfig::params().make(section);
-  checkGoalMixes(c.gc, section);
-  return HilpConfig::params().toJson(c);
-}
-
-std::shared_ptr<GcMethod> makeHilp(const nlohmann::json& settings, const GcShapes& shapes)
-{
-  HilpConfig c;
-  HilpConfig::params().readJson(settings, c, "hilp settings");
-  return std::make_shared<Hilp>(c, shapes);
+  return gcMethodSpec<HilpConfig>("hilp", "HILP: Hilbert representation, offline skill policy, goal reaching by the skill toward the goal",
+                                [](const HilpConfig& c, const GcShapes& s) { return std::make_shared<Hilp>(c, s); });
 }
 
 void registerHilp()
 {
-  GcMethodSpec s;
-  s.name = "hilp";
-  s.summary = "HILP: Hilbert representation, offline skill policy, goal reaching by the skill toward the goal";
-  s.read = readHilpSettings;
-  s.make = makeHilp;
-  registerGcMethod(s);
+  registerGcMethod(hilpSpec());
 }
 
 }  // namespace methods

@@ -16,32 +16,20 @@ namespace methods
 const Params<HiqlConfig>& HiqlConfig::params()
 {
   using C = HiqlConfig;
-  const auto& g = GcCommonConfig::params();
-  static const auto table =
-      Params<C>()
-          .nest(&C::gc, g, "encoder")
-          .nest(&C::gc, g, "encoder_dim")
-          .nest(&C::gc, g, "fast_channels")
-          .nest(&C::gc, g, "hidden")
-          .nest(&C::gc, g, "depth")
-          .nest(&C::gc, g, "discount")
-          .nest(&C::gc, g, "tau")
-          .nest(&C::gc, g, "const_std")
-          .nest(&C::gc, g, "value_p_curgoal")
-          .nest(&C::gc, g, "value_p_trajgoal")
-          .nest(&C::gc, g, "value_p_randomgoal")
-          .nest(&C::gc, g, "value_geom_sample")
-          .nest(&C::gc, g, "actor_p_curgoal")
-          .nest(&C::gc, g, "actor_p_trajgoal")
-          .nest(&C::gc, g, "actor_p_randomgoal")
-          .nest(&C::gc, g, "actor_geom_sample")
-          .add("expectile", &C::expectile, 0.7, 0.5, 0.999, "the value's expectile")
-          .add("low_alpha", &C::low_alpha, 3.0, 0.0, 1000.0, "the low actor's AWR inverse temperature")
-          .add("high_alpha", &C::high_alpha, 3.0, 0.0, 1000.0, "the high actor's AWR inverse temperature")
-          .add("subgoal_steps", &C::subgoal_steps, 25, 1, 1000000, "how many rows ahead the subgoal lies")
-          .add("rep_dim", &C::rep_dim, 10, 1, 4096, "width of the goal representation phi([s; g])")
-          .add("low_actor_rep_grad", &C::low_actor_rep_grad, false,
-               "the low actor's loss trains the goal representation too (OGBench sets it for pixels)");
+  static const auto table = [] {
+    Params<C> t;
+    nestShared(t, gcNetworkKnobs());
+    nestShared(t, gcValueGoalKnobs());
+    nestShared(t, gcActorGoalKnobs());
+    nestShared(t, {"discount", "tau", "const_std"});
+    return t.add("expectile", &C::expectile, 0.7, 0.5, 0.999, "the value's expectile")
+        .add("low_alpha", &C::low_alpha, 3.0, 0.0, 1000.0, "the low actor's AWR inverse temperature")
+        .add("high_alpha", &C::high_alpha, 3.0, 0.0, 1000.0, "the high actor's AWR inverse temperature")
+        .add("subgoal_steps", &C::subgoal_steps, 25, 1, 1000000, "how many rows ahead the subgoal lies")
+        .add("rep_dim", &C::rep_dim, 10, 1, 4096, "width of the goal representation phi([s; g])")
+        .add("low_actor_rep_grad", &C::low_actor_rep_grad, false,
+            "the low actor's loss trains the goal representation too (OGBench sets it for pixels)");
+  }();
   return table;
 }
 
@@ -267,28 +255,15 @@ std::vector<torch::Tensor> Hiql::trainable()
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-nlohmann::json readHiqlSettings(const ConfigNode& section)
+GcMethodSpec hiqlSpec()
 {
-  const auto c = HiqlConfig::params().make(section);
-  checkGoalMixes(c.gc, section);
-  return HiqlConfig::params().toJson(c);
-}
-
-std::shared_ptr<GcMethod> makeHiql(const nlohmann::json& settings, const GcShapes& shapes)
-{
-  HiqlConfig c;
-  HiqlConfig::params().readJson(settings, c, "hiql settings");
-  return std::make_shared<Hiql>(c, shapes);
+  return gcMethodSpec<HiqlConfig>("hiql", "HIQL: hierarchical implicit Q-learning with a learnt subgoal representation (OGBench)",
+                                [](const HiqlConfig& c, const GcShapes& s) { return std::make_shared<Hiql>(c, s); });
 }
 
 void registerHiql()
 {
-  GcMethodSpec s;
-  s.name = "hiql";
-  s.summary = "HIQL: hierarchical implicit Q-learning with a learnt subgoal representation (OGBench)";
-  s.read = readHiqlSettings;
-  s.make = makeHiql;
-  registerGcMethod(s);
+  registerGcMethod(hiqlSpec());
 }
 
 }  // namespace methods

@@ -6,6 +6,7 @@
 /// the method's mean action. One registerGcMethod call per method makes it trainable by pldm_train, evaluable by
 /// pldm_eval and runnable by pldm_controller.
 
+#include "pldm/common/config.h"
 #include "pldm/common/params.h"
 #include "pldm/common/rng.h"
 #include "pldm/methods/gcrl/goal_sampler.h"
@@ -16,13 +17,14 @@
 #include <torch/torch.h>
 
 #include <functional>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace pldm
 {
-class ConfigNode;
 namespace methods
 {
 /// The knobs every goal-conditioned method shares, with OGBench's defaults (impls/agents/*.py). Each method nests
@@ -140,6 +142,51 @@ void registerGcMethod(const GcMethodSpec& spec);
 
 /// Fails, naming the section's knob, if a goal mix of `c` does not sum to 1.
 void checkGoalMixes(const GcCommonConfig& c, const ConfigNode& section);
+
+/// The groups of shared knobs a method's table takes from GcCommonConfig's: the networks' sizes (encoder,
+/// encoder_dim, fast_channels, hidden, depth) and the value and actor goal mixes (<value|actor>_p_curgoal,
+/// _p_trajgoal, _p_randomgoal, _geom_sample).
+const std::vector<std::string>& gcNetworkKnobs();
+const std::vector<std::string>& gcValueGoalKnobs();
+const std::vector<std::string>& gcActorGoalKnobs();
+
+/// Nests the shared knobs `names` into a method's table (`C::gc` is its GcCommonConfig), each under its name, doc and
+/// range, with the method's own default where `defaults` names one.
+template <class C>
+Params<C>& nestShared(Params<C>& table, const std::vector<std::string>& names,
+                      const std::map<std::string, ParamValue>& defaults = {})
+{
+  for (const auto& n : names)
+  {
+    const auto it = defaults.find(n);
+    table.nest(&C::gc, GcCommonConfig::params(), n,
+               it == defaults.end() ? std::optional<ParamValue>() : std::optional<ParamValue>(it->second));
+  }
+  return table;
+}
+
+/// A method's registration from its settings struct `C` (a `static const Params<C>& params()` with a GcCommonConfig
+/// `gc`) and a factory of its networks: `read` validates a section (its table, then the goal mixes), `make` reads
+/// the resolved settings back and builds.
+template <class C>
+GcMethodSpec gcMethodSpec(const std::string& name, const std::string& summary,
+                          std::function<std::shared_ptr<GcMethod>(const C& config, const GcShapes& shapes)> make)
+{
+  GcMethodSpec s;
+  s.name = name;
+  s.summary = summary;
+  s.read = [](const ConfigNode& node) {
+    const C c = C::params().make(node);
+    checkGoalMixes(c.gc, node);
+    return C::params().toJson(c);
+  };
+  s.make = [name, make](const nlohmann::json& settings, const GcShapes& shapes) {
+    C c;
+    C::params().readJson(settings, c, name + " settings");
+    return make(c, shapes);
+  };
+  return s;
+}
 
 }  // namespace methods
 }  // namespace pldm

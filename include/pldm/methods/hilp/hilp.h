@@ -101,10 +101,8 @@ private:
   torch::Tensor last_skills_;
 };
 
-/// Reads HILP's config section (its table, then the goal-mix check), as {knob: value}.
-nlohmann::json readHilpSettings(const ConfigNode& section);
-/// HILP's networks for resolved settings and the data's shapes.
-std::shared_ptr<GcMethod> makeHilp(const nlohmann::json& settings, const GcShapes& shapes);
+/// HILP's registration: `read` validates its config section, `make` builds its networks.
+GcMethodSpec hilpSpec();
 
 /// Adds HILP to the method registry.
 void registerHilp();

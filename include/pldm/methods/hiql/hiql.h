@@ -121,10 +121,8 @@ private:
   GaussianActor high_actor_{nullptr};   // pi_hi(z | [s; g])
 };
 
-/// Reads HIQL's config section (its table, then the goal-mix check), as {knob: value}.
-nlohmann::json readHiqlSettings(const ConfigNode& section);
-/// HIQL's networks for resolved settings and the data's shapes.
-std::shared_ptr<GcMethod> makeHiql(const nlohmann::json& settings, const GcShapes& shapes);
+/// HIQL's registration: `read` validates its config section, `make` builds its networks.
+GcMethodSpec hiqlSpec();
 
 /// Adds HIQL to the method registry.
 void registerHiql();
