@@ -4,10 +4,12 @@
        (train_config into train_output), then runs `episodes` goal episodes through set_goal, scores them from the
        simulator's odometry and writes `report` (JSON, as pldm_eval) and a .png beside it. The launch ends when the
        runner is done (it is required), which also closes the bag. `eval_config` (optional) is a Two-Rooms eval
-       config whose `eval:` keys the arguments below do not set apply too. -->
+       config whose `eval:` keys the arguments below do not set apply too. `checkpoint` may be of any method;
+       `method` (gcbc, gciql, hiql, crl, hilp) trains that baseline's CPU-scale config instead of the PLDM model. -->
   <arg name="output" default="$(env HOME)/.ros/pldm_experiment"/>
   <arg name="checkpoint" default=""/>
-  <arg name="train_config" default="$(find pldm)/config/ros/experiment_train.yaml"/>
+  <arg name="method" default=""/>
+  <arg name="train_config" default="$(eval find('pldm') + ('/config/ros/experiment_train.yaml' if arg('method') == '' else '/config/two_rooms/train/baselines/' + arg('method') + '.yaml'))"/>
   <arg name="train_output" default="$(arg output)/model"/>
   <arg name="train_max_steps" default="0"/>
   <arg name="episodes" default="10"/>
