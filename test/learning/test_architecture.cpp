@@ -446,11 +446,14 @@ TEST(Architecture, AMethodOfItsOwnTrainsAndRunsThroughTheSameTrainerAndEvaluator
   EXPECT_NEAR(gain[1].get<double>(), 0.0, 0.1);
   EXPECT_DOUBLE_EQ(report.at("success_rate").get<double>(), 1.0);  // the plane has no walls
   EXPECT_EQ(report.at("replan_calls").get<int>(), 0);                // a policy plans nothing
-  // A key the method does not read (it has no planner) is rejected before anything runs.
+  // One eval config serves every method: PLDM's planner section is validated by PLDM and ignored by this one, and
+  // a typo in it is rejected before anything runs, whichever method is evaluated.
+  EXPECT_NO_THROW(eval::evaluateCheckpoint(ck, ConfigNode::loadString(kPlaneEval, "e.yaml"), ".", {}));
   const auto stray = test::errorOf([&] {
-    eval::evaluateCheckpoint(ck, ConfigNode::loadString(kPlaneEval, "e.yaml"), ".", {});
+    eval::evaluateCheckpoint(ck, ConfigNode::loadString("planner: {num_sampels: 5}\neval: {episodes: 2}\n", "e.yaml"),
+                             ".", {});
   });
-  EXPECT_NE(stray.find("planner"), std::string::npos) << stray;
+  EXPECT_NE(stray.find("num_sampels"), std::string::npos) << stray;
   EXPECT_NE(stray.find("is a plane checkpoint of straight_line"), std::string::npos) << stray;
 
   // The controller behind the ROS node runs the method's agent: to goals, one observation per tick; avoidance,
