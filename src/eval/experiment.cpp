@@ -215,10 +215,7 @@ void readPerMethod(const YAML::Node& p, const std::string& path, const std::stri
   for (const auto& kv : p["methods"])
   {
     const std::string name = kv.first.as<std::string>(), at = where + ".methods." + name;
-    bool known = false;
-    for (const auto& m : methods)
-      known = known || m.name == name;
-    if (!known)
+    if (std::none_of(methods.begin(), methods.end(), [&](const SweepMethod& m) { return m.name == name; }))
       fail(path, at, "names no method of this sweep");
     std::pair<YAML::Node, YAML::Node> o{YAML::Node(YAML::NodeType::Map), YAML::Node(YAML::NodeType::Map)};
     for (const auto& e : kv.second)
@@ -579,14 +576,26 @@ std::optional<nlohmann::json> evaluateModel(const SweepState& st, const SweepRun
   }
 }
 
+/// The run's evaluation from an earlier invocation, if its folder holds one of the same config.
+std::optional<nlohmann::json> finishedEval(const SweepRun& run)
+{
+  const fs::path eval_path = run.dir / "eval.json";
+  if (!fs::exists(eval_path))
+    return std::nullopt;
+  nlohmann::json ej = readJson(eval_path);
+  if (ej.value("config_hash", "") != run.hash)
+    return std::nullopt;
+  return ej;
+}
+
 /// One run from nothing or from where an earlier invocation left it: its eval.json's content, or nothing when a
 /// stop request interrupted it.
 std::optional<nlohmann::json> doRun(SweepState& st, const SweepRun& run, int episodes)
 {
   const fs::path eval_path = run.dir / "eval.json";
-  if (fs::exists(eval_path) && readJson(eval_path).value("config_hash", "") == run.hash)
+  if (auto done = finishedEval(run))
   {
-    nlohmann::json ej = readJson(eval_path);
+    nlohmann::json ej = std::move(*done);
     if (ej.contains("model_dir"))
       st.models.emplace(run.train_key, fs::path(ej["model_dir"].get<std::string>()));
     st.log(fmt::format("{}: done before ({}), success {:.1f} %", run.name, eval_path.string(),
@@ -694,9 +703,7 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
     run.ensure_dataset = ensure_dataset;
     keyRun(run, episodes);
     // Another shard's run counts where its evaluation is already there; otherwise it is left to that shard.
-    const bool mine = st.ownsNextRun();
-    const fs::path eval_path = run.dir / "eval.json";
-    if (!mine && !(fs::exists(eval_path) && readJson(eval_path).value("config_hash", "") == run.hash))
+    if (!st.ownsNextRun() && !finishedEval(run))
     {
       st.complete = false;
       continue;

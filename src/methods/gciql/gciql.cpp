@@ -13,10 +13,7 @@ const Params<GciqlConfig>& GciqlConfig::params()
   using C = GciqlConfig;
   static const auto table = [] {
     Params<C> t;
-    nestShared(t, gcNetworkKnobs());
-    nestShared(t, gcValueGoalKnobs());
-    nestShared(t, gcActorGoalKnobs());
-    nestShared(t, {"discount", "tau", "const_std"});
+    nestShared(t, gcAllKnobs());
     return t.add("expectile", &C::expectile, 0.9, 0.5, 0.999, "the value's expectile")
         .add("alpha", &C::alpha, 0.3, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
         .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"}, "how the actor is extracted");

@@ -79,6 +79,17 @@ const std::vector<std::string>& gcActorGoalKnobs()
   return k;
 }
 
+const std::vector<std::string>& gcAllKnobs()
+{
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> names;
+    for (const auto& p : GcCommonConfig::params().all())
+      names.push_back(p.name);
+    return names;
+  }();
+  return k;
+}
+
 nlohmann::json GcShapes::toJson() const
 {
   return {{"channels", channels}, {"image_size", image_size}, {"vec_dim", vec_dim}, {"action_dim", action_dim}};
@@ -407,11 +418,12 @@ std::unique_ptr<agent::Agent> makeGcAgent(const GcMethodSpec& spec, const AgentR
   GcData data;
   data.shapes = GcShapes::fromJson(meta.config.at("gcrl_data").at("shapes"));
   data.action_scale = meta.config.at("gcrl_data").at("action_scale").get<std::vector<float>>();
-  const std::string fits = r.io->checkModel(r.io->stateObservation() ? 0 : data.shapes.channels,
-                                            r.io->stateObservation() ? 0 : data.shapes.image_size,
-                                            data.shapes.action_dim, data.shapes.vec_dim);
-  if (!fits.empty() && !r.io->stateObservation())
-    throw std::invalid_argument(fmt::format("{}: {}", r.checkpoint, fits));
+  // A state-only environment's observation is its state, which the networks read as their vector input.
+  if (!r.io->stateObservation())
+    if (const std::string fits = r.io->checkModel(data.shapes.channels, data.shapes.image_size, data.shapes.action_dim,
+                                                  data.shapes.vec_dim);
+        !fits.empty())
+      throw std::invalid_argument(fmt::format("{}: {}", r.checkpoint, fits));
   const auto settings = meta.config.at(spec.name);
   auto method = buildMethod(spec, settings, data.shapes, 0);
   train::CheckpointParts parts;

@@ -18,10 +18,7 @@ const Params<HiqlConfig>& HiqlConfig::params()
   using C = HiqlConfig;
   static const auto table = [] {
     Params<C> t;
-    nestShared(t, gcNetworkKnobs());
-    nestShared(t, gcValueGoalKnobs());
-    nestShared(t, gcActorGoalKnobs());
-    nestShared(t, {"discount", "tau", "const_std"});
+    nestShared(t, gcAllKnobs());
     return t.add("expectile", &C::expectile, 0.7, 0.5, 0.999, "the value's expectile")
         .add("low_alpha", &C::low_alpha, 3.0, 0.0, 1000.0, "the low actor's AWR inverse temperature")
         .add("high_alpha", &C::high_alpha, 3.0, 0.0, 1000.0, "the high actor's AWR inverse temperature")

@@ -149,6 +149,8 @@ void checkGoalMixes(const GcCommonConfig& c, const ConfigNode& section);
 const std::vector<std::string>& gcNetworkKnobs();
 const std::vector<std::string>& gcValueGoalKnobs();
 const std::vector<std::string>& gcActorGoalKnobs();
+/// Every shared knob (for a method that reads them all: GCIQL, HIQL).
+const std::vector<std::string>& gcAllKnobs();
 
 /// Nests the shared knobs `names` into a method's table (`C::gc` is its GcCommonConfig), each under its name, doc and
 /// range, with the method's own default where `defaults` names one.
