@@ -3,6 +3,11 @@
 #include "pldm/builtins.h"
 
 #include "pldm/envs/registry.h"
+#include "pldm/methods/crl/crl.h"
+#include "pldm/methods/gcbc/gcbc.h"
+#include "pldm/methods/gciql/gciql.h"
+#include "pldm/methods/hilp/hilp.h"
+#include "pldm/methods/hiql/hiql.h"
 #include "pldm/methods/registry.h"
 
 namespace pldm
@@ -12,11 +17,11 @@ void registerBuiltins()
   envs::registerTwoRooms();
   envs::registerPointMaze();
   methods::registerPldm();
-  methods::registerGcbc();
-  methods::registerGciql();
-  methods::registerHiql();
-  methods::registerCrl();
-  methods::registerHilp();
+  methods::registerGcMethod(methods::gcbcSpec());
+  methods::registerGcMethod(methods::gciqlSpec());
+  methods::registerGcMethod(methods::hiqlSpec());
+  methods::registerGcMethod(methods::crlSpec());
+  methods::registerGcMethod(methods::hilpSpec());
 }
 
 }  // namespace pldm

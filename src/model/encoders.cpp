@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include <utility>
+
 namespace pldm
 {
 namespace model
@@ -99,34 +101,48 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------------------------------
-// Two-Rooms, ours: a small strided CNN to a low-dimensional latent (see docs/models.md for the measurements).
-class FastCnnEncoder : public EncoderImpl
+// The trunk fast_cnn and maze_cnn share: two strided convs (5 / 3, then 3 / 2; widths fast_channels / 2 and
+// fast_channels) and a linear map to the latent, which ends in the (shared) final LayerNorm.
+class StridedCnnEncoder : public EncoderImpl
 {
 public:
-  FastCnnEncoder(const ModelConfig& c, nn::LayerNorm ln)
+  StridedCnnEncoder(const ModelConfig& c, nn::LayerNorm ln)
   {
-    // Two strided convs (65 -> 21 -> 10) then a linear map: ~0.9 MMAC per frame against IMPALA's ~61 MFLOP.
     const int w = c.fast_channels;
     conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 5).stride(3)));
     conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 3).stride(2)));
     const int n = convOut(convOut(c.image_size, 5, 3, 0), 3, 2, 0);
     fc_ = register_module("fc", nn::Linear(w * n * n, c.latent_dim));
     ln_ = register_module("ln", ln);
-    dim_ = c.latent_dim;
   }
-  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&) override
-  {
-    auto x = torch::relu(conv0_(obs));
-    x = torch::relu(conv1_(x));
-    return ln_(fc_(x.flatten(1)));
-  }
-  std::vector<int64_t> latentShape() const override { return {dim_}; }
   std::shared_ptr<nn::Module> sharedOutputNorm() const override { return ln_.ptr(); }
+
+protected:
+  /// The LayerNorm-ed latent of images `x`, [N, latent_dim].
+  torch::Tensor trunk(const torch::Tensor& x)
+  {
+    auto h = torch::relu(conv0_(x));
+    h = torch::relu(conv1_(h));
+    return ln_(fc_(h.flatten(1)));
+  }
 
 private:
   nn::Conv2d conv0_{nullptr}, conv1_{nullptr};
   nn::Linear fc_{nullptr};
   nn::LayerNorm ln_{nullptr};
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+// Two-Rooms, ours: a small strided CNN to a low-dimensional latent (see docs/models.md for the measurements).
+class FastCnnEncoder : public StridedCnnEncoder
+{
+public:
+  // Two strided convs (65 -> 21 -> 10) then a linear map: ~0.9 MMAC per frame against IMPALA's ~61 MFLOP.
+  FastCnnEncoder(const ModelConfig& c, nn::LayerNorm ln) : StridedCnnEncoder(c, std::move(ln)), dim_(c.latent_dim) {}
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&) override { return trunk(obs); }
+  std::vector<int64_t> latentShape() const override { return {dim_}; }
+
+private:
   int64_t dim_ = 0;
 };
 
@@ -134,38 +150,27 @@ private:
 // Diverse PointMaze, ours: a small strided CNN on the raw RGB frame to a low-dimensional LayerNorm-ed latent, with
 // the raw velocity appended (the reference gives velocity to the model separately, as planes; a flat latent takes
 // it as 2 values). Planning cost is then a [500 x 100]-step MLP rollout instead of conv maps (docs/envs/point_maze.md).
-class MazeCnnEncoder : public EncoderImpl
+class MazeCnnEncoder : public StridedCnnEncoder
 {
 public:
-  MazeCnnEncoder(const ModelConfig& c, nn::LayerNorm ln) : dim_(c.latent_dim), proprio_(c.proprio_dim)
+  // 64 -> 20 -> 9 (as fast_cnn): ~0.9 MMAC per frame against MeNet6's ~13 MMAC.
+  MazeCnnEncoder(const ModelConfig& c, nn::LayerNorm ln)
+    : StridedCnnEncoder(c, std::move(ln)), dim_(c.latent_dim), proprio_(c.proprio_dim)
   {
-    // 64 -> 20 -> 9 (as fast_cnn): ~0.9 MMAC per frame against MeNet6's ~13 MMAC.
-    const int w = c.fast_channels;
-    conv0_ = register_module("conv0", nn::Conv2d(nn::Conv2dOptions(c.input_channels, w / 2, 5).stride(3)));
-    conv1_ = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(w / 2, w, 3).stride(2)));
-    const int n = convOut(convOut(c.image_size, 5, 3, 0), 3, 2, 0);
-    fc_ = register_module("fc", nn::Linear(w * n * n, c.latent_dim));
-    ln_ = register_module("ln", ln);
   }
   /// `obs` holds raw 0..255 pixel values (the maze's identity normaliser); scaled here so that the first layer
   /// starts in a sane range. `proprio` is the raw velocity [N, proprio_dim].
   torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& proprio) override
   {
-    auto x = torch::relu(conv0_(obs * (1.0 / 255.0)));
-    x = torch::relu(conv1_(x));
-    auto z = ln_(fc_(x.flatten(1)));
+    auto z = trunk(obs * (1.0 / 255.0));
     if (proprio_ == 0)
       return z;
     return torch::cat({z, checkedProprio("maze_cnn", proprio, obs.size(0), proprio_, z)}, 1);
   }
   std::vector<int64_t> latentShape() const override { return {dim_ + proprio_}; }
-  std::shared_ptr<nn::Module> sharedOutputNorm() const override { return ln_.ptr(); }
 
 private:
   int64_t dim_, proprio_;
-  nn::Conv2d conv0_{nullptr}, conv1_{nullptr};
-  nn::Linear fc_{nullptr};
-  nn::LayerNorm ln_{nullptr};
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -379,14 +384,28 @@ nn::LayerNorm finalLayerNorm(const ModelConfig& c)
   return nn::LayerNorm(nn::LayerNormOptions({c.latent_dim}));
 }
 
+/// An encoder made from the config alone.
+template <typename Encoder>
+std::shared_ptr<EncoderImpl> makeEncoder(const ModelConfig& c)
+{
+  return std::make_shared<Encoder>(c);
+}
+
+/// An encoder whose flat latent ends in finalLayerNorm.
+template <typename Encoder>
+std::shared_ptr<EncoderImpl> makeNormedEncoder(const ModelConfig& c)
+{
+  return std::make_shared<Encoder>(c, finalLayerNorm(c));
+}
+
 /// A Two-Rooms image encoder (no proprioception) with a flat latent, which either flat predictor takes.
 template <typename Encoder>
 EncoderEntry flatEncoder(const std::string& name)
 {
   return {name,
-          [](const ModelConfig& c) -> std::shared_ptr<EncoderImpl> {
+          [](const ModelConfig& c) {
             requireNoProprio(c);
-            return std::make_shared<Encoder>(c, finalLayerNorm(c));
+            return makeNormedEncoder<Encoder>(c);
           },
           {"gru", "mlp"},
           "mlp",
@@ -405,32 +424,11 @@ EncoderRegistry& encoderRegistry()
     // {name, make, predictors, default_predictor, also_builds, check}; the order is the one config errors list.
     r->add(flatEncoder<ImpalaEncoder>("impala"));
     r->add(flatEncoder<FastCnnEncoder>("fast_cnn"));
-    r->add({"menet6",
-            [](const ModelConfig& c) -> std::shared_ptr<EncoderImpl> { return std::make_shared<MeNet6Encoder>(c); },
-            {"conv"},
-            "conv",
-            {},
-            {}});
-    r->add({"maze_cnn",
-            [](const ModelConfig& c) -> std::shared_ptr<EncoderImpl> {
-              return std::make_shared<MazeCnnEncoder>(c, finalLayerNorm(c));
-            },
-            {"mlp"},
-            "mlp",
-            {"gru"},
-            {}});
-    r->add({"maze_spatial",
-            [](const ModelConfig& c) -> std::shared_ptr<EncoderImpl> {
-              return std::make_shared<MazeSpatialEncoder>(c);
-            },
-            {"cell_conv", "cell_pool"},
-            "cell_conv",
-            {},
-            {}});
+    r->add({"menet6", makeEncoder<MeNet6Encoder>, {"conv"}, "conv", {}, {}});
+    r->add({"maze_cnn", makeNormedEncoder<MazeCnnEncoder>, {"mlp"}, "mlp", {"gru"}, {}});
+    r->add({"maze_spatial", makeEncoder<MazeSpatialEncoder>, {"cell_conv", "cell_pool"}, "cell_conv", {}, {}});
     r->add({"maze_glimpse",
-            [](const ModelConfig& c) -> std::shared_ptr<EncoderImpl> {
-              return std::make_shared<MazeGlimpseEncoder>(c, finalLayerNorm(c));
-            },
+            makeNormedEncoder<MazeGlimpseEncoder>,
             {"glimpse"},
             "glimpse",
             {},

@@ -130,9 +130,7 @@ ModelConfig ModelConfig::fromJson(const nlohmann::json& j)
                           "latent_dim", "ensemble", "tie_ln", "hidden", "fast_channels"})
     if (!j.contains(key))
       throw ConfigError(fmt::format("model config: no `{}`", key));
-  ModelConfig c;
-  params().readJson(j, c, "model config");
-  return c;
+  return params().makeJson(j, "model config");
 }
 
 WorldModelImpl::WorldModelImpl(const ModelConfig& c) : config_(c)

@@ -23,6 +23,13 @@ GciqlConfig tinyGciql()
   c.gc.depth = 2;
   return c;
 }
+
+/// The method `spec` builds from the settings `c` (through their JSON, as a checkpoint holds them).
+template <class C>
+std::shared_ptr<GcMethod> build(const GcMethodSpec& spec, const C& c)
+{
+  return spec.make(C::params().toJson(c), test::ToyFrames::shapes());
+}
 }  // namespace
 
 TEST(Gciql, ValueLossIsTheExpectileOfTheTargetAdvantage)
@@ -59,7 +66,7 @@ TEST(Gciql, AwrWeightsAreClippedAt100)
 TEST(Gciql, EachLossTrainsOnlyItsOwnNetworkAndTheTargetFollowsByEma)
 {
   torch::manual_seed(0);
-  auto m = makeGciql(tinyGciql(), test::ToyFrames::shapes());
+  auto m = build(gciqlSpec(), tinyGciql());
   test::ToyFrames frames;
   GoalSampler sampler(frames.trajectoryStarts());
   GcBatch b(sampler, frames, 7, 16, torch::ones({2}), torch::kCPU, false);
@@ -106,7 +113,7 @@ TEST(Gciql, EachLossTrainsOnlyItsOwnNetworkAndTheTargetFollowsByEma)
 TEST(Gciql, ActsWithOneMeanActionPerGoal)
 {
   torch::manual_seed(0);
-  auto m = makeGciql(tinyGciql(), test::ToyFrames::shapes());
+  auto m = build(gciqlSpec(), tinyGciql());
   Frames obs, goals;
   obs.vec = torch::zeros({3, 2});
   goals.vec = torch::ones({3, 2});
@@ -150,7 +157,7 @@ TEST(Gcbc, TheLossIsTheGaussianNegativeLogLikelihood)
   GcbcConfig c;
   c.gc.encoder = "none";
   c.gc.hidden = 8;
-  auto m = makeGcbc(c, test::ToyFrames::shapes());
+  auto m = build(gcbcSpec(), c);
   test::ToyFrames frames;
   GoalSampler sampler(frames.trajectoryStarts());
   GcBatch b(sampler, frames, 3, 8, torch::ones({2}), torch::kCPU, false);

@@ -185,9 +185,7 @@ TEST(HiqlHighGoals, RandomGoalsTargetTheTrajectoryAhead)
 {
   // Trajectories 0-4, 5-11, 12-19; subgoal 3 rows ahead, capped at the trajectory's last row.
   const GoalSampler sampler({0, 5, 12, 20});
-  GoalMix mix;
-  mix.p_trajgoal = 0.0;
-  mix.p_randomgoal = 1.0;
+  const GoalMix mix{0.0, 0.0, 1.0};  // random goals only
   Rng rng(1);
   const std::vector<int64_t> states = {0, 3, 5, 10, 12, 18};
   const std::vector<int64_t> ahead = {3, 4, 8, 11, 15, 19};
@@ -234,10 +232,7 @@ TEST(HiqlHighGoals, DrawsInTheReferenceOrder)
 {
   // Per state: u, then the random row or the future row; the same draws by hand must give the same rows.
   const GoalSampler sampler({0, 30, 70, 100});
-  GoalMix mix;
-  mix.p_trajgoal = 0.4;
-  mix.p_randomgoal = 0.6;
-  mix.geom_sample = true;
+  const GoalMix mix{0.0, 0.4, 0.6, true};
   std::vector<int64_t> states;
   for (int64_t r = 0; r < 99; r += 7)
     states.push_back(r);
@@ -272,9 +267,7 @@ TEST(HiqlHighGoals, DrawsInTheReferenceOrder)
 TEST(HiqlHighGoals, CurrentGoalsAreTheirOwnSubgoal)
 {
   const GoalSampler sampler({0, 5, 12, 20});
-  GoalMix mix;
-  mix.p_curgoal = 1.0;
-  mix.p_trajgoal = 0.0;
+  GoalMix mix{1.0, 0.0, 0.0};  // current-state goals only
   Rng rng(3);
   const auto h = hiqlHighGoals(sampler, {0, 6, 13}, mix, 3, 0.99, rng);
   EXPECT_EQ(h.goals, (std::vector<int64_t>{0, 6, 13}));

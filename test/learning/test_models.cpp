@@ -206,22 +206,17 @@ TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
 
 TEST(Models, EnsembleMembersShareTheEncoderButNotTheirWeights)
 {
-  ModelConfig c;
-  c.encoder = "fast_cnn";
-  c.predictor = "mlp";
-  c.latent_dim = 16;
+  ModelConfig single;
+  single.encoder = "fast_cnn";
+  single.predictor = "mlp";
+  single.latent_dim = 16;
+  ModelConfig c = single;
   c.ensemble = 3;
   auto m = makeWorldModel(c);
   const auto z = m->encode(torch::randn({2, 2, 65, 65}));
   const auto a = torch::randn({2, 2});
   EXPECT_FALSE(torch::allclose(m->predict(0, z, a), m->predict(1, z, a)));
-  const int64_t one = makeWorldModel([] {
-                        ModelConfig k;
-                        k.encoder = "fast_cnn";
-                        k.predictor = "mlp";
-                        k.latent_dim = 16;
-                        return k;
-                      }())->totalParameters();
+  const int64_t one = makeWorldModel(single)->totalParameters();
   const int64_t pred = one - m->encoderParameters();
   EXPECT_EQ(m->totalParameters(), m->encoderParameters() + 3 * pred);
 }

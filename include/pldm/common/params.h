@@ -232,6 +232,14 @@ public:
     read(node, s);
     return s;
   }
+  /// A struct of the defaults, with the knobs the JSON object `j` holds read as readJson() does.
+  S makeJson(const nlohmann::json& j, const std::string& source) const
+  {
+    S s;
+    defaults(s);
+    readJson(j, s, source);
+    return s;
+  }
   /// Every knob of `s`, by name.
   nlohmann::json toJson(const S& s) const
   {

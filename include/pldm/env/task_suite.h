@@ -57,6 +57,19 @@ struct EvalProtocol
   int single_env_timing = 0;  ///< extra single-environment calls timed at the full horizon (control-rate figure)
 };
 
+/// The run settings every environment's eval section names alike (max_steps, replan_every, batch_envs,
+/// record_paths), copied from its config `c`; the environment sets the rest.
+template <class C>
+EvalProtocol commonProtocol(const C& c)
+{
+  EvalProtocol p;
+  p.max_steps = c.max_steps;
+  p.replan_every = c.replan_every;
+  p.batch_envs = c.batch_envs;
+  p.record_paths = c.record_paths;
+  return p;
+}
+
 /// An environment's task set.
 class TaskSuite
 {

@@ -73,14 +73,9 @@ MethodRegistry& registry();
 /// eval config serves every method and a typo in any section fails whichever method it evaluates.
 void checkEvalSections(const ConfigNode& root);
 
-/// Registers PLDM (library pldm_learning).
+/// Registers PLDM (library pldm_learning). The goal-conditioned baselines register by registerGcMethod with their
+/// specs (gcrl/method.h; docs/baselines.md).
 void registerPldm();
-/// Register the goal-conditioned baselines (library pldm_learning; docs/baselines.md).
-void registerGcbc();
-void registerGciql();
-void registerHiql();
-void registerCrl();
-void registerHilp();
 
 }  // namespace methods
 }  // namespace pldm

@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include <stdexcept>
+#include <utility>
 
 namespace pldm
 {
@@ -132,7 +133,7 @@ std::unique_ptr<agent::Agent> simulatorAgent(const SimulatorRequest& r, env::Eva
 }
 }  // namespace
 
-EnvEntry pointMazeEntry()
+void registerPointMaze()
 {
   EnvEntry e;
   e.name = "point_maze";
@@ -145,12 +146,7 @@ EnvEntry pointMazeEntry()
   e.dataset_config = [](const GenerateRequest& r) { return datasetConfig(r).toJson(); };
   e.generate_unit = "episodes";
   e.simulator_agent = simulatorAgent;
-  return e;
-}
-
-void registerPointMaze()
-{
-  registry().add(pointMazeEntry());
+  registry().add(std::move(e));
 }
 
 }  // namespace envs

@@ -44,9 +44,7 @@ nlohmann::json PointMazePhysics::toJson() const { return params().toJson(*this);
 
 PointMazePhysics PointMazePhysics::fromJson(const nlohmann::json& j)
 {
-  PointMazePhysics p;
-  params().readJson(j, p, "maze physics (json)");
-  return p;
+  return params().makeJson(j, "maze physics (json)");
 }
 
 std::string pointMazeMjcf(const MazeLayout& layout, const PointMazePhysics& ph, const MazeCameraConfig& cam,

@@ -87,11 +87,7 @@ nlohmann::json MazeEvalConfig::toJson() const { return params().toJson(*this); }
 
 EvalProtocol MazeEvalConfig::protocol() const
 {
-  EvalProtocol p;
-  p.max_steps = max_steps;
-  p.replan_every = replan_every;
-  p.batch_envs = batch_envs;
-  p.record_paths = record_paths;
+  EvalProtocol p = env::commonProtocol(*this);
   p.max_episodes = max_trials;
   p.single_env_timing = single_env_timing;
   return p;

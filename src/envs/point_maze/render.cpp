@@ -74,8 +74,7 @@ nlohmann::json MazeCameraConfig::toJson() const { return params().toJson(*this);
 
 MazeCameraConfig MazeCameraConfig::fromJson(const nlohmann::json& j)
 {
-  MazeCameraConfig c;
-  params().readJson(j, c, "maze camera (json)");
+  MazeCameraConfig c = params().makeJson(j, "maze camera (json)");
   c.validate("maze camera (json)");
   return c;
 }

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include <stdexcept>
+#include <utility>
 
 namespace pldm
 {
@@ -70,7 +71,7 @@ nlohmann::json generate(const GenerateRequest& r)
 }
 }  // namespace
 
-EnvEntry twoRoomsEntry()
+void registerTwoRooms()
 {
   EnvEntry e;
   e.name = "two_rooms";
@@ -82,12 +83,7 @@ EnvEntry twoRoomsEntry()
   e.generate = generate;
   e.dataset_config = [](const GenerateRequest& r) { return datasetConfig(r).toJson(); };
   e.generate_unit = "trajectories";
-  return e;
-}
-
-void registerTwoRooms()
-{
-  registry().add(twoRoomsEntry());
+  registry().add(std::move(e));
 }
 
 }  // namespace envs

@@ -102,8 +102,7 @@ nlohmann::json TwoRoomsGeometry::toJson() const { return params().toJson(*this);
 
 TwoRoomsGeometry TwoRoomsGeometry::fromJson(const nlohmann::json& j)
 {
-  TwoRoomsGeometry g;
-  params().readJson(j, g, "geometry in dataset metadata");
+  TwoRoomsGeometry g = params().makeJson(j, "geometry in dataset metadata");
   g.validate("geometry in dataset metadata");
   return g;
 }

@@ -62,11 +62,7 @@ envs::TwoRoomsTaskConfig EvalConfig::tasks() const
 
 EvalProtocol EvalConfig::protocol() const
 {
-  EvalProtocol p;
-  p.max_steps = max_steps;
-  p.replan_every = replan_every;
-  p.batch_envs = batch_envs;
-  p.record_paths = record_paths;
+  EvalProtocol p = env::commonProtocol(*this);
   p.stop_on_success = stop_on_success;
   return p;
 }

@@ -22,21 +22,16 @@ const Params<CrlConfig>& CrlConfig::params()
   using C = CrlConfig;
   // No tau: CRL has no target networks. Value goals: geometric future states of the same trajectory only, the
   // positives of the contrastive loss.
-  static const auto table = [] {
-    Params<C> t;
-    nestShared(t, gcNetworkKnobs());
-    nestShared(t, gcValueGoalKnobs(),
-               {{"value_p_curgoal", ParamValue(0.0)},
-                {"value_p_trajgoal", ParamValue(1.0)},
-                {"value_p_randomgoal", ParamValue(0.0)},
-                {"value_geom_sample", ParamValue(true)}});
-    nestShared(t, gcActorGoalKnobs());
-    nestShared(t, {"discount", "const_std"});
-    return t.add("alpha", &C::alpha, 0.1, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
-        .add("latent_dim", &C::latent_dim, 512, 1, 8192, "the width of the bilinear representations phi and psi")
-        .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"},
-            "how the actor is extracted: DDPG+BC through the critic, or AWR on min Q - V (adds a bilinear V)");
-  }();
+  static const auto table =
+      gcParams<C>({gcNetworkKnobs(), gcValueGoalKnobs(), gcActorGoalKnobs(), {"discount", "const_std"}},
+                  {{"value_p_curgoal", ParamValue(0.0)},
+                   {"value_p_trajgoal", ParamValue(1.0)},
+                   {"value_p_randomgoal", ParamValue(0.0)},
+                   {"value_geom_sample", ParamValue(true)}})
+          .add("alpha", &C::alpha, 0.1, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
+          .add("latent_dim", &C::latent_dim, 512, 1, 8192, "the width of the bilinear representations phi and psi")
+          .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"},
+               "how the actor is extracted: DDPG+BC through the critic, or AWR on min Q - V (adds a bilinear V)");
   return table;
 }
 
@@ -212,13 +207,8 @@ private:
 
 GcMethodSpec crlSpec()
 {
-  return gcMethodSpec<CrlConfig>("crl", "CRL: contrastive RL, twin bilinear critics, DDPG+BC or AWR actor (OGBench)",
-                                 [](const CrlConfig& c, const GcShapes& s) { return std::make_shared<Crl>(c, s); });
-}
-
-void registerCrl()
-{
-  registerGcMethod(crlSpec());
+  return gcMethodSpec<CrlConfig, Crl>("crl",
+                                      "CRL: contrastive RL, twin bilinear critics, DDPG+BC or AWR actor (OGBench)");
 }
 
 }  // namespace methods

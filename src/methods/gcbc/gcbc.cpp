@@ -12,13 +12,7 @@ namespace methods
 const Params<GcbcConfig>& GcbcConfig::params()
 {
   using C = GcbcConfig;
-  static const auto table = [] {
-    Params<C> t;
-    nestShared(t, gcNetworkKnobs());
-    nestShared(t, gcActorGoalKnobs());
-    nestShared(t, {"discount", "const_std"});
-    return t;
-  }();
+  static const auto table = gcParams<C>({gcNetworkKnobs(), gcActorGoalKnobs(), {"discount", "const_std"}});
   return table;
 }
 
@@ -54,14 +48,9 @@ private:
 };
 }  // namespace
 
-std::shared_ptr<GcMethod> makeGcbc(const GcbcConfig& config, const GcShapes& shapes)
+GcMethodSpec gcbcSpec()
 {
-  return std::make_shared<Gcbc>(config, shapes);
-}
-
-void registerGcbc()
-{
-  registerGcMethod(gcMethodSpec<GcbcConfig>("gcbc", "GCBC: goal-conditioned behaviour cloning (OGBench)", makeGcbc));
+  return gcMethodSpec<GcbcConfig, Gcbc>("gcbc", "GCBC: goal-conditioned behaviour cloning (OGBench)");
 }
 
 }  // namespace methods

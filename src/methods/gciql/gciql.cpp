@@ -11,13 +11,11 @@ namespace methods
 const Params<GciqlConfig>& GciqlConfig::params()
 {
   using C = GciqlConfig;
-  static const auto table = [] {
-    Params<C> t;
-    nestShared(t, gcAllKnobs());
-    return t.add("expectile", &C::expectile, 0.9, 0.5, 0.999, "the value's expectile")
-        .add("alpha", &C::alpha, 0.3, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
-        .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"}, "how the actor is extracted");
-  }();
+  static const auto table =
+      gcParams<C>({gcAllKnobs()})
+          .add("expectile", &C::expectile, 0.9, 0.5, 0.999, "the value's expectile")
+          .add("alpha", &C::alpha, 0.3, 0.0, 1000.0, "ddpgbc: the BC coefficient; awr: the inverse temperature")
+          .add("actor_loss", &C::actor_loss, "ddpgbc", {"ddpgbc", "awr"}, "how the actor is extracted");
   return table;
 }
 
@@ -131,15 +129,10 @@ private:
 };
 }  // namespace
 
-std::shared_ptr<GcMethod> makeGciql(const GciqlConfig& config, const GcShapes& shapes)
+GcMethodSpec gciqlSpec()
 {
-  return std::make_shared<Gciql>(config, shapes);
-}
-
-void registerGciql()
-{
-  registerGcMethod(gcMethodSpec<GciqlConfig>(
-      "gciql", "GCIQL: goal-conditioned implicit Q-learning, DDPG+BC or AWR actor (OGBench)", makeGciql));
+  return gcMethodSpec<GciqlConfig, Gciql>(
+      "gciql", "GCIQL: goal-conditioned implicit Q-learning, DDPG+BC or AWR actor (OGBench)");
 }
 
 }  // namespace methods

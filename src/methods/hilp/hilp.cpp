@@ -19,25 +19,21 @@ const Params<HilpConfig>& HilpConfig::params()
 {
   using C = HilpConfig;
   // HILP's goal mix (src/dataset_utils.py): no current-state goals, 0.625 geometric future, 0.375 random.
-  static const auto table = [] {
-    Params<C> t;
-    nestShared(t, gcNetworkKnobs());
-    nestShared(t, gcValueGoalKnobs(),
-               {{"value_p_curgoal", ParamValue(0.0)},
-                {"value_p_trajgoal", ParamValue(0.625)},
-                {"value_p_randomgoal", ParamValue(0.375)},
-                {"value_geom_sample", ParamValue(true)}});
-    nestShared(t, {"discount", "tau"});
-    return t.add("expectile", &C::expectile, 0.95, 0.0, 1.0, "the Hilbert representation value's expectile")
-        .add("skill_expectile", &C::skill_expectile, 0.9, 0.0, 1.0, "the skill value's expectile")
-        .add("skill_temperature", &C::skill_temperature, 10.0, 0.0, 1e4,
-            "the skill policy's AWR inverse temperature (beta)")
-        .add("skill_dim", &C::skill_dim, 32, 1, 4096, "width of the Hilbert representation and of the skills")
-        .add("skill_discount", &C::skill_discount, 0.99, 0.0, 0.9999, "the skill critic's discount")
-        .add("fixed_skills", &C::fixed_skills, false,
-            "reuse one batch of random skills at every step, as the original code did by accident; false: "
-            "fresh skills each step");
-  }();
+  static const auto table =
+      gcParams<C>({gcNetworkKnobs(), gcValueGoalKnobs(), {"discount", "tau"}},
+                  {{"value_p_curgoal", ParamValue(0.0)},
+                   {"value_p_trajgoal", ParamValue(0.625)},
+                   {"value_p_randomgoal", ParamValue(0.375)},
+                   {"value_geom_sample", ParamValue(true)}})
+          .add("expectile", &C::expectile, 0.95, 0.0, 1.0, "the Hilbert representation value's expectile")
+          .add("skill_expectile", &C::skill_expectile, 0.9, 0.0, 1.0, "the skill value's expectile")
+          .add("skill_temperature", &C::skill_temperature, 10.0, 0.0, 1e4,
+               "the skill policy's AWR inverse temperature (beta)")
+          .add("skill_dim", &C::skill_dim, 32, 1, 4096, "width of the Hilbert representation and of the skills")
+          .add("skill_discount", &C::skill_discount, 0.99, 0.0, 0.9999, "the skill critic's discount")
+          .add("fixed_skills", &C::fixed_skills, false,
+               "reuse one batch of random skills at every step, as the original code did by accident; false: "
+               "fresh skills each step");
   return table;
 }
 
@@ -239,13 +235,8 @@ std::vector<torch::Tensor> Hilp::trainable()
 // ---------------------------------------------------------------------------------------------------------------
 GcMethodSpec hilpSpec()
 {
-  return gcMethodSpec<HilpConfig>("hilp", "HILP: Hilbert representation, offline skill policy, goal reaching by the skill toward the goal",
-                                [](const HilpConfig& c, const GcShapes& s) { return std::make_shared<Hilp>(c, s); });
-}
-
-void registerHilp()
-{
-  registerGcMethod(hilpSpec());
+  return gcMethodSpec<HilpConfig, Hilp>(
+      "hilp", "HILP: Hilbert representation, offline skill policy, goal reaching by the skill toward the goal");
 }
 
 }  // namespace methods

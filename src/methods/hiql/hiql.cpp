@@ -16,17 +16,15 @@ namespace methods
 const Params<HiqlConfig>& HiqlConfig::params()
 {
   using C = HiqlConfig;
-  static const auto table = [] {
-    Params<C> t;
-    nestShared(t, gcAllKnobs());
-    return t.add("expectile", &C::expectile, 0.7, 0.5, 0.999, "the value's expectile")
-        .add("low_alpha", &C::low_alpha, 3.0, 0.0, 1000.0, "the low actor's AWR inverse temperature")
-        .add("high_alpha", &C::high_alpha, 3.0, 0.0, 1000.0, "the high actor's AWR inverse temperature")
-        .add("subgoal_steps", &C::subgoal_steps, 25, 1, 1000000, "how many rows ahead the subgoal lies")
-        .add("rep_dim", &C::rep_dim, 10, 1, 4096, "width of the goal representation phi([s; g])")
-        .add("low_actor_rep_grad", &C::low_actor_rep_grad, false,
-            "the low actor's loss trains the goal representation too (OGBench sets it for pixels)");
-  }();
+  static const auto table =
+      gcParams<C>({gcAllKnobs()})
+          .add("expectile", &C::expectile, 0.7, 0.5, 0.999, "the value's expectile")
+          .add("low_alpha", &C::low_alpha, 3.0, 0.0, 1000.0, "the low actor's AWR inverse temperature")
+          .add("high_alpha", &C::high_alpha, 3.0, 0.0, 1000.0, "the high actor's AWR inverse temperature")
+          .add("subgoal_steps", &C::subgoal_steps, 25, 1, 1000000, "how many rows ahead the subgoal lies")
+          .add("rep_dim", &C::rep_dim, 10, 1, 4096, "width of the goal representation phi([s; g])")
+          .add("low_actor_rep_grad", &C::low_actor_rep_grad, false,
+               "the low actor's loss trains the goal representation too (OGBench sets it for pixels)");
   return table;
 }
 
@@ -254,13 +252,8 @@ std::vector<torch::Tensor> Hiql::trainable()
 // ---------------------------------------------------------------------------------------------------------------
 GcMethodSpec hiqlSpec()
 {
-  return gcMethodSpec<HiqlConfig>("hiql", "HIQL: hierarchical implicit Q-learning with a learnt subgoal representation (OGBench)",
-                                [](const HiqlConfig& c, const GcShapes& s) { return std::make_shared<Hiql>(c, s); });
-}
-
-void registerHiql()
-{
-  registerGcMethod(hiqlSpec());
+  return gcMethodSpec<HiqlConfig, Hiql>(
+      "hiql", "HIQL: hierarchical implicit Q-learning with a learnt subgoal representation (OGBench)");
 }
 
 }  // namespace methods

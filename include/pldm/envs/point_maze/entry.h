@@ -1,7 +1,7 @@
 #pragma once
 /// @file entry.h
 /// Diverse PointMaze in the environment registry: its controller conventions (observation, units, commands), its
-/// training data and its registry entry.
+/// training data (its registry entry: registerPointMaze, envs/registry.h).
 
 #include "pldm/envs/registry.h"
 #include "pldm/plan/mpc_env.h"
@@ -48,9 +48,6 @@ private:
 std::unique_ptr<train::TrainingDataSource> makePointMazeDataSource(const train::TrainConfig& cfg,
                                                                    const std::string& out_dir,
                                                                    const train::CheckpointMeta* prior);
-
-/// The registry entry.
-EnvEntry pointMazeEntry();
 
 }  // namespace envs
 }  // namespace pldm

@@ -1,7 +1,7 @@
 #pragma once
 /// @file entry.h
 /// Two-Rooms in the environment registry: its controller conventions (observation, units, commands), its training
-/// data and its registry entry.
+/// data (its registry entry: registerTwoRooms, envs/registry.h).
 
 #include "pldm/data/normalizer.h"
 #include "pldm/envs/two_rooms/env.h"
@@ -50,9 +50,6 @@ private:
 std::unique_ptr<train::TrainingDataSource> makeTwoRoomsDataSource(const train::TrainConfig& cfg,
                                                                   const std::string& out_dir,
                                                                   const train::CheckpointMeta* prior);
-
-/// The registry entry.
-EnvEntry twoRoomsEntry();
 
 }  // namespace envs
 }  // namespace pldm

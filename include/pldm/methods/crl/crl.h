@@ -47,8 +47,6 @@ CrlLogitStats crlLogitStats(const torch::Tensor& logits);
 
 /// CRL's registration (read: the settings table and its goal-mix checks; make: the networks).
 GcMethodSpec crlSpec();
-/// registerGcMethod(crlSpec()).
-void registerCrl();
 
 }  // namespace methods
 }  // namespace pldm

@@ -16,10 +16,9 @@ struct GcbcConfig
   static const Params<GcbcConfig>& params();
 };
 
-/// The method's networks (torch's RNG seeded by the caller).
-std::shared_ptr<GcMethod> makeGcbc(const GcbcConfig& config, const GcShapes& shapes);
-
-void registerGcbc();
+/// GCBC's registration: `read` validates its config section, `make` builds its networks (torch's RNG seeded by the
+/// caller).
+GcMethodSpec gcbcSpec();
 
 }  // namespace methods
 }  // namespace pldm

@@ -27,10 +27,9 @@ torch::Tensor gciqlValueLoss(const torch::Tensor& qbar_min, const torch::Tensor&
 torch::Tensor gciqlCriticLoss(const torch::Tensor& q, const torch::Tensor& rewards, const torch::Tensor& masks,
                               const torch::Tensor& v_next, double discount);
 
-/// The method's networks (torch's RNG seeded by the caller).
-std::shared_ptr<GcMethod> makeGciql(const GciqlConfig& config, const GcShapes& shapes);
-
-void registerGciql();
+/// GCIQL's registration: `read` validates its config section, `make` builds its networks (torch's RNG seeded by the
+/// caller).
+GcMethodSpec gciqlSpec();
 
 }  // namespace methods
 }  // namespace pldm

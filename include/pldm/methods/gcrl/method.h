@@ -3,8 +3,8 @@
 /// The seam every goal-conditioned baseline (GCBC, GCIQL, HIQL, CRL, HILP) plugs into. A method is its networks and
 /// losses (a GcMethod) and a settings table; the shared learner draws OGBench-style goal-conditioned batches from
 /// the environment's frames, routes each loss to its own parameters and steps one Adam; the shared agent acts with
-/// the method's mean action. One registerGcMethod call per method makes it trainable by pldm_train, evaluable by
-/// pldm_eval and runnable by pldm_controller.
+/// the method's mean action. One registerGcMethod call per method (src/builtins.cpp) makes it trainable by pldm_train,
+/// evaluable by pldm_eval and runnable by pldm_controller.
 
 #include "pldm/common/config.h"
 #include "pldm/common/params.h"
@@ -152,27 +152,28 @@ const std::vector<std::string>& gcActorGoalKnobs();
 /// Every shared knob (for a method that reads them all: GCIQL, HIQL).
 const std::vector<std::string>& gcAllKnobs();
 
-/// Nests the shared knobs `names` into a method's table (`C::gc` is its GcCommonConfig), each under its name, doc and
-/// range, with the method's own default where `defaults` names one.
+/// A method's table, opened with the shared knobs of `groups` in order (`C::gc` is its GcCommonConfig), each under
+/// its name, doc and range, with the method's own default where `defaults` names one; the method adds its own knobs.
 template <class C>
-Params<C>& nestShared(Params<C>& table, const std::vector<std::string>& names,
-                      const std::map<std::string, ParamValue>& defaults = {})
+Params<C> gcParams(const std::vector<std::vector<std::string>>& groups,
+                   const std::map<std::string, ParamValue>& defaults = {})
 {
-  for (const auto& n : names)
-  {
-    const auto it = defaults.find(n);
-    table.nest(&C::gc, GcCommonConfig::params(), n,
-               it == defaults.end() ? std::optional<ParamValue>() : std::optional<ParamValue>(it->second));
-  }
+  Params<C> table;
+  for (const auto& names : groups)
+    for (const auto& n : names)
+    {
+      const auto it = defaults.find(n);
+      table.nest(&C::gc, GcCommonConfig::params(), n,
+                 it == defaults.end() ? std::optional<ParamValue>() : std::optional<ParamValue>(it->second));
+    }
   return table;
 }
 
 /// A method's registration from its settings struct `C` (a `static const Params<C>& params()` with a GcCommonConfig
-/// `gc`) and a factory of its networks: `read` validates a section (its table, then the goal mixes), `make` reads
-/// the resolved settings back and builds.
-template <class C>
-GcMethodSpec gcMethodSpec(const std::string& name, const std::string& summary,
-                          std::function<std::shared_ptr<GcMethod>(const C& config, const GcShapes& shapes)> make)
+/// `gc`) and its networks `M` (a GcMethod built from a C and the shapes): `read` validates a section (its table, then
+/// the goal mixes), `make` reads the resolved settings back and builds an M.
+template <class C, class M>
+GcMethodSpec gcMethodSpec(const std::string& name, const std::string& summary)
 {
   GcMethodSpec s;
   s.name = name;
@@ -182,10 +183,8 @@ GcMethodSpec gcMethodSpec(const std::string& name, const std::string& summary,
     checkGoalMixes(c.gc, node);
     return C::params().toJson(c);
   };
-  s.make = [name, make](const nlohmann::json& settings, const GcShapes& shapes) {
-    C c;
-    C::params().readJson(settings, c, name + " settings");
-    return make(c, shapes);
+  s.make = [name](const nlohmann::json& settings, const GcShapes& shapes) -> std::shared_ptr<GcMethod> {
+    return std::make_shared<M>(C::params().makeJson(settings, name + " settings"), shapes);
   };
   return s;
 }

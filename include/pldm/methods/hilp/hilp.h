@@ -104,8 +104,5 @@ private:
 /// HILP's registration: `read` validates its config section, `make` builds its networks.
 GcMethodSpec hilpSpec();
 
-/// Adds HILP to the method registry.
-void registerHilp();
-
 }  // namespace methods
 }  // namespace pldm

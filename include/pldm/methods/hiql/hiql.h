@@ -124,8 +124,5 @@ private:
 /// HIQL's registration: `read` validates its config section, `make` builds its networks.
 GcMethodSpec hiqlSpec();
 
-/// Adds HIQL to the method registry.
-void registerHiql();
-
 }  // namespace methods
 }  // namespace pldm
