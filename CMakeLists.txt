@@ -9,6 +9,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Sanitizers for every target, e.g. -DPLDM_SANITIZE=address,undefined (`scripts/test.sh --sanitize`). A finding
+# aborts the process, so a test under a sanitizer fails on it.
+set(PLDM_SANITIZE "" CACHE STRING "sanitizers for every target (-fsanitize=<list>), e.g. address,undefined; empty: none")
+if(PLDM_SANITIZE)
+  add_compile_options(-fsanitize=${PLDM_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PLDM_SANITIZE})
+endif()
 
 # ROS 1 Python tools only exist for Debian's interpreter; never let pyenv's python3 configure catkin.
 if(NOT PYTHON_EXECUTABLE)
@@ -44,28 +51,8 @@ catkin_package(
 
 # ---------------------------------------------------------------------------------------------------------------
 # Core library: ROS-free and torch-free (environments, datasets, loaders).
-add_library(pldm_core
-  src/common/config.cpp
-  src/common/rng.cpp
-  src/data/npz.cpp
-  src/data/normalizer.cpp
-  src/data/loader_config.cpp
-  src/env/observation.cpp
-  src/env/robot_sim.cpp
-  src/eval/report.cpp
-  src/eval/evaluator.cpp
-  src/envs/registry.cpp
-  src/methods/registry.cpp
-  # Two-Rooms (envs/two_rooms/): simulator, datasets, loader, tasks
-  src/envs/two_rooms/env.cpp
-  src/envs/two_rooms/sim.cpp
-  src/envs/two_rooms/dataset.cpp
-  src/envs/two_rooms/generator.cpp
-  src/envs/two_rooms/dataset_stats.cpp
-  src/envs/two_rooms/loader.cpp
-  src/envs/two_rooms/stream_dataset.cpp
-  src/envs/two_rooms/tasks.cpp
-)
+include(cmake/core_sources.cmake)
+add_library(pldm_core ${PLDM_CORE_SOURCES})
 target_include_directories(pldm_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
@@ -154,29 +141,31 @@ if(benchmark_FOUND)
 endif()
 
 # ---------------------------------------------------------------------------------------------------------------
+# A gtest suite of every test/<dir>/*.cpp, run from the repository root; PLDM_SOURCE_DIR and PLDM_BIN_DIR tell it
+# where the configs and the tools are, test/core/ holds the shared test helpers. TORCH_PCH: torch/torch.h
+# precompiled. DEPENDS: the tools it runs.
+function(pldm_add_gtest name dir)
+  cmake_parse_arguments(T "TORCH_PCH" "" "LIBS;DEPENDS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS test/${dir}/*.cpp)
+  catkin_add_gtest(${name} ${sources} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} ${T_LIBS} gtest_main)
+  target_include_directories(${name} PRIVATE test/core)
+  target_compile_definitions(${name} PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+  if(T_TORCH_PCH)
+    target_precompile_headers(${name} PRIVATE <torch/torch.h>)
+  endif()
+  if(T_DEPENDS)
+    add_dependencies(${name} ${T_DEPENDS})
+  endif()
+endfunction()
+
 if(CATKIN_ENABLE_TESTING)
-  file(GLOB CORE_TESTS CONFIGURE_DEPENDS test/core/*.cpp)
-  catkin_add_gtest(test_core ${CORE_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_core pldm_core gtest_main)
-  target_compile_definitions(test_core PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
-  add_dependencies(test_core pldm_generate pldm_dataset_stats)
+  pldm_add_gtest(test_core core LIBS pldm_core DEPENDS pldm_generate pldm_dataset_stats)
 
-  file(GLOB LEARNING_TESTS CONFIGURE_DEPENDS test/learning/*.cpp)
-  catkin_add_gtest(test_learning ${LEARNING_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_learning pldm_learning gtest_main)
-  target_compile_definitions(test_learning PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
-  target_precompile_headers(test_learning PRIVATE <torch/torch.h>)
-  add_dependencies(test_learning pldm_train pldm_latent_map pldm_experiment)
+  pldm_add_gtest(test_learning learning LIBS pldm_learning DEPENDS pldm_train pldm_latent_map pldm_experiment TORCH_PCH)
 
-  file(GLOB BASELINE_TESTS CONFIGURE_DEPENDS test/baselines/*.cpp)
-  catkin_add_gtest(test_baselines ${BASELINE_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_baselines pldm_learning gtest_main)
-  target_compile_definitions(test_baselines PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
-  target_precompile_headers(test_baselines PRIVATE <torch/torch.h>)
-  add_dependencies(test_baselines pldm_train pldm_eval)
+  pldm_add_gtest(test_baselines baselines LIBS pldm_learning DEPENDS pldm_train pldm_eval TORCH_PCH)
 
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)
   target_link_libraries(test_runtime pldm_runtime gtest_main)
@@ -187,19 +176,11 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # ---------------------------------------------------------------------------------------------------------------
-# Diverse PointMaze. Layouts, trials and the fast renderer are plain C++ and join pldm_core; MuJoCo
+# Diverse PointMaze. Layouts, trials and the fast renderer are plain C++ and are in pldm_core; MuJoCo
 # physics and its OSMesa renderer live in pldm_mujoco so that pldm_core (and everything built on it) stays free of
 # MuJoCo and OpenGL. libOSMesa is dlopen'ed at run time (a clear error if missing), so it is not linked here.
-target_sources(pldm_core PRIVATE src/envs/point_maze/layout.cpp src/envs/point_maze/trials.cpp
-  src/envs/point_maze/render.cpp src/envs/point_maze/dataset.cpp)
 find_package(mujoco REQUIRED)
-add_library(pldm_mujoco
-  src/envs/point_maze/env.cpp
-  src/envs/point_maze/sim.cpp
-  src/envs/point_maze/generator.cpp
-  src/envs/point_maze/loader.cpp
-  src/envs/point_maze/tasks.cpp
-)
+add_library(pldm_mujoco ${PLDM_MUJOCO_SOURCES})
 target_include_directories(pldm_mujoco PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
@@ -214,13 +195,12 @@ if(benchmark_FOUND)
   set_target_properties(pldm_bench_maze PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
 if(CATKIN_ENABLE_TESTING)
-  file(GLOB MAZE_TESTS CONFIGURE_DEPENDS test/maze/*.cpp)
-  catkin_add_gtest(test_maze ${MAZE_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_maze pldm_mujoco mujoco::mujoco gtest_main)
-  target_include_directories(test_maze PRIVATE test/core)
-  target_compile_definitions(test_maze PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
-  add_dependencies(test_maze pldm_generate pldm_maze_trials)
+  pldm_add_gtest(test_maze maze LIBS pldm_mujoco mujoco::mujoco DEPENDS pldm_generate pldm_maze_trials)
+  # The random streams' fingerprint; scripts/fuzz.sh compares it with the clang build's (test/fuzz/).
+  add_executable(pldm_draw_hash test/fuzz/draw_hash.cpp)
+  target_link_libraries(pldm_draw_hash PRIVATE pldm_mujoco)
+  set_target_properties(pldm_draw_hash PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+  add_dependencies(tests pldm_draw_hash)
 endif()
 install(TARGETS pldm_mujoco pldm_maze_trials
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -249,13 +229,7 @@ foreach(tool pldm_generate pldm_train pldm_eval pldm_latent_map pldm_experiment)
   target_link_libraries(${tool} PRIVATE pldm_builtins)
 endforeach()
 if(CATKIN_ENABLE_TESTING)
-  file(GLOB MAZE_LEARNING_TESTS CONFIGURE_DEPENDS test/maze_learning/*.cpp)
-  catkin_add_gtest(test_maze_learning ${MAZE_LEARNING_TESTS} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(test_maze_learning pldm_builtins gtest_main)
-  target_include_directories(test_maze_learning PRIVATE test/core)
-  target_compile_definitions(test_maze_learning PRIVATE PLDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    PLDM_BIN_DIR="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
-  add_dependencies(test_maze_learning pldm_train pldm_eval pldm_generate)
+  pldm_add_gtest(test_maze_learning maze_learning LIBS pldm_builtins DEPENDS pldm_train pldm_eval pldm_generate)
 endif()
 install(TARGETS pldm_maze_learning pldm_builtins
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -31,6 +31,8 @@ PKGS=(
   libopenblas0-openmp
   # tests, benchmarks, plots
   googletest libgtest-dev libbenchmark-dev python3-matplotlib python3-numpy
+  # the clang build: libFuzzer harnesses and the cross-compiler draw check (scripts/fuzz.sh)
+  clang libclang-rt-14-dev
 )
 
 WITH_RVIZ="${PLDM_INSTALL_RVIZ:-0}"

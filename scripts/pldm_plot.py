@@ -4,7 +4,8 @@
 `latent` draws latent goal-cost maps written by pldm_latent_map; `sweep` draws a pldm_experiment results.json in the
 paper's style (success against the knob, mean and standard error over training seeds, seeds as dots); `maze` draws
 a pldm_eval report's trials over their layouts; `maze_dmin` plots success against D_min (the paper's OOD
-figure) from one or more OOD reports.
+figure) from one or more OOD reports; `curve` plots success against training updates (a learning curve) from
+reports of a run's snapshots.
 
 Datasets are read with numpy alone (the documented format), so this doubles as the Python read example:
 
@@ -270,6 +271,35 @@ def cmd_maze_dmin(args):
     print(f"wrote {args.out}")
 
 
+def cmd_curve(args):
+    """Success against training updates: one line per --series LABEL REPORT..., each report a pldm_eval of one
+    snapshot (run.keep_every), with the binomial standard error of its episodes as error bars."""
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    for series in args.series:
+        label, paths = series[0], series[1:]
+        pts = []
+        for path in paths:
+            rep = one_run(json.load(open(path)))
+            if rep.get("training_step") is None:
+                sys.exit(f"{path}: the report has no training_step (a pldm_eval report of one checkpoint is needed)")
+            pts.append((rep["training_step"], rep["success_rate"], rep["episodes"]))
+        pts.sort()
+        x = [p[0] for p in pts]
+        y = [100 * p[1] for p in pts]
+        e = [100 * np.sqrt(max(p[1] * (1 - p[1]), 1e-12) / p[2]) for p in pts]
+        ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=label)
+    ax.set_xlabel("training updates")
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(-3, 103)
+    if args.title:
+        ax.set_title(args.title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(args.out)
+    print(f"wrote {args.out}")
+
+
 # Each subcommand: (name, help, its own arguments as (flags, add_argument keywords), the function). Every one also
 # takes --out, the PNG to write.
 SUBCOMMANDS = [
@@ -285,6 +315,10 @@ SUBCOMMANDS = [
     ("maze", "trials of a pldm_eval report over their layouts",
      [(["report"], {}), (["-n"], {"type": int, "default": 12, "help": "trials to draw (a seeded sample)"}),
       (["--seed"], {"type": int, "default": 0})], "cmd_maze"),
+    ("curve", "success against training updates from pldm_eval reports of snapshots (a learning curve)",
+     [(["--series"], {"nargs": "+", "action": "append", "required": True, "metavar": "LABEL_THEN_REPORTS",
+                      "help": "a label, then the reports of its snapshots (repeat per line)"}),
+      (["--title"], {"default": ""})], "cmd_curve"),
     ("maze_dmin", "success against D_min from pldm_eval OOD reports",
      [(["reports"], {"nargs": "+"}), (["--labels"], {"nargs": "*"})], "cmd_maze_dmin"),
 ]

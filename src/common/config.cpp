@@ -24,7 +24,8 @@ void collectUnknown(const YAML::Node& node, const std::string& prefix, const std
     return;
   for (const auto& kv : node)
   {
-    const std::string key = kv.first.as<std::string>();
+    // A complex key (`? [a, b]: x`, `? {a: b}: x`) is never one a getter reads: report it, do not fail to convert it.
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : describe(kv.first);
     const std::string full = prefix.empty() ? key : prefix + "." + key;
     if (read.count(full) == 0)
       unknown.push_back(full);

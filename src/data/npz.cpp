@@ -42,6 +42,20 @@ std::string descrOf(const NpyArray& a)
   return "?";
 }
 
+/// An integer of a .npy header (a dimension, a string length). std::stoll's own exceptions would escape the
+/// DataError contract; trailing characters are ignored as before (Python 2 numpy wrote `3L`).
+long long headerInt(const std::string& s, const std::string& what, const std::string& h)
+{
+  try
+  {
+    return std::stoll(s);
+  }
+  catch (const std::exception&)
+  {
+    throw DataError(fmt::format("{}: malformed .npy header (bad integer '{}'): {}", what, s, h));
+  }
+}
+
 void parseDescr(const std::string& d, NpyArray& a, const std::string& what)
 {
   if (d.size() < 3)
@@ -65,7 +79,10 @@ void parseDescr(const std::string& d, NpyArray& a, const std::string& what)
   else if (t[0] == 'U')
   {
     a.dtype = DType::kUnicode;
-    a.itemsize = 4 * std::stoll(t.substr(1));
+    const long long chars = headerInt(t.substr(1), what, d);
+    if (chars < 1 || chars > (1LL << 30))
+      throw DataError(fmt::format("{}: unsupported string length in dtype '{}'", what, d));
+    a.itemsize = 4 * chars;
   }
   else
     throw DataError(fmt::format("{}: unsupported dtype '{}'", what, d));
@@ -179,7 +196,8 @@ NpyArray NpyArray::fromFloat(const std::vector<float>& v, std::vector<int64_t> s
   a.itemsize = 4;
   a.shape = std::move(shape);
   a.bytes.resize(v.size() * 4);
-  std::memcpy(a.bytes.data(), v.data(), a.bytes.size());
+  if (!v.empty())  // memcpy from an empty vector's null data() is undefined behaviour
+    std::memcpy(a.bytes.data(), v.data(), a.bytes.size());
   return a;
 }
 
@@ -273,6 +291,8 @@ NpyArray decodeNpy(const uint8_t* data, size_t size, const std::string& what)
   if (headerField(h, "fortran_order", what) != "False")
     throw DataError(fmt::format("{}: Fortran-ordered arrays are not supported", what));
   std::string shape = headerField(h, "shape", what);
+  if (shape.size() < 2 || shape.front() != '(' || shape.back() != ')')
+    throw DataError(fmt::format("{}: malformed .npy header (shape is not a tuple): {}", what, h));
   shape = shape.substr(1, shape.size() - 2);
   std::stringstream ss(shape);
   std::string tok;
@@ -281,13 +301,17 @@ NpyArray decodeNpy(const uint8_t* data, size_t size, const std::string& what)
     const auto b = tok.find_first_not_of(' ');
     if (b == std::string::npos)
       continue;
-    const long long v = std::stoll(tok.substr(b));
+    const long long v = headerInt(tok.substr(b), what, h);
     if (v < 0)
       throw DataError(fmt::format("{}: negative dimension in shape ({})", what, shape));
     a.shape.push_back(v);
   }
-  const size_t nbytes = static_cast<size_t>(a.numel()) * static_cast<size_t>(a.itemsize);
-  if (off + hlen + nbytes != size)
+  // The element count and byte size without overflow (a huge shape must not wrap around to the data's size).
+  int64_t nbytes = a.itemsize;
+  for (int64_t d : a.shape)
+    if (__builtin_mul_overflow(nbytes, d, &nbytes))
+      throw DataError(fmt::format("{}: shape ({}) is too large", what, shape));
+  if (static_cast<uint64_t>(nbytes) != size - off - hlen)
     throw DataError(fmt::format("{}: holds {} data bytes but its shape ({}) needs {} (truncated or corrupt)", what,
                                 size - off - hlen, shape, nbytes));
   a.bytes.assign(data + off + hlen, data + size);

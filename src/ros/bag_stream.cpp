@@ -53,6 +53,11 @@ BagStream readBagStream(const std::string& path, const BagTopics& topics, const 
   {
     throw std::runtime_error(fmt::format("{}: not a readable bag ({})", path, e.what()));
   }
+  catch (const std::bad_alloc&)
+  {
+    // rosbag sizes its buffers from the file's record lengths: a corrupt length asks for gigabytes (fuzz_bag).
+    throw std::runtime_error(fmt::format("{}: not a readable bag (a record length is corrupt)", path));
+  }
   if (out.states.empty())
     throw std::runtime_error(fmt::format("{}: no nav_msgs/Odometry messages on {}", path, topics.odom));
   if (out.actions.empty())

@@ -10,7 +10,7 @@
 
 int main(int argc, char** argv)
 {
-  CLI::App app{"Train a PLDM world model (JEPA encoder + predictor) on an offline dataset."};
+  CLI::App app{"Train a model on an offline dataset: the method the config names (`method:`; PLDM by default) or a baseline."};
   std::string config_path, output;
   bool resume = false;
   int threads = 0;

@@ -5,6 +5,7 @@
 #include "pldm/runtime/torch_runtime.h"
 #include "pldm/train/learner.h"
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -83,6 +84,8 @@ const Params<RunConfig>& RunConfig::params()
                "torch device (cpu, cuda, cuda:1); CUDA needs a CUDA build of libtorch")
           .add("log_every", &C::log_every, 100, 1, 1000000, "steps between progress lines")
           .add("checkpoint_every", &C::checkpoint_every, 1000, 1, 100000000, "steps between checkpoints")
+          .add("keep_every", &C::keep_every, 0, 0, 100000000,
+               "also keep snapshots/step_<N>.pt every this many steps (0: none): a learning curve's checkpoints")
           .add("collapse_std", &C::collapse_std, 0.05, 0.0, 10.0,
                "warn when the mean per-dim std of z_0 over the batch falls below this")
           .add("channels_last", &C::channels_last, true,
@@ -295,30 +298,47 @@ struct Trainer::Run
   int64_t window_first = 0;
   CheckpointMeta meta;
 
-  /// Opens losses.csv. On resume it keeps only the rows up to the checkpoint, so no step appears twice.
+  /// Opens losses.csv. On resume it keeps only the rows up to the checkpoint, so no step appears twice. The kept rows
+  /// are written to a temporary file and renamed into place: a kill at any moment leaves the old log or the new one.
   void prepareLossLog()
   {
     const fs::path csv_path = fs::path(s.out_dir) / "losses.csv";
-    std::vector<std::string> kept;
-    if (s.step > 0 && fs::exists(csv_path))
+    const std::vector<std::string> kept = s.step > 0 ? rowsUpTo(csv_path, s.step) : std::vector<std::string>();
+    const fs::path tmp = csv_path.string() + ".tmp";
     {
-      std::ifstream in(csv_path);
-      std::string line;
-      while (std::getline(in, line))
-      {
-        if (kept.empty())
-        {
-          kept.push_back(line);
-          continue;
-        }
-        if (std::stoll(line.substr(0, line.find(','))) <= s.step)
-          kept.push_back(line);
-      }
+      std::ofstream out(tmp, std::ios::trunc);
+      for (const auto& l : kept)
+        out << l << "\n";
+      out.flush();
+      if (!out)
+        throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
     }
-    csv.open(csv_path, std::ios::trunc);
-    for (const auto& l : kept)
-      csv << l << "\n";
+    fs::rename(tmp, csv_path);
+    csv.open(csv_path, std::ios::app);
     header_written = !kept.empty();
+  }
+
+  /// The header and the whole rows of `csv` up to `step`; a row cut short by a kill (too few columns) is dropped.
+  static std::vector<std::string> rowsUpTo(const fs::path& csv, int64_t step)
+  {
+    std::vector<std::string> kept;
+    std::ifstream in(csv);
+    std::string line;
+    if (!std::getline(in, line))
+      return kept;
+    kept.push_back(line);
+    const auto columns = std::count(line.begin(), line.end(), ',');
+    while (std::getline(in, line))
+    {
+      const auto comma = line.find(',');
+      const std::string first = line.substr(0, comma);
+      const bool whole = comma != std::string::npos && !first.empty() &&
+                         first.find_first_not_of("0123456789") == std::string::npos &&
+                         std::count(line.begin(), line.end(), ',') == columns;
+      if (whole && std::stoll(first) <= step)
+        kept.push_back(line);
+    }
+    return kept;
   }
 
   /// Puts the data source where the step count says (exact resume).
@@ -447,9 +467,25 @@ struct Trainer::Run
 
   void save()
   {
+    csv.flush();  // every row up to this checkpoint is on disk before it: a resume never lacks one
     meta.step = s.step;
     meta.losses = result.final_losses;
     s.learner->save(result.checkpoint, meta);
+    keepSnapshot();
+  }
+
+  /// A copy of the checkpoint just written, at every keep_every-th step (evaluated later for a learning curve).
+  void keepSnapshot()
+  {
+    const int every = s.cfg.run.keep_every;
+    if (every <= 0 || s.step % every != 0)
+      return;
+    const fs::path dir = fs::path(s.out_dir) / "snapshots";
+    fs::create_directories(dir);
+    const fs::path dst = dir / fmt::format("step_{:08d}.pt", s.step);
+    const fs::path tmp = dst.string() + ".tmp";
+    fs::copy_file(result.checkpoint, tmp, fs::copy_options::overwrite_existing);
+    fs::rename(tmp, dst);  // atomic: a snapshot is whole or absent
   }
 
   /// After the loop: an interrupted run saves where it stopped; a finished one lets the learner finish (the probe).
@@ -489,7 +525,8 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
     const bool last = s.step == s.run_steps;
     if (s.step % s.cfg.run.log_every == 0 || last)
       r.logProgress(terms, on_progress);
-    if (s.step % s.cfg.run.checkpoint_every == 0 || last)
+    if (s.step % s.cfg.run.checkpoint_every == 0 || (s.cfg.run.keep_every > 0 && s.step % s.cfg.run.keep_every == 0) ||
+        last)
       r.save();
   }
   return r.wrapUp(t_start);

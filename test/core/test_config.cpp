@@ -53,6 +53,17 @@ TEST(Config, OutOfRangeAndWrongTypesNameTheKey)
   EXPECT_NE(msg.find("not one of: a, b"), std::string::npos) << msg;
 }
 
+// A YAML complex key (`? [a, b]`) is no key a getter reads: checkNoUnknownKeys reports it as unknown (a ConfigError
+// naming the file), it does not fail to convert it to a string (YAML::TypedBadConversion, before the fix).
+TEST(Config, ComplexKeyIsReportedAsUnknownNotAConversionError)
+{
+  auto c = ConfigNode::loadString("a: 1\n? [p, q]\n: x\n", "complex.yaml");
+  c.getInt("a", 0);
+  EXPECT_THROW(c.checkNoUnknownKeys(), ConfigError);
+  const std::string msg = errorOf([&] { c.checkNoUnknownKeys(); });
+  EXPECT_NE(msg.find("complex.yaml: unknown config key(s): [p, q]"), std::string::npos) << msg;
+}
+
 TEST(Config, OptionalNullAndSyntaxErrors)
 {
   auto c = ConfigNode::loadString("r: null\nq: 0.25\n", "o.yaml");

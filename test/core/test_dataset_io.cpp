@@ -52,6 +52,30 @@ void writeNpzFile(const std::string& path, std::vector<std::pair<std::string, Np
 {
   writeNpz(path, arrays);
 }
+
+/// The bytes of a version 1.0 .npy file: magic, version, little-endian uint16 header length, the header dict text
+/// padded with spaces to a multiple of 64 bytes and ended by '\n', then `data`.
+std::string npyBytes(const std::string& dict, const std::string& data = "")
+{
+  std::string h = dict;
+  while ((10 + h.size() + 1) % 64 != 0)
+    h += ' ';
+  h += '\n';
+  std::string out("\x93NUMPY\x01\x00", 8);
+  out += static_cast<char>(h.size() & 0xff);
+  out += static_cast<char>(h.size() >> 8);
+  return out + h + data;
+}
+
+NpyArray decode(const std::string& bytes)
+{
+  return decodeNpy(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), "t.npy");
+}
+
+std::string decodeError(const std::string& bytes)
+{
+  return test::errorOf<DataError>([&] { decode(bytes); });
+}
 }  // namespace
 
 TEST(DatasetIo, RoundTrip)
@@ -110,6 +134,73 @@ TEST(DatasetIo, NpyHeaderRoundTripsEveryDtype)
   const NpyArray s = NpyArray::fromString("{\"k\": 1}");
   const auto sb = encodeNpy(s);
   EXPECT_EQ(decodeNpy(sb.data(), sb.size(), "s").toString(), "{\"k\": 1}");
+}
+
+// The hand-built header the tests below corrupt decodes when it is well formed.
+TEST(DatasetIo, HandBuiltNpyBytesDecode)
+{
+  const NpyArray a = decode(npyBytes("{'descr': '<f4', 'fortran_order': False, 'shape': (1,), }", std::string(4, '\0')));
+  EXPECT_EQ(a.shape, std::vector<int64_t>{1});
+  EXPECT_EQ(a.toFloat(), std::vector<float>{0.f});
+}
+
+// Before the fix std::stoll's std::invalid_argument escaped decodeNpy.
+TEST(DatasetIo, NpyShapeWithABadIntegerIsADataError)
+{
+  const auto bytes = npyBytes("{'descr': '<f4', 'fortran_order': False, 'shape': (x,), }");
+  EXPECT_THROW(decode(bytes), DataError);
+  const std::string msg = decodeError(bytes);
+  EXPECT_NE(msg.find("t.npy: malformed .npy header (bad integer 'x')"), std::string::npos) << msg;
+}
+
+// An empty shape value: before the fix `shape.substr(1, ...)` threw std::out_of_range.
+TEST(DatasetIo, NpyShapeThatIsNotATupleIsADataError)
+{
+  const auto bytes = npyBytes("{'descr': '<f4', 'fortran_order': False, 'shape': , }");
+  EXPECT_THROW(decode(bytes), DataError);
+  const std::string msg = decodeError(bytes);
+  EXPECT_NE(msg.find("shape is not a tuple"), std::string::npos) << msg;
+}
+
+// `<U0` was accepted (0-byte items), `<Ux` leaked std::invalid_argument, a huge length only failed on the data size.
+TEST(DatasetIo, NpyStringDtypeWithABadLengthIsRefused)
+{
+  const auto zero = npyBytes("{'descr': '<U0', 'fortran_order': False, 'shape': (1,), }");
+  EXPECT_THROW(decode(zero), DataError);
+  std::string msg = decodeError(zero);
+  EXPECT_NE(msg.find("unsupported string length in dtype '<U0'"), std::string::npos) << msg;
+  const auto huge = npyBytes("{'descr': '<U99999999999', 'fortran_order': False, 'shape': (1,), }");
+  EXPECT_THROW(decode(huge), DataError);
+  msg = decodeError(huge);
+  EXPECT_NE(msg.find("unsupported string length"), std::string::npos) << msg;
+  const auto junk = npyBytes("{'descr': '<Ux', 'fortran_order': False, 'shape': (1,), }");
+  EXPECT_THROW(decode(junk), DataError);
+  msg = decodeError(junk);
+  EXPECT_NE(msg.find("bad integer 'x'"), std::string::npos) << msg;
+}
+
+// 4 bytes x 2^62 elements = 2^64 bytes: before the fix the size_t product wrapped to 0 and matched the empty data,
+// so a 2^62-element array with no bytes was returned.
+TEST(DatasetIo, NpyHeaderWithAHugeShapeIsRefusedNotWrapped)
+{
+  const auto bytes = npyBytes("{'descr': '<f4', 'fortran_order': False, 'shape': (4611686018427387904,), }");
+  EXPECT_THROW(decode(bytes), DataError);
+  const std::string msg = decodeError(bytes);
+  EXPECT_NE(msg.find("shape (4611686018427387904,) is too large"), std::string::npos) << msg;
+}
+
+// fromFloat of an empty vector passed memcpy the vector's null data(): undefined behaviour that only the sanitizer
+// build (scripts/test.sh --sanitize, UBSan's nonnull check) fails on; a plain build passes either way. The empty
+// array must still encode and decode.
+TEST(DatasetIo, FromFloatOfAnEmptyVectorIsAnEmptyArray)
+{
+  const NpyArray a = NpyArray::fromFloat({}, {0, 3});
+  EXPECT_TRUE(a.bytes.empty());
+  EXPECT_EQ(a.numel(), 0);
+  const auto blob = encodeNpy(a);
+  const NpyArray b = decodeNpy(blob.data(), blob.size(), "empty");
+  EXPECT_EQ(b.shape, (std::vector<int64_t>{0, 3}));
+  EXPECT_TRUE(b.toFloat().empty());
 }
 
 TEST(DatasetIo, BadFilesGetClearErrors)

@@ -10,8 +10,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <random>
+#include <sstream>
 #include <fstream>
+#include <iostream>
 #include <thread>
 
 namespace pldm
@@ -96,6 +101,23 @@ TEST(Trainer, ShortRunLowersTheLossAndDoesNotCollapse)
 
   // Never overwrite a run without --resume.
   EXPECT_NE(errorOf([&] { Trainer(tinyConfig(), dir.file("run"), false); }).find("already exists"), std::string::npos);
+}
+
+TEST(Trainer, KeepEveryLeavesOneLoadableSnapshotPerMultiple)
+{
+  test::TempDir dir;
+  auto cfg = tinyConfig();
+  cfg.optim.max_steps = 100;
+  cfg.run.checkpoint_every = 1000;  // snapshots do not wait for a checkpoint step
+  cfg.run.keep_every = 30;
+  Trainer(cfg, dir.file("run"), false).run();
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir.file("run/snapshots")))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"step_00000030.pt", "step_00000060.pt", "step_00000090.pt"}));
+  EXPECT_EQ(loadModel(dir.file("run/snapshots/step_00000060.pt")).meta.step, 60);
+  EXPECT_EQ(loadModel(dir.file("run/checkpoint.pt")).meta.step, 100);
 }
 
 TEST(Trainer, BadCheckpointsGetClearErrors)
@@ -269,7 +291,7 @@ TEST(Trainer, EverySettingIsDeclaredOnceWithADocAndARange)
     }
   };
   checkRows(OptimConfig::params().all(), 7u, "optim");
-  checkRows(RunConfig::params().all(), 8u, "run");
+  checkRows(RunConfig::params().all(), 9u, "run");
   checkRows(ProbeConfig::params().all(), 6u, "probe");
   checkRows(data::LoaderConfig::params().all(), 6u, "loader");
 
@@ -307,6 +329,147 @@ TEST(Trainer, EverySettingIsDeclaredOnceWithADocAndARange)
   EXPECT_NE(err("data: {generate: x.yaml}\noptim: {epochs: 0}\n").find("optim.epochs"), std::string::npos);
   EXPECT_NE(err("data: {generate: x.yaml}\nprobe: {hidden: 4}\n").find("probe.hidden"), std::string::npos);
   EXPECT_NE(err("data: {generate: x.yaml}\nloader: {window: 1}\n").find("loader.window"), std::string::npos);
+}
+
+}  // namespace train
+}  // namespace pldm
+
+namespace pldm
+{
+namespace train
+{
+namespace
+{
+std::string slurp(const std::string& path)
+{
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// losses.csv without its steps_per_s column.
+std::vector<std::string> lossColumns(const std::string& csv)
+{
+  std::ifstream in(csv);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);)
+  {
+    std::stringstream ss(line);
+    std::string cell, row;
+    for (int col = 0; std::getline(ss, cell, ','); ++col)
+      if (col != 2)
+        row += cell + ",";
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+/// Starts `argv` as a child with its output in `log`; returns its pid.
+pid_t spawn(const std::vector<std::string>& argv, const std::string& log)
+{
+  const pid_t pid = fork();
+  if (pid == 0)
+  {
+    freopen(log.c_str(), "a", stderr);
+    freopen(log.c_str(), "a", stdout);
+    std::vector<char*> args;
+    for (const auto& a : argv)
+      args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+/// Waits up to `ms` for `pid`; true if it ended by itself (its exit status in `status`).
+bool waitFor(pid_t pid, int ms, int& status)
+{
+  for (int t = 0; t < ms; t += 5)
+  {
+    if (waitpid(pid, &status, WNOHANG) == pid)
+      return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+}  // namespace
+
+// The soak (about a minute on 2 cores; also `scripts/soak.sh trainer`): SIGKILL at 20 random moments of one training
+// run (at start-up, mid-step, mid-checkpoint), each followed by --resume (or a fresh start while no checkpoint
+// exists yet). The final weights must equal an uninterrupted run's bit for bit.
+TEST(TrainerSoak, TwentyRandomSigkillsThenResumeEqualAnUninterruptedRun)
+{
+  test::TempDir dir;
+  const std::string train = test::bin("pldm_train"), cfg = test::source("test/data/tiny_train.yaml");
+  const std::vector<std::string> base = {train, "--config", cfg, "--max-steps", "2400"};
+  auto args = [&](const std::string& out, bool resume) {
+    auto a = base;
+    a.insert(a.end(), {"--output", dir.file(out)});
+    if (resume)
+      a.push_back("--resume");
+    return a;
+  };
+
+  // The uninterrupted run, timed: start-up (data, normaliser) until its first checkpoint, then training.
+  using Clock = std::chrono::steady_clock;
+  auto msSince = [](Clock::time_point t) {
+    return static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t).count());
+  };
+  const auto t0 = Clock::now();
+  const pid_t ref = spawn(args("a", false), dir.file("a.log"));
+  int status = 0, startup_ms = -1;
+  while (!waitFor(ref, 5, status))
+    if (startup_ms < 0 && std::filesystem::exists(dir.file("a/checkpoint.pt")))
+      startup_ms = msSince(t0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp(dir.file("a.log"));
+  const int run_ms = msSince(t0);
+  ASSERT_GT(startup_ms, 0) << "no checkpoint appeared before the run ended";
+
+  // Each attempt lives from half the start-up to the start-up plus a 40th of the training, so kills land in
+  // start-up, in training and in checkpoint writes, and 20 of them cover at most half the run.
+  std::mt19937 rng(2026);
+  std::uniform_int_distribution<int> life(startup_ms / 2, startup_ms + std::max(2, (run_ms - startup_ms) / 40));
+  int kills = 0, attempts = 0, resumes = 0;
+  std::vector<int64_t> killed_after;  // the step of the checkpoint each kill left behind
+  const std::string ckpt = dir.file("b/checkpoint.pt");
+  bool finished = false;
+  while (!finished)
+  {
+    ASSERT_LT(++attempts, 200) << "the run never finished";
+    const bool resume = std::filesystem::exists(ckpt);
+    resumes += resume;
+    const pid_t pid = spawn(args("b", resume), dir.file("b.log"));
+    finished = waitFor(pid, kills < 20 ? life(rng) : 600000, status);
+    if (!finished)
+    {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      ++kills;
+      killed_after.push_back(std::filesystem::exists(ckpt) ? readCheckpointMeta(ckpt).step : 0);
+      continue;
+    }
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp(dir.file("b.log"));
+  }
+  EXPECT_EQ(kills, 20) << "the run finished before 20 kills";
+  // The kills fell throughout the run: most attempts resumed a checkpoint, and some were killed well into it.
+  EXPECT_GE(resumes, 10);
+  ASSERT_FALSE(killed_after.empty());
+  EXPECT_GE(*std::max_element(killed_after.begin(), killed_after.end()), 400) << "all kills fell early";
+  EXPECT_LT(*std::max_element(killed_after.begin(), killed_after.end()), 2400);
+  std::string steps;
+  for (int64_t k : killed_after)
+    steps += std::to_string(k) + " ";
+  RecordProperty("checkpoint_step_at_each_kill", steps);
+  std::cout << "checkpoint step at each kill: " << steps << "\n";
+
+  const LoadedModel a = loadModel(dir.file("a/checkpoint.pt")), b = loadModel(ckpt);
+  EXPECT_EQ(b.meta.step, a.meta.step);
+  const auto pa = a.model->named_parameters(), pb = b.model->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (const auto& p : pa)
+    EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key() << " differs after " << kills << " kills";
+  // The logged losses too (steps_per_s, a timing, aside): every step once, each value as uninterrupted.
+  EXPECT_EQ(lossColumns(dir.file("b/losses.csv")), lossColumns(dir.file("a/losses.csv")));
 }
 
 }  // namespace train

@@ -63,6 +63,39 @@ TEST(MazeLayout, RejectsMalformedLayoutsWithAClearMessage)
   EXPECT_NE(layoutError("O###/#O##/####/####").find("not 4-connected"), std::string::npos);
 }
 
+// A single interior row joins to a string without '/', which parse() reads as a (one-row) key and refuses: before
+// the fix compact() gave "O" for `###\#O#\###`. Every layout with an interior of up to 3 x 3 cells round-trips;
+// layouts with two or more interior rows keep their '/' strings.
+TEST(MazeLayout, CompactOfASingleInteriorRowParsesBack)
+{
+  const auto one = MazeLayout::parse("###\\#O#\\###");
+  EXPECT_EQ(layoutError(one.compact()), "") << one.compact();
+  EXPECT_EQ(MazeLayout::parse(one.compact()), one) << one.compact();
+  EXPECT_EQ(MazeLayout::parse("#####\\#OOO#\\#####").compact(), "#####\\#OOO#\\#####");
+  EXPECT_EQ(MazeLayout::parse("#O/OO").compact(), "#O/OO");
+  int checked = 0;
+  for (int h = 1; h <= 3; ++h)
+    for (int w = 1; w <= 3; ++w)
+      for (int bits = 0; bits < (1 << (h * w)); ++bits)
+      {
+        std::vector<std::string> rows(h + 2, std::string(w + 2, '#'));
+        for (int k = 0; k < h * w; ++k)
+          rows[1 + k / w][1 + k % w] = (bits >> k) & 1 ? 'O' : '#';
+        std::string key = rows[0];
+        for (int i = 1; i < h + 2; ++i)
+          key += "\\" + rows[i];
+        if (!layoutError(key).empty())
+          continue;  // no open cell, or not connected
+        const auto m = MazeLayout::parse(key);
+        ASSERT_EQ(layoutError(m.compact()), "") << key << " -> " << m.compact();
+        ASSERT_EQ(MazeLayout::parse(m.compact()), m) << key << " -> " << m.compact();
+        if (h > 1)
+          EXPECT_EQ(m.compact().find('\\'), std::string::npos) << m.compact();
+        ++checked;
+      }
+  EXPECT_GT(checked, 100);
+}
+
 TEST(MazeLayout, BfsDistancesAndLongestPath)
 {
   // Map 0: ##OOO# / #OO#O# / ##O#O#; the path (3,1) -> (3,2) -> (2,2) -> (2,3) -> (2,4) -> (3,4) -> (4,4) is the longest.
@@ -184,6 +217,56 @@ TEST(MazeLayout, LayoutFileErrorsNameTheEntry)
   EXPECT_NE(err("layouts: []\n").find("non-empty"), std::string::npos);
   EXPECT_NE(err("name: x\n").find("layouts"), std::string::npos);
   EXPECT_NE(err("layouts: [\"####/#OOO/OO#O/#O#O\"]\nlayout_count: 3\n").find("layout_count"), std::string::npos);
+}
+
+// A top-level complex key (`? [a, b]`) is an unknown key: before the fix its conversion to a string threw
+// YAML::TypedBadConversion out of loadLayoutFile.
+TEST(MazeLayout, LayoutFileWithAComplexKeyIsAConfigError)
+{
+  test::TempDir dir;
+  const std::string p = dir.file("complex.yaml");
+  std::ofstream(p) << "layouts: [\"####/#OOO/OO#O/#O#O\"]\n? [a, b]\n: c\n";
+  EXPECT_THROW(loadLayoutFile(p), ConfigError);
+  const std::string msg = test::errorOf<ConfigError>([&] { loadLayoutFile(p); });
+  EXPECT_NE(msg.find(p + ": unknown non-scalar key"), std::string::npos) << msg;
+}
+
+// A trials JSON that is no object, or whose header fields have the wrong type: before the fix j.value() threw
+// nlohmann's type_error out of loadTrialSet.
+TEST(MazeLayout, TrialsJsonThatIsNotAnObjectOrHasAStringSeedIsAConfigError)
+{
+  test::TempDir dir;
+  const std::string list = dir.file("list.json");
+  std::ofstream(list) << "[1]\n";
+  EXPECT_THROW(loadTrialSet(list), ConfigError);
+  std::string msg = test::errorOf<ConfigError>([&] { loadTrialSet(list); });
+  EXPECT_NE(msg.find(list + ": a trials JSON needs a `trials` list"), std::string::npos) << msg;
+
+  const std::string seed = dir.file("seed.json");
+  std::ofstream(seed) << R"({"seed": "x", "trials": []})" << "\n";
+  EXPECT_THROW(loadTrialSet(seed), ConfigError);
+  msg = test::errorOf<ConfigError>([&] { loadTrialSet(seed); });
+  EXPECT_NE(msg.find(seed + ": bad trials file header"), std::string::npos) << msg;
+
+  const std::string mode = dir.file("mode.json");
+  std::ofstream(mode) << R"({"mode": 3, "trials": []})" << "\n";
+  EXPECT_THROW(loadTrialSet(mode), ConfigError);
+  msg = test::errorOf<ConfigError>([&] { loadTrialSet(mode); });
+  EXPECT_NE(msg.find(mode + ": bad trials file header"), std::string::npos) << msg;
+}
+
+// Trial settings no candidate set can satisfy (one candidate layout, two wanted per D_min group) are the trial
+// config's fault: a ConfigError naming the file, not the generator's plain std::runtime_error as before the fix.
+TEST(MazeLayout, UnsatisfiableTrialConfigIsAConfigErrorNamingTheFile)
+{
+  test::TempDir dir;
+  const std::string p = dir.file("few.yaml");
+  std::ofstream(p) << "mode: ood\ntrain_layouts: " << test::source("config/point_maze/layouts/train_5.yaml")
+                   << "\ntrials: {candidates: 1, layouts_per_group: 2, min_dmin: 1, max_dmin: 1, include_train: false}\n";
+  EXPECT_THROW(trialsFromConfigFile(p), ConfigError);
+  const std::string msg = test::errorOf<ConfigError>([&] { trialsFromConfigFile(p); });
+  EXPECT_NE(msg.find(p + ": cannot generate its trials: "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("D_min = 1 (need 2)"), std::string::npos) << msg;
 }
 
 // Golden draws: the goals of trials on one layout, seed 5 (the goal jitter draws two numbers per goal). A change in

@@ -48,6 +48,7 @@ struct RunConfig
   std::string device;      ///< torch device ("cpu", "cuda", "cuda:1"); CUDA needs a CUDA build of libtorch
   int log_every;
   int checkpoint_every;
+  int keep_every;          ///< also keep a copy of the checkpoint every this many steps (0: none), for learning curves
   double collapse_std;     ///< warn when the mean per-dim std of z_0 over the batch falls below this
   bool channels_last;
   int64_t normalizer_frames;

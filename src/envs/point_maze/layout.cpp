@@ -131,6 +131,11 @@ std::string MazeLayout::key() const
 
 std::string MazeLayout::compact() const
 {
+  // One interior row joins to a string without '/', which parse() reads as a key (one row, too short): no
+  // interior-only string of it reads back, so its compact form is its key. Every layout with >= 2 interior rows
+  // keeps its '/' form unchanged (the strings in configs and messages).
+  if (rows_ == 3)
+    return key();
   std::string s;
   for (int i = 1; i + 1 < rows_; ++i)
   {
@@ -338,7 +343,9 @@ std::vector<MazeLayout> loadLayoutFile(const std::string& path)
   // ConfigNode's getters do not read lists, so the key check is done here: a typo is an error, never ignored.
   for (const auto& kv : root)
   {
-    const std::string k = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())  // a complex key (`? [a]: b`) cannot be converted to a string
+      throw ConfigError(fmt::format("{}: unknown non-scalar key (allowed: layouts, name, source, description)", path));
+    const std::string k = kv.first.Scalar();
     if (k != "layouts" && k != "name" && k != "source" && k != "description")
       throw ConfigError(fmt::format("{}: unknown key `{}` (allowed: layouts, name, source, description)", path, k));
   }

@@ -34,9 +34,18 @@ MazeTrialSet trialsFromConfigFile(const std::string& path, int64_t seed_override
   if (seed_override >= 0)
     set.seed = static_cast<uint64_t>(seed_override);
   const auto train = loadLayoutFile(resolve(train_file));
+  const auto eval = set.mode == "ood" ? std::vector<MazeLayout>() : loadLayoutFile(resolve(eval_file));
   Rng rng(set.seed);
-  set.trials = set.mode == "ood" ? generateOodTrials(train, tcfg, gcfg, rng)
-                                 : generateTrials(loadLayoutFile(resolve(eval_file)), train, tcfg, "heldout", rng);
+  try
+  {
+    set.trials = set.mode == "ood" ? generateOodTrials(train, tcfg, gcfg, rng)
+                                   : generateTrials(eval, train, tcfg, "heldout", rng);
+  }
+  catch (const std::runtime_error& e)
+  {
+    // The generators' "no layout met the constraints" / "a D_min group cannot be filled": knobs of this file.
+    throw ConfigError(fmt::format("{}: cannot generate its trials: {}", path, e.what()));
+  }
   set.source = path;
   set.trial_config = tcfg.toJson();
   return set;
@@ -59,13 +68,20 @@ MazeTrialSet loadTrialSet(const std::string& path, int64_t seed_override)
   {
     throw ConfigError(fmt::format("{}: not a readable trials JSON: {}", path, e.what()));
   }
-  MazeTrialSet set;
-  set.mode = j.value("mode", std::string("file"));
-  set.seed = j.value("seed", uint64_t(0));
-  set.source = path;
-  set.trial_config = j.value("trial_config", nlohmann::json::object());
-  if (!j.contains("trials"))
+  if (!j.is_object() || !j.contains("trials"))
     throw ConfigError(fmt::format("{}: a trials JSON needs a `trials` list (pldm_maze_trials output)", path));
+  MazeTrialSet set;
+  set.source = path;
+  try
+  {
+    set.mode = j.value("mode", std::string("file"));
+    set.seed = j.value("seed", uint64_t(0));
+    set.trial_config = j.value("trial_config", nlohmann::json::object());
+  }
+  catch (const nlohmann::json::exception& e)  // e.g. a string seed
+  {
+    throw ConfigError(fmt::format("{}: bad trials file header: {}", path, e.what()));
+  }
   try
   {
     set.trials = trialsFromJson(j.at("trials"));

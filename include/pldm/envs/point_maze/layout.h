@@ -6,7 +6,8 @@
 ///
 /// A layout is a grid of cells, '#' = wall, 'O' = open, row index i and column index j. Its "key" is the reference's
 /// string form: rows joined by a backslash, e.g. `######\##OOO#\...` for the 6x6 grid with the wall border. The
-/// "compact" form lists only the interior rows joined by '/', e.g. `####/#OOO/OO#O/#O#O` (as in section 5.3).
+/// "compact" form lists only the interior rows joined by '/', e.g. `####/#OOO/OO#O/#O#O` (as in section 5.3); a
+/// layout with one interior row has no compact string of its own (compact() gives its key).
 
 #include "pldm/common/error.h"
 #include "pldm/common/config.h"
@@ -57,7 +58,8 @@ public:
   int numOpen() const;
   /// The reference's key string (rows joined by '\').
   std::string key() const;
-  /// Interior rows joined by '/' (border omitted).
+  /// Interior rows joined by '/' (border omitted). A layout with a single interior row has no '/' to tell its
+  /// interior from a (too short) key, so its compact() is its key(): parse(compact()) always gives the layout back.
   std::string compact() const;
   /// Row `i` as a string.
   std::string row(int i) const { return std::string(cells_.begin() + i * cols_, cells_.begin() + (i + 1) * cols_); }

@@ -1,0 +1,8 @@
+# Held-out protocol (config/point_maze/eval/heldout_40.yaml, scaled down).
+mode: heldout
+train_layouts: train_5.yaml
+eval_layouts: train_5.yaml
+seed: 7
+trials:
+  trials_per_layout: 2
+  min_block_distance: 2
