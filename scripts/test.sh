@@ -3,13 +3,13 @@
 # Exits non-zero if any test fails.
 # Usage: scripts/test.sh                  the whole suite (CI runs exactly this)
 #        scripts/test.sh --sanitize [RE]  the suites built with AddressSanitizer and UndefinedBehaviorSanitizer in
-#                                         build-sanitize/ (ctest -R RE; default: every suite)
+#                                         build/sanitize/ (ctest -R RE; default: every suite)
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 cd "$PLDM_ROOT"
 pldm_sudo bash scripts/install_deps.sh
 if [ "${1:-}" = "--sanitize" ]; then
-  export PLDM_BUILD_DIR="$PLDM_ROOT/build-sanitize" PLDM_SANITIZE=address,undefined
+  export PLDM_BUILD_DIR="$PLDM_ROOT/build/sanitize" PLDM_SANITIZE=address,undefined
   # Leaks are reported for our code only: libtorch and ROS keep process-lifetime allocations on purpose.
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export LSAN_OPTIONS="suppressions=$PLDM_ROOT/test/sanitize/lsan.supp:print_suppressions=0"

@@ -7,11 +7,41 @@
 
 #include <fmt/format.h>
 
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 namespace pldm_ros
 {
+namespace
+{
+/// A bag (format 2.0) is a magic line, then records: a 4-byte little-endian header length, the header, a 4-byte data
+/// length, the data. rosbag sizes its buffers from these lengths and aborts (an assert in rosbag::Buffer) when a
+/// corrupt one asks for more memory than there is, so every top-level length is checked against the file first.
+void checkRecordLengths(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::string magic;
+  if (!std::getline(in, magic) || magic.rfind("#ROSBAG V", 0) != 0)
+    return;  // not a bag at all: rosbag's own error says so
+  const uint64_t size = std::filesystem::file_size(path);
+  uint64_t pos = static_cast<uint64_t>(in.tellg());
+  while (pos < size)
+    for (const char* part : {"header", "data"})
+    {
+      uint32_t len = 0;  // little-endian on disk, as on every host ROS 1 runs on
+      in.seekg(static_cast<std::streamoff>(pos));
+      if (!in.read(reinterpret_cast<char*>(&len), sizeof(len)))
+        throw std::runtime_error(fmt::format("{}: not a readable bag (a record is cut short at byte {})", path, pos));
+      if (len > size - pos - sizeof(len))
+        throw std::runtime_error(fmt::format(
+            "{}: not a readable bag (the {} length {} at byte {} runs past the end of the file)", path, part, len, pos));
+      pos += sizeof(len) + len;
+    }
+}
+}  // namespace
+
 BagStream readBagStream(const std::string& path, const BagTopics& topics, const pldm::env::TwoRoomsFrame& frame,
                         double sim_rate)
 {
@@ -21,6 +51,7 @@ BagStream readBagStream(const std::string& path, const BagTopics& topics, const 
     throw std::runtime_error(fmt::format("sim_rate must be positive, got {}", sim_rate));
   if (!ros::Time::isValid())
     ros::Time::init();  // rosbag needs a clock, not a master
+  checkRecordLengths(path);
   BagStream out;
   try
   {

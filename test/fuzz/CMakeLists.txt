@@ -1,7 +1,7 @@
 # The clang build (scripts/fuzz.sh configures it): libFuzzer harnesses under AddressSanitizer and
 # UndefinedBehaviorSanitizer, and pldm_draw_hash, over the torch-free libraries compiled from the main build's own
 # source lists (cmake/core_sources.cmake).
-#   cmake -S test/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ [-DPLDM_MAIN_LIB_DIR=<devel>/lib]
+#   cmake -S test/fuzz -B build/fuzz -DCMAKE_CXX_COMPILER=clang++ [-DPLDM_MAIN_LIB_DIR=<devel>/lib]
 #         [-DPLDM_MAIN_BIN_DIR=<devel>/lib/pldm]
 # PLDM_MAIN_LIB_DIR (the GCC build's libraries) adds the checkpoint harness, which needs the model code;
 # PLDM_MAIN_BIN_DIR (its tools) adds the torch-free test suites under ASan and UBSan.
