@@ -245,6 +245,27 @@ def cmd_maze(args):
     print(f"wrote {args.out}")
 
 
+def success_line(ax, pts, label):
+    """One line of success rates (%) from (x, rate, episodes) points, the binomial standard error as error bars."""
+    pts = sorted(pts)
+    x = [p[0] for p in pts]
+    y = [100 * p[1] for p in pts]
+    e = [100 * np.sqrt(max(p[1] * (1 - p[1]), 1e-12) / p[2]) for p in pts]
+    ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=label)
+
+
+def finish_success_plot(fig, ax, xlabel, out, xlabel_size=None):
+    """The shared axes of the success-rate plots, then the PNG."""
+    ax.set_xlabel(xlabel, fontsize=xlabel_size)
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(-3, 103)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out)
+    print(f"wrote {out}")
+
+
 def cmd_maze_dmin(args):
     fig, ax = plt.subplots(figsize=(5.2, 3.6), dpi=120)
     for path, label in zip(args.reports, args.labels or args.reports):
@@ -255,20 +276,9 @@ def cmd_maze_dmin(args):
                 pts.append((0 if name == "train" else int(name.split("_")[1]), g["success_rate"], g.get("episodes", g.get("trials"))))
         if not pts:
             sys.exit(f"{path}: no train / dmin_N groups (evaluate with config/point_maze/eval/mpc_ood.yaml)")
-        pts.sort()
-        x = [p[0] for p in pts]
-        y = [100 * p[1] for p in pts]
-        # Binomial standard error per group, as error bars.
-        e = [100 * np.sqrt(max(p[1] * (1 - p[1]), 1e-12) / p[2]) for p in pts]
-        ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=label)
-    ax.set_xlabel("D_min: edit distance to the nearest training layout (0 = training)", fontsize=9)
-    ax.set_ylabel("success rate (%)")
-    ax.set_ylim(-3, 103)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(args.out)
-    print(f"wrote {args.out}")
+        success_line(ax, pts, label)
+    finish_success_plot(fig, ax, "D_min: edit distance to the nearest training layout (0 = training)", args.out,
+                        xlabel_size=9)
 
 
 def cmd_curve(args):
@@ -283,21 +293,10 @@ def cmd_curve(args):
             if rep.get("training_step") is None:
                 sys.exit(f"{path}: the report has no training_step (a pldm_eval report of one checkpoint is needed)")
             pts.append((rep["training_step"], rep["success_rate"], rep["episodes"]))
-        pts.sort()
-        x = [p[0] for p in pts]
-        y = [100 * p[1] for p in pts]
-        e = [100 * np.sqrt(max(p[1] * (1 - p[1]), 1e-12) / p[2]) for p in pts]
-        ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=label)
-    ax.set_xlabel("training updates")
-    ax.set_ylabel("success rate (%)")
-    ax.set_ylim(-3, 103)
+        success_line(ax, pts, label)
     if args.title:
         ax.set_title(args.title, fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(args.out)
-    print(f"wrote {args.out}")
+    finish_success_plot(fig, ax, "training updates", args.out)
 
 
 # Each subcommand: (name, help, its own arguments as (flags, add_argument keywords), the function). Every one also

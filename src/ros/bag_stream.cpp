@@ -86,7 +86,8 @@ BagStream readBagStream(const std::string& path, const BagTopics& topics, const 
   }
   catch (const std::bad_alloc&)
   {
-    // rosbag sizes its buffers from the file's record lengths: a corrupt length asks for gigabytes (fuzz_bag).
+    // A corrupt length inside a chunk (the top-level ones are checked above) can still make rosbag's containers
+    // ask for more memory than there is.
     throw std::runtime_error(fmt::format("{}: not a readable bag (a record length is corrupt)", path));
   }
   if (out.states.empty())

@@ -474,11 +474,13 @@ struct Trainer::Run
     keepSnapshot();
   }
 
+  /// Whether this step keeps a snapshot (run.keep_every; 0: never).
+  bool snapshotStep() const { return s.cfg.run.keep_every > 0 && s.step % s.cfg.run.keep_every == 0; }
+
   /// A copy of the checkpoint just written, at every keep_every-th step (evaluated later for a learning curve).
   void keepSnapshot()
   {
-    const int every = s.cfg.run.keep_every;
-    if (every <= 0 || s.step % every != 0)
+    if (!snapshotStep())
       return;
     const fs::path dir = fs::path(s.out_dir) / "snapshots";
     fs::create_directories(dir);
@@ -525,8 +527,7 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
     const bool last = s.step == s.run_steps;
     if (s.step % s.cfg.run.log_every == 0 || last)
       r.logProgress(terms, on_progress);
-    if (s.step % s.cfg.run.checkpoint_every == 0 || (s.cfg.run.keep_every > 0 && s.step % s.cfg.run.keep_every == 0) ||
-        last)
+    if (s.step % s.cfg.run.checkpoint_every == 0 || r.snapshotStep() || last)
       r.save();
   }
   return r.wrapUp(t_start);
