@@ -95,6 +95,7 @@ add_library(pldm_learning
   src/methods/hiql/hiql.cpp
   src/methods/crl/crl.cpp
   src/methods/hilp/hilp.cpp
+  src/methods/scripted/scripted.cpp
   # Two-Rooms' registry entry, training data, controller conventions and PLDM evaluation
   src/envs/two_rooms/entry.cpp
   src/envs/two_rooms/data_source.cpp

@@ -21,6 +21,7 @@ set(PLDM_CORE_SOURCES
   src/envs/two_rooms/loader.cpp
   src/envs/two_rooms/stream_dataset.cpp
   src/envs/two_rooms/tasks.cpp
+  src/envs/two_rooms/chase.cpp
   # Diverse PointMaze's plain C++: layouts, trials, the fast renderer, datasets
   src/envs/point_maze/layout.cpp
   src/envs/point_maze/trials.cpp

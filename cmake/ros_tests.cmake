@@ -60,6 +60,12 @@ add_dependencies(plane_sim ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}
 set_target_properties(plane_sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PLDM_ROS_BIN})
 pldm_rostest(plane_sim DEPENDS plane_sim)
 
+# The controller soak's load generator (scripts/soak.sh controller, test/ros/controller_soak.launch; not a ctest test).
+add_executable(pldm_controller_soak test/ros/controller_soak.cpp)
+target_link_libraries(pldm_controller_soak PRIVATE pldm_ros_adapters)
+add_dependencies(pldm_controller_soak ${PROJECT_NAME}_generate_messages_cpp)
+set_target_properties(pldm_controller_soak PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PLDM_ROS_BIN})
+
 # Every launch file parses and names existing packages, nodes and files (roslaunch-check).
 find_package(roslaunch REQUIRED)
 roslaunch_add_file_check(launch)

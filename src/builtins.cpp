@@ -17,6 +17,7 @@ void registerBuiltins()
   envs::registerTwoRooms();
   envs::registerPointMaze();
   methods::registerPldm();
+  methods::registerScripted();
   methods::registerGcMethod(methods::gcbcSpec());
   methods::registerGcMethod(methods::gciqlSpec());
   methods::registerGcMethod(methods::hiqlSpec());

@@ -279,6 +279,7 @@ std::string loadPolicy(MpcController::Session& s, const methods::MethodEntry& me
   methods::AgentRequest request;
   request.checkpoint = s.path;
   request.io = s.env;
+  request.action_dim = s.env->actionDim();
   s.policy = method.make_agent(request);
   const auto obs = s.env->sampleObservation();
   const auto batch = s.batchOf(obs.data(), {});

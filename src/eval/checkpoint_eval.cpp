@@ -88,6 +88,7 @@ nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNod
     request.config = &root;
     request.io = environment.io(meta.config, meta.normalizer, plan::MpcUnits{});
     request.replan_every = protocol.replan_every;
+    request.action_dim = tasks->actionDim();
     agent = method.make_agent(request);
     methods::checkEvalSections(root);
     root.checkNoUnknownKeys();
@@ -104,6 +105,30 @@ nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNod
   if (meta.config.contains("model"))
     j["model"] = meta.config.at("model");
   return j;
+}
+
+nlohmann::json evaluateScripted(const std::string& method_name, const std::string& env_name, const ConfigNode& root,
+                                const std::string& base_dir, const EvalOverrides& o,
+                                const std::function<void(const EvalProgress&)>& progress)
+{
+  const auto& environment = envs::registry().at(env_name);
+  const auto& method = methods::registry().at(method_name);
+  if (method.needs_checkpoint)
+    throw std::invalid_argument(fmt::format("method `{}` needs a checkpoint (--checkpoint)", method_name));
+  EvalProtocol protocol;
+  nlohmann::json provenance = nlohmann::json::object();
+  auto tasks = environment.tasks(root.child("eval"), base_dir, nlohmann::json(), protocol, provenance);
+  if (o.replan_every > 0)
+    protocol.replan_every = o.replan_every;
+  applyRunOverrides(o, protocol);
+  methods::AgentRequest request;
+  request.config = &root;
+  request.replan_every = protocol.replan_every;
+  request.action_dim = tasks->actionDim();
+  auto agent = method.make_agent(request);
+  methods::checkEvalSections(root);
+  root.checkNoUnknownKeys();
+  return runAndReport(*agent, *tasks, protocol, provenance, progress);
 }
 
 nlohmann::json evaluateSimulator(const std::string& env_name, const ConfigNode& root, const std::string& base_dir,

@@ -34,8 +34,9 @@ public:
   BatchRun(agent::Agent& agent, const env::TaskSuite& suite, const EvalProtocol& p, int first, int n, int total,
            EvalReport& report)
     : agent_(agent), suite_(suite), p_(p), first_(first), n_(n), total_(total), report_(report),
-      batch_(suite.start(first, n)), min_dist_(static_cast<size_t>(n), 1e9), first_success_(static_cast<size_t>(n), -1),
-      actions_(n, suite.actionDim())
+      batch_(suite.start(first, n)), avoid_(suite.objective() == env::Objective::kAvoid),
+      min_dist_(static_cast<size_t>(n), 1e9), first_success_(static_cast<size_t>(n), -1),
+      first_failure_(static_cast<size_t>(n), -1), actions_(n, suite.actionDim())
   {
     active_.resize(static_cast<size_t>(n));
     std::iota(active_.begin(), active_.end(), 0);
@@ -47,7 +48,7 @@ public:
     score(0);
     for (int t = 0; t < p_.max_steps; ++t)
     {
-      if (p_.stop_on_success && t > 0 && t % p_.replan_every == 0 && !dropDecided())
+      if (p_.stop_on_success && !avoid_ && t > 0 && t % p_.replan_every == 0 && !dropDecided())
         break;  // every episode of the batch is decided
       step(t);
       score(t + 1);
@@ -66,7 +67,10 @@ private:
     std::vector<uint64_t> ids(static_cast<size_t>(n_));
     std::iota(ids.begin(), ids.end(), static_cast<uint64_t>(first_));  // streams follow episodes, not batches
     agent_.reset(ids);
-    agent_.setGoals(obs_);
+    if (avoid_)
+      agent_.setAvoidTargets(obs_);
+    else
+      agent_.setGoals(obs_);
   }
 
   bool recorded(int i) const { return first_ + i < p_.record_paths; }
@@ -75,19 +79,38 @@ private:
   void score(int t)
   {
     const bool may_succeed = t > 0 || suite_.successAtStart();
+    addDistances(t);
     for (int i = 0; i < n_; ++i)
     {
       const double d = batch_->goalDistance(i);
       auto& best = min_dist_[static_cast<size_t>(i)];
       best = std::min(best, d);
-      if (may_succeed && d < suite_.successDistance() && first_success_[static_cast<size_t>(i)] < 0)
-        first_success_[static_cast<size_t>(i)] = t;
+      // Reach: the first step within the distance succeeds. Avoid: the first step within it is the catch.
+      auto& first = avoid_ ? first_failure_[static_cast<size_t>(i)] : first_success_[static_cast<size_t>(i)];
+      if (may_succeed && d < suite_.successDistance() && first < 0)
+        first = t;
       if (recorded(i))
       {
         const auto q = batch_->position(i);
         record(i).path.push_back({static_cast<float>(q[0]), static_cast<float>(q[1])});
+        if (avoid_)
+        {
+          const auto c = batch_->targetPosition(i);
+          record(i).target_path.push_back({static_cast<float>(c[0]), static_cast<float>(c[1])});
+        }
       }
     }
+  }
+
+  /// Adds this batch's share of the mean distance after step `t`.
+  void addDistances(int t)
+  {
+    auto& curve = report_.mean_distance_by_step;
+    if (curve.size() <= static_cast<size_t>(t))
+      curve.resize(static_cast<size_t>(t) + 1, 0.0);
+    for (int i = 0; i < n_; ++i)
+      curve[static_cast<size_t>(t)] += batch_->goalDistance(i) / total_;
+    last_scored_ = t;
   }
 
   /// Drops the decided episodes from the agent's batch; false when none is left.
@@ -126,6 +149,8 @@ private:
         in = &active_obs_;
       }
     }
+    if (avoid_ && t > 0)
+      retarget();  // the target moved with the last step: the agent sees where it is now
     const double observe_ms = msSince(t0);
     const env::BatchMatrix a = agent_.act(*in, t, p_.max_steps - t);
     const auto& timing = agent_.lastTiming();
@@ -147,6 +172,13 @@ private:
     batch_->step(actions_);
   }
 
+  /// The moving targets' current observations to the agent (every episode runs to the end: none is dropped).
+  void retarget()
+  {
+    batch_->goals(target_obs_);
+    agent_.setAvoidTargets(target_obs_);
+  }
+
   void keepPlannedPaths()
   {
     const auto paths = agent_.plannedPaths();
@@ -157,11 +189,15 @@ private:
 
   void finish()
   {
+    // A batch stopped early (every episode decided) stands still for its remaining steps: so does its curve.
+    for (int t = last_scored_ + 1; t <= p_.max_steps; ++t)
+      addDistances(t);
     for (int i = 0; i < n_; ++i)
     {
       EpisodeRecord& r = record(i);
-      r.success = first_success_[static_cast<size_t>(i)] >= 0;
-      r.steps_to_success = first_success_[static_cast<size_t>(i)];
+      r.success = avoid_ ? first_failure_[static_cast<size_t>(i)] < 0 : first_success_[static_cast<size_t>(i)] >= 0;
+      r.steps_to_success = avoid_ ? -1 : first_success_[static_cast<size_t>(i)];
+      r.steps_to_failure = first_failure_[static_cast<size_t>(i)];
       r.min_distance = min_dist_[static_cast<size_t>(i)];
       r.final_distance = batch_->goalDistance(i);
     }
@@ -183,12 +219,14 @@ private:
   const env::TaskSuite& suite_;
   const EvalProtocol& p_;
   int first_, n_, total_;
+  int last_scored_ = -1;
   EvalReport& report_;
   std::unique_ptr<env::EpisodeBatch> batch_;
+  bool avoid_;
   std::vector<double> min_dist_;
-  std::vector<int> first_success_;
+  std::vector<int> first_success_, first_failure_;
   std::vector<int64_t> active_;  // episodes still run, in the agent's order
-  env::ObservationBatch obs_, active_obs_, none_;
+  env::ObservationBatch obs_, active_obs_, none_, target_obs_;
   env::BatchMatrix actions_;
 };
 
@@ -200,7 +238,10 @@ void timeSingleEnvironment(agent::Agent& agent, const env::TaskSuite& suite, con
   env::ObservationBatch obs;
   batch->goals(obs);
   agent.reset({0});
-  agent.setGoals(obs);
+  if (suite.objective() == env::Objective::kAvoid)
+    agent.setAvoidTargets(obs);
+  else
+    agent.setGoals(obs);
   for (int i = 0; i < p.single_env_timing + 1; ++i)
   {
     const auto t0 = Clock::now();
@@ -226,6 +267,7 @@ EvalReport evaluate(agent::Agent& agent, const env::TaskSuite& suite, const Eval
   EvalReport report;
   report.env = suite.env();
   report.method = agent.method();
+  report.objective = suite.objective();
   const int total = p.max_episodes > 0 ? std::min(p.max_episodes, suite.numTasks()) : suite.numTasks();
   report.records.resize(static_cast<size_t>(total));
   for (int k = 0; k < total; ++k)

@@ -33,12 +33,15 @@ void EvalReport::tally()
   successes = 0;
   groups.clear();
   double steps = 0.0;
+  mean_min_distance = 0.0;
   for (const auto& r : records)
   {
+    mean_min_distance += r.min_distance / static_cast<double>(records.size());
     if (r.success)
     {
       ++successes;
-      steps += r.steps_to_success;
+      if (objective == env::Objective::kReach)
+        steps += r.steps_to_success;
     }
     if (r.group.empty())
       continue;
@@ -70,13 +73,18 @@ nlohmann::json EvalReport::toJson(bool with_paths) const
     e["start"] = r.start;
     e["goal"] = r.goal;
     e["success"] = r.success;
-    e["steps_to_success"] = r.steps_to_success;
+    if (objective == env::Objective::kAvoid)
+      e["steps_to_failure"] = r.steps_to_failure;
+    else
+      e["steps_to_success"] = r.steps_to_success;
     e["min_distance"] = r.min_distance;
     e["final_distance"] = r.final_distance;
     if (with_paths && !r.path.empty())
       e["path"] = r.path;
     if (with_paths && !r.planned_path.empty())
       e["planned_path"] = r.planned_path;
+    if (with_paths && !r.target_path.empty())
+      e["target_path"] = r.target_path;
     eps.push_back(e);
   }
   nlohmann::json g = nlohmann::json::object();
@@ -91,10 +99,13 @@ nlohmann::json EvalReport::toJson(bool with_paths) const
   }
   return {{"env", env},
           {"method", method},
+          {"objective", objective == env::Objective::kAvoid ? "avoid" : "reach"},
+          {"mean_distance_by_step", mean_distance_by_step},
           {"success_rate", success_rate},
           {"episodes", episodes},
           {"successes", successes},
           {"mean_steps_to_success", mean_steps_to_success},
+          {"mean_min_distance", mean_min_distance},
           {"groups", g},
           // Explicit names: a call plans every robot of a batch together; per robot is a call over its robots.
           {"replan_ms_per_call_median", percentile(replan_ms, 0.5)},

@@ -110,11 +110,17 @@ nlohmann::json UncertaintyCost::toJson() const
 const Params<AvoidCostSettings>& AvoidCostSettings::params()
 {
   static const auto table =
-      Params<AvoidCostSettings>().add("weight", &AvoidCostSettings::weight, 1.0, 0.0, 1e6, "weight of the term").live();
+      Params<AvoidCostSettings>()
+          .add("weight", &AvoidCostSettings::weight, 1.0, 0.0, 1e6, "weight of the term")
+          .live()
+          .add("reduction", &AvoidCostSettings::reduction, "sum", {"sum", "last"},
+               "sum: minus the per-step squared distances summed over the horizon (the paper's inverted goal "
+               "cost); last: minus the horizon times the last step's (only where the plan ends counts)");
   return table;
 }
 
 AvoidCost::AvoidCost(const AvoidCostSettings& s)
+  : reduction_(s.reduction == "last" ? HorizonReduction::kLast : HorizonReduction::kSum)
 {
   setWeight(s.weight);
 }
@@ -128,6 +134,7 @@ nlohmann::json AvoidCost::toJson() const
 {
   AvoidCostSettings s;
   s.weight = weight();
+  s.reduction = reduction_ == HorizonReduction::kLast ? "last" : "sum";
   return withType(type(), s);
 }
 

@@ -38,6 +38,13 @@ void MpcAgent::setGoals(const agent::ObservationBatch& goals)
   planner_->setGoal(encoder_->encodeGoals(goals));
 }
 
+void MpcAgent::setAvoidTargets(const agent::ObservationBatch& targets)
+{
+  torch::NoGradGuard ng;
+  planner_->setGoal(torch::Tensor());
+  planner_->setAvoid(encoder_->encodeGoals(targets));
+}
+
 env::BatchMatrix MpcAgent::act(const agent::ObservationBatch& obs, int step, int steps_left)
 {
   torch::NoGradGuard ng;

@@ -308,8 +308,11 @@ torch::Tensor MppiPlanner::rolloutCost(const torch::Tensor& z0, const torch::Ten
 {
   const auto t0 = Clock::now();
   auto cost = torch::zeros({d.N, d.S});
-  // Running minima of the kMin terms (one per term, in costs_ order; undefined for kSum terms).
-  std::vector<torch::Tensor> minima(costs_.size());
+  // The kMin terms' running minima and the kLast terms' latest values (one per term, in costs_ order; kSum terms
+  // add to `cost` as they go).
+  std::vector<HeldStepCost> held;
+  for (const auto& c : costs_)
+    held.emplace_back(c->reduction());
   std::vector<torch::Tensor> z(static_cast<size_t>(d.K), z0);
   std::vector<torch::Tensor> step(static_cast<size_t>(d.K));
   const auto v_flat = v.reshape({d.N * d.S, d.H, d.A});
@@ -335,13 +338,13 @@ torch::Tensor MppiPlanner::rolloutCost(const torch::Tensor& z0, const torch::Ten
       if (c->reduction() == HorizonReduction::kSum)
         cost += (c->weight() * d.C) * sc;
       else
-        minima[i] = minima[i].defined() ? torch::minimum(minima[i], sc) : sc;
+        held[i].add(sc);
     }
     cost_ms += msSince(tc);
   }
   for (size_t i = 0; i < costs_.size(); ++i)
-    if (minima[i].defined())
-      cost += (costs_[i]->weight() * d.H) * minima[i];
+    if (held[i].defined())
+      cost += costs_[i]->weight() * held[i].result(d.H);
   timing_.rollout_ms += msSince(t0) - cost_ms;
   timing_.cost_ms += cost_ms;
   return cost;

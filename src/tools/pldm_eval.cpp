@@ -2,7 +2,8 @@
 // environment they were trained on: the Two-Rooms episodes, the maze's held-out or D_min trials. Writes one JSON
 // report: the success rate over seeds with its standard error, the re-plan latency, the resolved config, and one run
 // per checkpoint (every episode, hashes of the checkpoint and the tasks). With --planner-model simulator it runs the
-// eval config's planner through the environment's true simulator instead (no checkpoint): the planner's bound.
+// eval config's planner through the environment's true simulator instead (no checkpoint): the planner's bound. With
+// --method zero|random it runs a scripted floor, which takes no checkpoint either.
 
 #include "pldm/builtins.h"
 #include "pldm/eval/checkpoint_eval.h"
@@ -22,8 +23,10 @@ namespace
 nlohmann::json aggregate(const nlohmann::json& runs, const std::string& config_path, int threads)
 {
   std::vector<double> rates, medians, p95s;
+  double min_distance = 0.0;
   for (const auto& r : runs)
   {
+    min_distance += r.value("mean_min_distance", 0.0) / static_cast<double>(runs.size());
     rates.push_back(r.at("success_rate").get<double>());
     medians.push_back(r.at("replan_ms_median").get<double>());
     p95s.push_back(r.at("replan_ms_p95").get<double>());
@@ -41,7 +44,9 @@ nlohmann::json aggregate(const nlohmann::json& runs, const std::string& config_p
                            {"success_rates", rates},
                            {"seeds", rates.size()},
                            {"episodes", first.at("episodes")},
+                           {"objective", first.value("objective", "reach")},
                            {"mean_steps_to_success", first.at("mean_steps_to_success")},
+                           {"mean_min_distance", min_distance},
                            {"replan_ms_median", pldm::eval::percentile(medians, 0.5)},
                            {"replan_ms_p95", pldm::eval::percentile(p95s, 0.5)},
                            {"threads", threads},
@@ -81,7 +86,7 @@ int main(int argc, char** argv)
   CLI::App app{"Evaluate checkpoints on the tasks of the environment they were trained on (the env and the method "
                "come from the checkpoint)."};
   std::vector<std::string> checkpoints;
-  std::string config_path, output, planner_model = "learned", env_name;
+  std::string config_path, output, planner_model = "learned", env_name, scripted;
   int threads = 1;
   pldm::eval::EvalOverrides o;
   app.add_option("--checkpoint", checkpoints, "checkpoint.pt (repeat for several training seeds)")->check(CLI::ExistingFile);
@@ -92,7 +97,9 @@ int main(int argc, char** argv)
   app.add_option("--planner-model", planner_model, "learned: the checkpoints' models; simulator: the planner through "
                  "the environment's true simulator (no checkpoint; needs --env)")
       ->check(CLI::IsMember({"learned", "simulator"}));
-  app.add_option("--env", env_name, "the environment of a --planner-model simulator run");
+  app.add_option("--env", env_name, "the environment of a --planner-model simulator or --method run");
+  app.add_option("--method", scripted, "a method that takes no checkpoint (zero, random: the scripted floors); "
+                 "needs --env");
   app.add_option("--episodes,--max-trials", o.max_episodes, "only the first N tasks")->check(CLI::PositiveNumber);
   app.add_option("--replan-every", o.replan_every, "override eval.replan_every")->check(CLI::PositiveNumber);
   app.add_option("--batch-envs", o.batch_envs, "override eval.batch_envs")->check(CLI::PositiveNumber);
@@ -104,11 +111,13 @@ int main(int argc, char** argv)
   return pldm::tools::runTool("pldm_eval", app, argc, argv, [&]() {
     namespace fs = std::filesystem;
     const bool simulator = planner_model == "simulator";
-    if (simulator && (env_name.empty() || !checkpoints.empty()))
-      throw CLI::ValidationError("--planner-model simulator", "needs --env and no --checkpoint");
-    if (!simulator && (checkpoints.empty() || !env_name.empty()))
+    if (simulator && (env_name.empty() || !checkpoints.empty() || !scripted.empty()))
+      throw CLI::ValidationError("--planner-model simulator", "needs --env and no --checkpoint or --method");
+    if (!scripted.empty() && (env_name.empty() || !checkpoints.empty()))
+      throw CLI::ValidationError("--method", "needs --env and no --checkpoint");
+    if (!simulator && scripted.empty() && (checkpoints.empty() || !env_name.empty()))
       throw CLI::ValidationError("--checkpoint", "is required (the env comes from the checkpoint; --env is for "
-                                 "--planner-model simulator)");
+                                 "--planner-model simulator and --method)");
     pldm::registerBuiltins();
     const auto info = pldm::runtime::initTorchRuntime({simulator ? 1 : threads, true});
     const auto root = pldm::eval::loadEvalConfig(config_path, o);
@@ -116,6 +125,13 @@ int main(int argc, char** argv)
     nlohmann::json runs = nlohmann::json::array();
     if (simulator)
       runs.push_back(runSimulator(env_name, root, base_dir, o, threads));
+    if (!scripted.empty())
+    {
+      auto run = pldm::eval::evaluateScripted(scripted, env_name, root, base_dir, o);
+      std::fprintf(stderr, "[pldm_eval] %s on %s: success %.1f %% (%d/%d)\n", scripted.c_str(), env_name.c_str(),
+                   100.0 * run["success_rate"].get<double>(), run["successes"].get<int>(), run["episodes"].get<int>());
+      runs.push_back(std::move(run));
+    }
     std::string env;
     for (const auto& ck : checkpoints)
     {

@@ -204,6 +204,20 @@ TEST(Hilp, ActsWithOneMeanActionPerGoal)
   EXPECT_TRUE(torch::isfinite(f.method->act(obs, obs)).all().item<bool>());
 }
 
+TEST(Hilp, AvoidsATargetWithTheInvertedSkill)
+{
+  // The chase: the skill is inverted, z = -unit(phi(target) - phi(s)).
+  Fixture f;
+  ASSERT_TRUE(f.method->canAvoid());
+  Frames obs, targets;
+  obs.vec = torch::randn({5, 2});
+  targets.vec = torch::randn({5, 2});
+  const auto away = f.method->actAway(obs, targets);
+  ASSERT_EQ(away.sizes(), (std::vector<int64_t>{5, 2}));
+  EXPECT_TRUE(torch::isfinite(away).all().item<bool>());
+  EXPECT_FALSE(torch::allclose(away, f.method->act(obs, targets))) << "away from a target is not toward it";
+}
+
 TEST(Hilp, EachLossTrainsOnlyItsOwnNetworks)
 {
   Fixture f;

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,12 @@ public:
   virtual void reset(const std::vector<uint64_t>& episode_ids) = 0;
   /// Goal observations, one per episode.
   virtual void setGoals(const ObservationBatch& goals) = 0;
+  /// Targets to keep away from instead of goals (the chase task), one observation per episode; called again
+  /// whenever a target moves. Methods that can only reach goals refuse (the paper leaves them out of the chase).
+  virtual void setAvoidTargets(const ObservationBatch& targets)
+  {
+    throw std::invalid_argument(method() + " reaches goals only: it cannot keep away from a target");
+  }
   /// Whether act() at agent step `step` reads its observations; when false the evaluator passes an empty batch
   /// (a planner between re-plans executes its plan blind).
   virtual bool needsObservation(int step) const { return true; }

@@ -37,6 +37,13 @@ nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNod
                                   const EvalOverrides& overrides,
                                   const std::function<void(const EvalProgress&)>& progress = nullptr);
 
+/// A method that takes no checkpoint (the scripted floors `zero` and `random`) on environment `env`'s tasks
+/// (`pldm_eval --method`); the same report as evaluateCheckpoint, without the checkpoint's fields. Throws
+/// std::invalid_argument for a method that needs a checkpoint.
+nlohmann::json evaluateScripted(const std::string& method, const std::string& env, const ConfigNode& root,
+                                const std::string& base_dir, const EvalOverrides& overrides,
+                                const std::function<void(const EvalProgress&)>& progress = nullptr);
+
 /// The planner of the eval config through environment `env`'s true simulator instead of a learned model
 /// (`pldm_eval --planner-model simulator`): the bound a perfect model would give this planner. Throws for an
 /// environment without one. `threads` simulator shards step in parallel. Returns the same report as

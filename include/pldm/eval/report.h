@@ -28,10 +28,12 @@ struct EpisodeRecord
   /// block_distance); numeric fields are averaged per group as mean_<field>.
   nlohmann::json info = nlohmann::json::object();
   bool success = false;
-  int steps_to_success = -1;  ///< first step within the success distance, -1 if never
+  int steps_to_success = -1;  ///< first step within the success distance, -1 if never (kReach)
+  int steps_to_failure = -1;  ///< first step within the catch distance, -1 if never (kAvoid: caught there)
   double min_distance = 0.0, final_distance = 0.0;
   std::vector<std::array<float, 2>> path;          ///< true positions (recorded episodes only)
   std::vector<std::array<float, 2>> planned_path;  ///< the agent's first plan (recorded episodes, if it has one)
+  std::vector<std::array<float, 2>> target_path;   ///< the moving target's true positions (kAvoid, recorded episodes)
 };
 
 /// A record of `task` not yet run: its start, goal, group and info.
@@ -49,13 +51,17 @@ struct GroupResult
 struct EvalReport
 {
   std::string env, method;
+  env::Objective objective = env::Objective::kReach;
   double success_rate = 0.0;
   int episodes = 0, successes = 0;
-  double mean_steps_to_success = 0.0;
+  double mean_steps_to_success = 0.0;  ///< kReach
+  double mean_min_distance = 0.0;      ///< mean over the episodes of the closest approach to the goal (target)
   std::map<std::string, GroupResult> groups;
   std::vector<double> replan_ms;          ///< each planning call (observe + encode + plan), all envs of a batch
   std::vector<double> replan_ms_per_env;  ///< the same divided by the batch's environments
   std::vector<double> encode_ms;
+  /// Mean over every episode of goalDistance() after each step (index 0: the start): the chase's distance curve.
+  std::vector<double> mean_distance_by_step;
   std::vector<double> single_env_replan_ms;      ///< one environment, full horizon (EvalProtocol::single_env_timing)
   std::vector<double> single_env_replan_cpu_ms;  ///< the same as CPU time of the calling thread (load-independent)
   double seconds = 0.0;               ///< wall time of the whole evaluation
@@ -63,7 +69,7 @@ struct EvalReport
   int threads = 0;
   std::vector<EpisodeRecord> records;
 
-  /// Recomputes episodes, successes, success_rate, mean_steps_to_success and the groups from `records` (the only
+  /// Recomputes episodes, successes, success_rate, mean_steps_to_success, mean_min_distance and the groups from `records` (the only
   /// source of truth).
   void tally();
   double replanMsMedian() const { return percentile(replan_ms, 0.5); }

@@ -41,6 +41,7 @@ struct AgentRequest
   const ConfigNode* config = nullptr;       ///< the eval config's root; a method reads its own section (`planner:`)
   std::shared_ptr<const plan::MpcEnv> io;   ///< the environment's conventions for this checkpoint
   int replan_every = 1;                     ///< the protocol's re-planning period (planners only)
+  int action_dim = 0;                       ///< the tasks' action dimension
 };
 
 struct MethodEntry
@@ -48,6 +49,9 @@ struct MethodEntry
   std::string name;     ///< as checkpoints record it (`method`)
   std::string summary;  ///< one line for listings and errors
   std::function<std::unique_ptr<agent::Agent>(const AgentRequest& request)> make_agent;
+  /// false: the agent is made without a checkpoint (request.checkpoint and request.io are empty), e.g. the scripted
+  /// floors `zero` and `random` (`pldm_eval --method`).
+  bool needs_checkpoint = true;
   /// Whether its checkpoints are world models (train::loadModel reads them). The controller then plans through the
   /// model itself (avoidance, latent distances, probe paths, live planner knobs); for any other method it runs
   /// make_agent's agent, one observation per tick.
@@ -76,6 +80,8 @@ void checkEvalSections(const ConfigNode& root);
 /// Registers PLDM (library pldm_learning). The goal-conditioned baselines register by registerGcMethod with their
 /// specs (gcrl/method.h; docs/baselines.md).
 void registerPldm();
+/// Registers the scripted floors `zero` and `random` (methods/scripted/scripted.h).
+void registerScripted();
 
 }  // namespace methods
 }  // namespace pldm

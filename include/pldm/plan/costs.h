@@ -32,7 +32,26 @@ struct CostContext
 enum class HorizonReduction
 {
   kSum,  ///< sum over the steps (every paper cost)
-  kMin   ///< the horizon length times the smallest step value (ours: "reach it at some step")
+  kMin,  ///< the horizon length times the smallest step value (ours: "reach it at some step")
+  kLast  ///< the horizon length times the last step value (ours: "be away from it where the plan ends")
+};
+
+/// The running value of a kMin or kLast term over the horizon: its smallest, or its latest, step value.
+class HeldStepCost
+{
+public:
+  explicit HeldStepCost(HorizonReduction r) : reduction_(r) {}
+  void add(const torch::Tensor& step_value)
+  {
+    held_ = reduction_ == HorizonReduction::kMin && held_.defined() ? torch::minimum(held_, step_value) : step_value;
+  }
+  bool defined() const { return held_.defined(); }
+  /// The term's cost over a horizon of `horizon` steps: the held value counted for each of them.
+  torch::Tensor result(int horizon) const { return horizon * held_; }
+
+private:
+  HorizonReduction reduction_;
+  torch::Tensor held_;
 };
 
 /// One weighted term of the planning objective (a nav2 "critic"). A term is evaluated step by step on the
@@ -133,6 +152,7 @@ struct AvoidCostSettings
 {
   AvoidCostSettings() { params().defaults(*this); }
   double weight;
+  std::string reduction;
   static const Params<AvoidCostSettings>& params();
 };
 
@@ -142,9 +162,13 @@ class AvoidCost : public CostTerm
 public:
   explicit AvoidCost(const AvoidCostSettings& s = {});
   std::string type() const override { return "avoid"; }
+  HorizonReduction reduction() const override { return reduction_; }
   torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
   bool active(const CostContext& ctx) const override { return ctx.avoid.defined(); }
   nlohmann::json toJson() const override;
+
+private:
+  HorizonReduction reduction_;
 };
 
 /// A registered cost term type.

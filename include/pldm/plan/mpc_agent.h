@@ -50,6 +50,8 @@ public:
   std::string method() const override { return method_; }
   void reset(const std::vector<uint64_t>& episode_ids) override;
   void setGoals(const agent::ObservationBatch& goals) override;
+  /// Plans away from the targets' states (the planner's avoid cost) with no goal.
+  void setAvoidTargets(const agent::ObservationBatch& targets) override;
   bool needsObservation(int step) const override
   {
     return !have_plan_ || step - plan_step_ >= opts_.replan_every;

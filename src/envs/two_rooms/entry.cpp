@@ -3,6 +3,7 @@
 #include "pldm/envs/two_rooms/entry.h"
 
 #include "pldm/common/config.h"
+#include "pldm/envs/two_rooms/chase.h"
 #include "pldm/envs/two_rooms/dataset_stats.h"
 #include "pldm/envs/two_rooms/generator.h"
 #include "pldm/envs/two_rooms/tasks.h"
@@ -36,6 +37,14 @@ std::shared_ptr<const plan::MpcEnv> makeIo(const nlohmann::json& config, const d
 std::unique_ptr<env::TaskSuite> makeTasks(const ConfigNode& node, const std::string&, const nlohmann::json& config,
                                           env::EvalProtocol& protocol, nlohmann::json& resolved)
 {
+  if (node.getEnum("task", "reach", {"reach", "chase"}) == "chase")
+  {
+    const auto chase = ChaseConfig::fromConfig(node);
+    protocol = chase.protocol();
+    resolved = {{"eval", chase.toJson()}, {"eval_seed", chase.seed},
+                {"geometry", env::trainedGeometry(config).toJson()}};
+    return std::make_unique<ChaseTasks>(env::trainedGeometry(config), chase);
+  }
   const auto cfg = eval::EvalConfig::fromConfig(node);
   protocol = cfg.protocol();
   resolved = {{"eval", cfg.toJson()}, {"eval_seed", cfg.seed}, {"geometry", env::trainedGeometry(config).toJson()}};

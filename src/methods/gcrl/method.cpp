@@ -352,7 +352,19 @@ public:
   std::string method() const override { return name_; }
   void reset(const std::vector<uint64_t>&) override {}
 
-  void setGoals(const agent::ObservationBatch& goals) override { goals_ = frames(goals); }
+  void setGoals(const agent::ObservationBatch& goals) override
+  {
+    goals_ = frames(goals);
+    away_ = false;
+  }
+
+  void setAvoidTargets(const agent::ObservationBatch& targets) override
+  {
+    if (!method_->canAvoid())
+      agent::Agent::setAvoidTargets(targets);  // refuses, naming the method
+    goals_ = frames(targets);
+    away_ = true;
+  }
 
   env::BatchMatrix act(const agent::ObservationBatch& obs, int, int) override
   {
@@ -361,7 +373,8 @@ public:
     const Frames f = frames(obs);
     if (f.size() != goals_.size())
       throw std::invalid_argument(fmt::format("{}: {} observations for {} goals", name_, f.size(), goals_.size()));
-    const auto a = (method_->act(f, goals_).clamp(-1.0, 1.0) * scale_).to(torch::kDouble).contiguous();
+    const auto raw = away_ ? method_->actAway(f, goals_) : method_->act(f, goals_);
+    const auto a = (raw.clamp(-1.0, 1.0) * scale_).to(torch::kDouble).contiguous();
     env::BatchMatrix out(a.size(0), a.size(1));
     std::memcpy(out.data(), a.data_ptr<double>(), sizeof(double) * static_cast<size_t>(a.numel()));
     timing_.planned = true;  // a decision from this observation: its latency is the report's replan_ms
@@ -402,7 +415,8 @@ private:
   std::shared_ptr<const plan::MpcEnv> io_;
   nlohmann::json settings_;
   torch::Tensor scale_;
-  Frames goals_;
+  Frames goals_;  // the goals, or with away_ the targets to keep away from
+  bool away_ = false;
   agent::ActTiming timing_;
 };
 

@@ -220,6 +220,14 @@ torch::Tensor Hilp::act(const Frames& obs, const Frames& goals)
   return actor_->mean(obs, z);
 }
 
+torch::Tensor Hilp::actAway(const Frames& obs, const Frames& targets)
+{
+  // The skill inverted (the paper's chase): z = -unit(phi(target) - phi(s)), straight away from the target.
+  torch::NoGradGuard ng;
+  const auto z = -goalSkill(phi(0, obs), phi(0, targets));
+  return actor_->mean(obs, z);
+}
+
 std::vector<torch::Tensor> Hilp::trainable()
 {
   auto out = phi_->parameters();

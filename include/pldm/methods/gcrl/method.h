@@ -121,6 +121,11 @@ public:
   /// The policy's actions for observations and goals, [n, A] model units (the agent clips them to [-1, 1]). The
   /// goal-reaching policy of the method (HIQL: through a subgoal; HILP: through a skill), re-derived every step.
   virtual torch::Tensor act(const Frames& obs, const Frames& goals) = 0;
+  /// Whether actAway() works: a goal-conditioned policy only reaches goals (the default); HILP's skills can point
+  /// away from a state.
+  virtual bool canAvoid() const { return false; }
+  /// The policy's actions for keeping away from `targets` (the chase), [n, A] model units (when canAvoid()).
+  virtual torch::Tensor actAway(const Frames& obs, const Frames& targets) { return {}; }
   /// The parameters Adam trains (every network but the targets).
   virtual std::vector<torch::Tensor> trainable() = 0;
 };

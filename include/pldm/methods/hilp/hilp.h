@@ -78,6 +78,8 @@ public:
   std::vector<GcLoss> losses(GcBatch& batch) override;
   void afterStep() override;
   torch::Tensor act(const Frames& obs, const Frames& goals) override;
+  bool canAvoid() const override { return true; }
+  torch::Tensor actAway(const Frames& obs, const Frames& targets) override;
   std::vector<torch::Tensor> trainable() override;
 
   /// phi_k(obs), k = 0 or 1 (the online networks).

@@ -1,0 +1,33 @@
+# The chase (docs/chase.md): a chaser pursues the agent along the shortest path through the door, and the agent
+# must keep at least 1.4 px away for 100 steps. Any goal-reaching model is reused unchanged: its target observation
+# is the chaser, rendered every step. `pldm_eval --config config/two_rooms/eval/chase.yaml --checkpoint C` scores a
+# PLDM or HILP checkpoint; `--method zero|random --env two_rooms` the floors.
+planner:                    # the goal task's planner (eval/fast.yaml) with the objective inverted
+  num_samples: 500
+  noise_sigma: 5.0
+  lambda: 0.005
+  iterations: 1
+  max_horizon: 96
+  min_step: 0.0
+  max_step: 2.45
+  init_random_rows: 15
+  warm_start: reference
+  costs:
+    - {type: avoid, weight: 1.0, reduction: sum}  # minus the per-step mean squared latent distance to the chaser, summed
+  seed: 0
+random:                     # the Random floor's actions
+  max_norm: 1.84            # px: the planner's bound (max_step 2.45 normalised)
+  seed: 0
+eval:
+  task: chase
+  episodes: 100
+  max_steps: 100
+  replan_every: 1
+  seed: 42                  # the tuning seed; report on others (docs/chase.md)
+  chaser_speed: 1.0         # px per step (the paper's headline speed)
+  catch_distance: 1.4       # px (the paper's success test: at least 1.4 px apart at every step)
+  starts: mixed             # half in the agent's room 8-16 px away, half in the other room
+  start_distance_min: 8.0
+  start_distance_max: 16.0
+  batch_envs: 100
+  record_paths: 8
