@@ -107,6 +107,21 @@ nlohmann::json evaluateCheckpoint(const std::string& checkpoint, const ConfigNod
   return j;
 }
 
+namespace
+{
+/// The environment's tasks for a run with no model (its defaults stand in for a checkpoint's training config), with
+/// the command line's re-planning period.
+std::unique_ptr<env::TaskSuite> tasksWithoutModel(const envs::EnvEntry& environment, const ConfigNode& root,
+                                                  const std::string& base_dir, const EvalOverrides& o,
+                                                  EvalProtocol& protocol, nlohmann::json& provenance)
+{
+  auto tasks = environment.tasks(root.child("eval"), base_dir, nlohmann::json(), protocol, provenance);
+  if (o.replan_every > 0)
+    protocol.replan_every = o.replan_every;
+  return tasks;
+}
+}  // namespace
+
 nlohmann::json evaluateScripted(const std::string& method_name, const std::string& env_name, const ConfigNode& root,
                                 const std::string& base_dir, const EvalOverrides& o,
                                 const std::function<void(const EvalProgress&)>& progress)
@@ -117,9 +132,7 @@ nlohmann::json evaluateScripted(const std::string& method_name, const std::strin
     throw std::invalid_argument(fmt::format("method `{}` needs a checkpoint (--checkpoint)", method_name));
   EvalProtocol protocol;
   nlohmann::json provenance = nlohmann::json::object();
-  auto tasks = environment.tasks(root.child("eval"), base_dir, nlohmann::json(), protocol, provenance);
-  if (o.replan_every > 0)
-    protocol.replan_every = o.replan_every;
+  auto tasks = tasksWithoutModel(environment, root, base_dir, o, protocol, provenance);
   applyRunOverrides(o, protocol);
   methods::AgentRequest request;
   request.config = &root;
@@ -140,9 +153,7 @@ nlohmann::json evaluateSimulator(const std::string& env_name, const ConfigNode& 
     throw std::invalid_argument(fmt::format("env `{}` has no simulator planner (--planner-model simulator)", env_name));
   EvalProtocol protocol;
   nlohmann::json provenance = nlohmann::json::object();
-  auto tasks = environment.tasks(root.child("eval"), base_dir, nlohmann::json(), protocol, provenance);
-  if (o.replan_every > 0)
-    protocol.replan_every = o.replan_every;
+  auto tasks = tasksWithoutModel(environment, root, base_dir, o, protocol, provenance);
   envs::SimulatorRequest request;
   request.config = &root;
   request.tasks = tasks.get();

@@ -115,19 +115,22 @@ const Params<AvoidCostSettings>& AvoidCostSettings::params()
           .live()
           .add("reduction", &AvoidCostSettings::reduction, "sum", {"sum", "last"},
                "sum: minus the per-step squared distances summed over the horizon (the paper's inverted goal "
-               "cost); last: minus the horizon times the last step's (only where the plan ends counts)");
+               "cost); last: minus the horizon times the last step's (only where the plan ends counts)")
+          .add("saturation", &AvoidCostSettings::saturation, 0.0, 0.0, 1e6,
+               "ours: > 0 saturates each step's distance c as s (1 - exp(-c / s)): closeness is charged as before, "
+               "but beyond ~s every place is as good, so the agent is not drawn into the farthest corner; 0 = off");
   return table;
 }
 
 AvoidCost::AvoidCost(const AvoidCostSettings& s)
-  : reduction_(s.reduction == "last" ? HorizonReduction::kLast : HorizonReduction::kSum)
+  : reduction_(s.reduction == "last" ? HorizonReduction::kLast : HorizonReduction::kSum), saturation_(s.saturation)
 {
   setWeight(s.weight);
 }
 
 torch::Tensor AvoidCost::stepCost(int, const torch::Tensor& z, const CostContext& ctx) const
 {
-  return -(z - ctx.avoid.unsqueeze(0).unsqueeze(2)).pow(2).mean(-1).mean(0);
+  return -GoalCost::saturate((z - ctx.avoid.unsqueeze(0).unsqueeze(2)).pow(2).mean(-1), saturation_).mean(0);
 }
 
 nlohmann::json AvoidCost::toJson() const
@@ -135,6 +138,7 @@ nlohmann::json AvoidCost::toJson() const
   AvoidCostSettings s;
   s.weight = weight();
   s.reduction = reduction_ == HorizonReduction::kLast ? "last" : "sum";
+  s.saturation = saturation_;
   return withType(type(), s);
 }
 

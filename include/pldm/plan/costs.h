@@ -153,10 +153,12 @@ struct AvoidCostSettings
   AvoidCostSettings() { params().defaults(*this); }
   double weight;
   std::string reduction;
+  double saturation;
   static const Params<AvoidCostSettings>& params();
 };
 
-/// Chase task: maximise the state distance to a (moving) target, i.e. minus the squared-error goal cost.
+/// Chase task: maximise the state distance to a (moving) target, i.e. minus the squared-error goal cost, optionally
+/// saturated as the goal cost's `saturation` (ours).
 class AvoidCost : public CostTerm
 {
 public:
@@ -169,6 +171,7 @@ public:
 
 private:
   HorizonReduction reduction_;
+  double saturation_;
 };
 
 /// A registered cost term type.
