@@ -254,12 +254,25 @@ std::vector<SweepMethod> readMethods(const YAML::Node& root, const std::string& 
     if (!e.IsMap())
       fail(path, where, "must be a mapping {name, train, eval}");
     for (const auto& kv : e)
-      if (kv.first.as<std::string>() != "name" && kv.first.as<std::string>() != "train" &&
-          kv.first.as<std::string>() != "eval")
-        fail(path, where + "." + kv.first.as<std::string>(), "is not a known key (name, train, eval)");
+      if (const std::string k = kv.first.as<std::string>(); k != "name" && k != "train" && k != "eval" && k != "env")
+        fail(path, where + "." + k, "is not a known key (name, train, eval, env)");
     SweepMethod m;
-    m.train_file = baseFile(e["train"], path, where + ".train", dir);
     m.eval_file = baseFile(e["eval"], path, where + ".eval", dir);
+    if (!e["train"])
+    {
+      // A method without training (the scripted floors) names its environment instead of a training config.
+      if (!e["name"] || !e["env"])
+        fail(path, where, "without `train` needs `name` and `env` (a method that takes no checkpoint)");
+      m.name = e["name"].as<std::string>();
+      m.env = e["env"].as<std::string>();
+      if (!names.insert(m.name).second)
+        fail(path, where + ".name", fmt::format("= {} appears twice", m.name));
+      out.push_back(m);
+      continue;
+    }
+    if (e["env"])
+      fail(path, where + ".env", "is for a method without `train` (a training config names its environment)");
+    m.train_file = baseFile(e["train"], path, where + ".train", dir);
     m.name = e["name"] ? e["name"].as<std::string>() : methodOf(m.train_file);
     if (methodOf(m.train_file) != m.name)
       fail(path, where + ".name", fmt::format("= {}, but {} trains method {}", m.name, m.train_file,
@@ -392,8 +405,19 @@ ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t method, size_t point,
   const SweepPoint& p = cfg.points[point];
   ResolvedRun r;
   r.method = m.name;
+  r.trained = m.trained();
   const std::string who = cfg.methods.size() > 1 ? fmt::format("method `{}`, point `{}`", m.name, p.label)
                                                   : fmt::format("point `{}`", p.label);
+  if (!m.trained())
+  {
+    if (methods::registry().at(m.name).needs_checkpoint)
+      throw ConfigError(fmt::format("{} ({}): method {} trains: give it a `train` config", cfg.source_file, who,
+                                    m.name));
+    r.train.env = m.env;
+    r.train.method = m.name;
+    r.train.name = m.name;
+  }
+  else
   {
     YAML::Node t = YAML::LoadFile(m.train_file);
     mergeInto(t, p.train);
@@ -565,9 +589,10 @@ std::optional<nlohmann::json> evaluateModel(const SweepState& st, const SweepRun
   overrides.max_episodes = episodes;
   try
   {
-    return evaluateCheckpoint((model_dir / "checkpoint.pt").string(),
-                              ConfigNode::loadString(run.r.eval_yaml, run.r.eval_source), run.r.eval_base_dir,
-                              overrides, progress);
+    const auto root = ConfigNode::loadString(run.r.eval_yaml, run.r.eval_source);
+    if (!run.r.trained)
+      return evaluateScripted(run.r.method, run.r.train.env, root, run.r.eval_base_dir, overrides, progress);
+    return evaluateCheckpoint((model_dir / "checkpoint.pt").string(), root, run.r.eval_base_dir, overrides, progress);
   }
   catch (const EvalStopped&)
   {
@@ -603,7 +628,9 @@ std::optional<nlohmann::json> doRun(SweepState& st, const SweepRun& run, int epi
     return ej;
   }
   fs::create_directories(run.dir);
-  const auto trained = trainOrReuse(st, run);
+  // A method without training has no model: its run folder holds only its evaluation.
+  const auto trained = run.r.trained ? trainOrReuse(st, run)
+                                     : std::make_optional(std::make_pair(run.dir, nlohmann::json{{"seconds", 0.0}}));
   if (!trained)
     return std::nullopt;
   const auto& [model_dir, tj] = *trained;
@@ -672,7 +699,7 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
   const ResolvedRun first = resolveRun(cfg, m, i, cfg.seeds.front());
   const auto& env_entry = envs::registry().at(first.train.env);
   // An environment without a generator makes its data as its training config says (e.g. in memory).
-  const bool generated = first.train.dataset.empty() && static_cast<bool>(env_entry.generate);
+  const bool generated = first.trained && first.train.dataset.empty() && static_cast<bool>(env_entry.generate);
   std::string dataset = first.train.dataset;
   if (generated)
     dataset = st.datasets
@@ -690,7 +717,9 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
   };
   const int episodes = st.o.episodes_override > 0 ? st.o.episodes_override : cfg.episodes;
   std::vector<double> rates, replan, train_s;
-  for (uint64_t seed : cfg.seeds)
+  // Training seeds vary a model; a method without one is run once, under the first seed's name.
+  const std::vector<uint64_t> seeds = first.trained ? cfg.seeds : std::vector<uint64_t>{cfg.seeds.front()};
+  for (uint64_t seed : seeds)
   {
     SweepRun run;
     run.name = fmt::format("{} seed {}", point_name, seed);

@@ -209,6 +209,43 @@ TEST(Experiment, TinySweepRunsAndResumesWithoutRedoingWork)
   EXPECT_THROW(runSweep(changed, o), std::runtime_error);
 }
 
+TEST(Experiment, MethodsWithoutTrainingRunOncePerPointWithNoModel)
+{
+  test::TempDir dir;
+  std::ofstream(dir.file("chase.yaml")) << "random: {max_norm: 1.84}\n"
+                                           "eval: {task: chase, episodes: 4, max_steps: 30, batch_envs: 4, "
+                                           "record_paths: 0}\n";
+  const std::string path = dir.file("exp.yaml");
+  std::ofstream(path) << "name: floors\nknob: chaser speed\nseeds: [5, 6]\nepisodes: 4\n"
+                         "methods:\n"
+                         "  - {name: zero, env: two_rooms, eval: chase.yaml}\n"
+                         "  - {name: random, env: two_rooms, eval: chase.yaml}\n"
+                         "points:\n"
+                         "  - {label: \"0\", eval: {eval: {chaser_speed: 0.0}}}\n"
+                         "  - {label: \"1\", eval: {eval: {chaser_speed: 1.0}}}\n";
+  const auto cfg = ExperimentConfig::fromFile(path);
+  EXPECT_EQ(resolveRun(cfg, 0, 0, 5).train.env, "two_rooms");
+  EXPECT_FALSE(resolveRun(cfg, 0, 0, 5).trained);
+  SweepOptions o;
+  o.output_dir = dir.file("out");
+  const auto r = runSweep(cfg, o);
+  ASSERT_TRUE(r.at("complete").get<bool>());
+  ASSERT_EQ(r.at("methods").size(), 2u);
+  for (const auto& m : r.at("methods"))
+    for (const auto& p : m.at("points"))
+      EXPECT_EQ(p.at("runs").size(), 1u) << "a method without a model is not repeated per training seed";
+  // A still chaser never catches a still agent that starts 8 px or more away.
+  EXPECT_EQ(r.at("methods")[0].at("points")[0].at("success_mean").get<double>(), 1.0);
+  EXPECT_TRUE(fs::exists(fs::path(o.output_dir) / "zero" / "0" / "seed5" / "eval.json"));
+  EXPECT_FALSE(fs::exists(fs::path(o.output_dir) / "zero" / "0" / "seed5" / "checkpoint.pt"));
+  // A method that trains needs its training config, and one without training its environment.
+  std::ofstream(path) << "name: bad\nknob: k\nmethods:\n  - {name: pldm, env: two_rooms, eval: chase.yaml}\n"
+                         "points:\n  - {label: a}\n";
+  EXPECT_THROW(resolveRun(ExperimentConfig::fromFile(path), 0, 0, 101), ConfigError);
+  std::ofstream(path) << "name: bad\nknob: k\nmethods:\n  - {name: zero, eval: chase.yaml}\npoints:\n  - {label: a}\n";
+  EXPECT_THROW(ExperimentConfig::fromFile(path), ConfigError);
+}
+
 TEST(Experiment, ShardsSplitTheRunsAndAnUnshardedInvocationCollectsThem)
 {
   test::TempDir dir;

@@ -37,7 +37,9 @@ struct SweepPoint
 struct SweepMethod
 {
   std::string name;                   ///< its registry name (the training config's `method:`)
-  std::string train_file, eval_file;  ///< base configs (absolute)
+  std::string train_file, eval_file;  ///< base configs (absolute); no train file for a method without training
+  std::string env;                    ///< the environment of a method without training (`env:`; else the train file's)
+  bool trained() const { return !train_file.empty(); }
 };
 
 /// An experiment file (config/experiments/*.yaml).
@@ -64,6 +66,7 @@ struct ExperimentConfig
 struct ResolvedRun
 {
   std::string method;
+  bool trained = true;  ///< false: a method that takes no checkpoint (the scripted floors); `train` holds only env
   train::TrainConfig train;
   /// Every evaluation setting, resolved and validated: the method's sections (PLDM: `planner`) and the
   /// environment's `eval`.
