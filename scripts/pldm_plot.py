@@ -5,7 +5,8 @@
 paper's style (success against the knob, mean and standard error over training seeds, seeds as dots); `maze` draws
 a pldm_eval report's trials over their layouts; `maze_dmin` plots success against D_min (the paper's OOD
 figure) from one or more OOD reports; `curve` plots success against training updates (a learning curve) from
-reports of a run's snapshots.
+reports of a run's snapshots; `chase` plots success against the chaser's speed and the distance over time from
+chase reports (`eval` draws their episodes with the chaser's path).
 
 Datasets are read with numpy alone (the documented format), so this doubles as the Python read example:
 
@@ -91,7 +92,15 @@ def cmd_eval(args):
             q = np.asarray(e["planned_path"])
             ax.plot(q[:, 0], q[:, 1], "--", color="tab:orange", lw=1.0, label="first plan (probe)")
         ax.plot(*e["start"], "o", color="tab:green", ms=5, label="start")
-        ax.plot(*e["goal"], "*", color="tab:red", ms=9, label="goal")
+        if e.get("target_path"):  # the chase: the chaser's path, and where it caught the agent
+            c = np.asarray(e["target_path"])
+            ax.plot(c[:, 0], c[:, 1], "-", color="tab:red", lw=1.0, label="chaser")
+            ax.plot(*e["goal"], "s", color="tab:red", ms=4, label="chaser start")
+            k = e.get("steps_to_failure", -1)
+            if 0 <= k < len(p):
+                ax.plot(p[k, 0], p[k, 1], "x", color="black", ms=8, mew=2, label="caught")
+        else:
+            ax.plot(*e["goal"], "*", color="tab:red", ms=9, label="goal")
         ax.set_title(("success" if e["success"] else "fail") + f", min dist {e['min_distance']:.1f} px", fontsize=8)
         ax.set_xlabel("")
         ax.set_ylabel("")
@@ -299,6 +308,34 @@ def cmd_curve(args):
     finish_success_plot(fig, ax, "training updates", args.out)
 
 
+def cmd_chase(args):
+    """The paper's chase figure from chase reports (pldm_eval with config/two_rooms/eval/chase.yaml): success against
+    the chaser's speed, one line per --series LABEL REPORT... (one report per speed); and the mean distance to the
+    chaser over the episode at --distance-speed."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8), dpi=120)
+    for series in args.series:
+        label, paths = series[0], series[1:]
+        pts, curve = [], None
+        for path in paths:
+            rep = one_run(json.load(open(path)))
+            if rep.get("objective") != "avoid":
+                sys.exit(f"{path}: not a chase report (objective {rep.get('objective')})")
+            speed = rep["eval"]["chaser_speed"]
+            pts.append((speed, rep["success_rate"], rep["episodes"]))
+            if abs(speed - args.distance_speed) < 1e-9:
+                curve = rep["mean_distance_by_step"]
+        success_line(left, pts, label)
+        if curve is not None:
+            right.plot(range(len(curve)), curve, label=label)
+    if args.title:
+        fig.suptitle(args.title, fontsize=9)
+    right.set_xlabel("step")
+    right.set_ylabel(f"mean distance to the chaser (px), speed {args.distance_speed:g}")
+    right.grid(alpha=0.3)
+    right.legend(fontsize=8)
+    finish_success_plot(fig, left, "chaser speed (px per step)", args.out)
+
+
 # Each subcommand: (name, help, its own arguments as (flags, add_argument keywords), the function). Every one also
 # takes --out, the PNG to write.
 SUBCOMMANDS = [
@@ -318,6 +355,11 @@ SUBCOMMANDS = [
      [(["--series"], {"nargs": "+", "action": "append", "required": True, "metavar": "LABEL_THEN_REPORTS",
                       "help": "a label, then the reports of its snapshots (repeat per line)"}),
       (["--title"], {"default": ""})], "cmd_curve"),
+    ("chase", "success against the chaser's speed, and the distance over time, from chase reports",
+     [(["--series"], {"nargs": "+", "action": "append", "required": True, "metavar": "LABEL_THEN_REPORTS",
+                      "help": "a label, then its reports, one per chaser speed (repeat per line)"}),
+      (["--distance-speed"], {"type": float, "default": 1.0, "help": "the speed whose distance curve is drawn"}),
+      (["--title"], {"default": ""})], "cmd_chase"),
     ("maze_dmin", "success against D_min from pldm_eval OOD reports",
      [(["reports"], {"nargs": "+"}), (["--labels"], {"nargs": "*"})], "cmd_maze_dmin"),
 ]

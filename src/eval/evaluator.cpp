@@ -236,16 +236,20 @@ void timeSingleEnvironment(agent::Agent& agent, const env::TaskSuite& suite, con
 {
   auto batch = suite.start(0, 1);
   env::ObservationBatch obs;
+  const bool avoid = suite.objective() == env::Objective::kAvoid;
   batch->goals(obs);
   agent.reset({0});
-  if (suite.objective() == env::Objective::kAvoid)
-    agent.setAvoidTargets(obs);
-  else
+  if (!avoid)
     agent.setGoals(obs);
   for (int i = 0; i < p.single_env_timing + 1; ++i)
   {
     const auto t0 = Clock::now();
     const double c0 = threadCpuMs();
+    if (avoid)  // a moving target is encoded anew every step: part of the step's latency
+    {
+      batch->goals(obs);
+      agent.setAvoidTargets(obs);
+    }
     batch->observe(obs);
     agent.act(obs, i * p.replan_every, p.max_steps);
     if (i > 0)  // the first call warms caches and the allocator

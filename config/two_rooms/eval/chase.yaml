@@ -13,7 +13,9 @@ planner:                    # the goal task's planner (eval/fast.yaml) with the 
   init_random_rows: 15
   warm_start: reference
   costs:
-    - {type: avoid, weight: 1.0, reduction: sum}  # minus the per-step mean squared latent distance to the chaser, summed
+    # minus the per-step mean squared latent distance to the chaser, summed over the horizon and saturated at 0.1
+    # (ours: without it the agent runs to the farthest corner and is trapped there; docs/chase.md)
+    - {type: avoid, weight: 1.0, reduction: sum, saturation: 0.1}
   seed: 0
 random:                     # the Random floor's actions
   max_norm: 1.84            # px: the planner's bound (max_step 2.45 normalised)
@@ -31,3 +33,4 @@ eval:
   start_distance_max: 16.0
   batch_envs: 100
   record_paths: 8
+  single_env_timing: 20     # one robot re-planned alone 20 times, the chaser re-encoded each time (latency)

@@ -38,7 +38,10 @@ const Params<ChaseConfig>& ChaseConfig::params()
           .add("start_distance_max", &C::start_distance_max, 16.0, 0.0, 100.0, "px; see start_distance_min")
           .add("batch_envs", &C::batch_envs, 100, 1, 100000, "episodes run together")
           .add("record_paths", &C::record_paths, 8, 0, 100000,
-               "episodes whose paths (the agent's and the chaser's) go into the report");
+               "episodes whose paths (the agent's and the chaser's) go into the report")
+          .add("single_env_timing", &C::single_env_timing, 20, 0, 10000,
+               "extra re-plans of one robot alone, the target re-encoded each time: the per-step latency a single "
+               "robot (the ROS controller) sees");
   return table;
 }
 
@@ -61,7 +64,9 @@ nlohmann::json ChaseConfig::toJson() const
 
 env::EvalProtocol ChaseConfig::protocol() const
 {
-  return env::commonProtocol(*this);
+  env::EvalProtocol p = env::commonProtocol(*this);
+  p.single_env_timing = single_env_timing;
+  return p;
 }
 
 // ---------------------------------------------------------------------------------------------------------------

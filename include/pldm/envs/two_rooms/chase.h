@@ -35,6 +35,7 @@ struct ChaseConfig
   double start_distance_min, start_distance_max;
   int batch_envs;
   int record_paths;
+  int single_env_timing;
 
   static const Params<ChaseConfig>& params();
   static ChaseConfig fromConfig(const ConfigNode& node);
