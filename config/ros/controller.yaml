@@ -16,6 +16,7 @@ goal_tolerance: 0.1414  # metres: goal reached when the probe puts the robot thi
 latent_tolerance: 0.05  # without a probe: goal reached below this latent goal cost
 stop_when_reached: false  # true: clear the goal once reached; false: keep holding it (as pldm_eval)
 observation_timeout: 1.0  # seconds; older observations are not acted on
+target_timeout: 1.0     # seconds; a set_avoid_target topic silent this long (once heard) stops control until it speaks
 visualize: false        # publish ~rollouts (sampled rollouts through the probe)
 visualize_samples: 16   # rollouts decoded per re-plan while visualize is on
 threads: 1              # torch threads

@@ -187,11 +187,12 @@ public:
       s.visualize_samples = kDefaultVisualizeSamples;
     pnh.param("stop_when_reached", stop_when_reached_, false);
     pnh.param("observation_timeout", observation_timeout_, 1.0);
+    pnh.param("target_timeout", target_timeout_, 1.0);
     pnh.param<std::string>("map_frame", map_frame_, "map");
     pnh.param<std::string>("render_service", render_service_, "/two_rooms_sim/render_observation");
-    for (double v : {rate_, observation_timeout_})
+    for (double v : {rate_, observation_timeout_, target_timeout_})
       if (!std::isfinite(v) || v <= 0.0)
-        throw std::invalid_argument("rate and observation_timeout must be positive");
+        throw std::invalid_argument("rate, observation_timeout and target_timeout must be positive");
     ctrl_ = std::make_unique<pldm::control::MpcController>(s);  // throws with the reason on bad settings
 
     std::string checkpoint;
@@ -332,6 +333,8 @@ private:
     const auto env = ctrl_->env();
     if (ctrl_->mode() == pldm::control::MpcMode::kIdle || !env)
       out = ctrl_->tick(nullptr, 0);  // idle: fills the status only
+    else if (const std::string stale = staleTarget(); !stale.empty())
+      out.error = stale;  // no command until the moving target is heard from again
     else if (!img)
       out.error = "no observation received yet";
     else if ((ros::Time::now() - img->header.stamp).toSec() > observation_timeout_)
@@ -545,6 +548,7 @@ private:
     if (res.message.empty())
     {
       avoid_sub_.shutdown();
+      followTarget("");
       const auto r = ctrl_->setGoal(obs, px);
       res.success = r.success;
       res.message = r.success ? fmt::format("{} goal set at ({:.3f}, {:.3f}) m", ctrl_->env()->name(),
@@ -571,9 +575,11 @@ private:
       res.success = r.success;
       res.message = r.message;
       avoid_sub_.shutdown();
+      followTarget("");
       if (r.success && !req.target_topic.empty())
       {
         avoid_sub_ = nh_.subscribe(req.target_topic, 1, &ControllerNode::onMovingTarget, this);
+        followTarget(avoid_sub_.getTopic());
         res.message += "; following " + avoid_sub_.getTopic();
       }
     }
@@ -584,8 +590,33 @@ private:
     return true;
   }
 
+  /// Starts (a topic) or stops (empty) watching a moving target's topic for silence.
+  void followTarget(const std::string& topic)
+  {
+    std::lock_guard<std::mutex> lock(target_mutex_);
+    target_topic_ = topic;
+    target_heard_ = false;
+  }
+
+  /// Why control waits for the moving target (its topic, once heard, silent for target_timeout), or empty. Until
+  /// the topic's first message the service's target stands.
+  std::string staleTarget()
+  {
+    std::lock_guard<std::mutex> lock(target_mutex_);
+    const double age = (ros::WallTime::now() - last_target_).toSec();
+    if (target_topic_.empty() || !target_heard_ || age <= target_timeout_)
+      return "";
+    return fmt::format("the target topic {} has been silent for {:.2f} s (target_timeout {:.2f} s): waiting for it",
+                       target_topic_, age, target_timeout_);
+  }
+
   void onMovingTarget(const geometry_msgs::PoseStamped& pose)
   {
+    {
+      std::lock_guard<std::mutex> lock(target_mutex_);
+      last_target_ = ros::WallTime::now();
+      target_heard_ = true;
+    }
     std::vector<uint8_t> obs;
     std::array<double, 2> px{};
     const std::string why = targetObservation(pose, sensor_msgs::Image(), &obs, &px);
@@ -602,6 +633,7 @@ private:
   bool onClear(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
   {
     avoid_sub_.shutdown();
+    followTarget("");
     ctrl_->clearGoal();
     res.success = true;
     res.message = "goal cleared";
@@ -632,7 +664,11 @@ private:
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_{tf_buffer_};
   std::unique_ptr<pldm::control::MpcController> ctrl_;
-  double rate_ = 10.0, observation_timeout_ = 1.0;
+  double rate_ = 10.0, observation_timeout_ = 1.0, target_timeout_ = 1.0;
+  std::mutex target_mutex_;  // the moving target's topic and when it last published
+  std::string target_topic_;
+  bool target_heard_ = false;
+  ros::WallTime last_target_;
   static constexpr int kDefaultVisualizeSamples = 16;
   bool visualize_ = false, stop_when_reached_ = false;
   std::string map_frame_, render_service_;

@@ -201,6 +201,19 @@ TEST_F(ControllerTest, AvoidTargetDrivesTheRobotAwayAndFollowsATopic)
   EXPECT_EQ(st.mode, pldm::ControllerStatus::MODE_AVOID);
   EXPECT_TRUE(st.last_error.empty()) << st.last_error;
   EXPECT_GT(st.steps, 20) << "a moving target must not restart the task";
+  // A target topic that falls silent stops the commands, with the reason in the status, until it speaks again.
+  EXPECT_TRUE(waitFor([&] { return lastStatus().last_error.find("silent") != std::string::npos; }, 3.0))
+      << lastStatus().last_error;
+  const size_t cmds_when_silent = cmdCount();
+  ros::WallDuration(0.5).sleep();
+  EXPECT_LE(cmdCount(), cmds_when_silent + 1) << "commands went on while the target topic was silent";
+  EXPECT_TRUE(waitFor(
+      [&] {
+        target_pub.publish(pose(target.x(), target.y()));
+        return lastStatus().last_error.empty();
+      },
+      3.0))
+      << lastStatus().last_error;
   srv.request.target = pose(std::nan(""), 1.0);
   ASSERT_TRUE(ros::service::call("/pldm_controller/set_avoid_target", srv));
   EXPECT_FALSE(srv.response.success);
