@@ -1,6 +1,7 @@
 # The chase (docs/chase.md): success (never within 1.4 px of the chaser in 100 steps) against the chaser's speed, for
 # PLDM and HILP with their goal-reaching models trained on good-quality data (no training for the task), and the
-# floors Zero and Random, which take no model. 100 episodes on the held-out eval seed 31337, which tuned nothing.
+# floors Zero and Random, which take no model. 100 episodes on eval seed 27182, which tuned nothing (eval seed 31337
+# was looked at while the chase planner was chosen, docs/chase.md).
 # The models are the goal-reaching comparison's (config/experiments/baselines.yaml, good quality): pass that sweep's
 # method folders with --reuse and they are not trained again.
 name: chase
@@ -14,7 +15,7 @@ seeds: [101, 102, 103]
 episodes: 100
 transitions: 300000
 points:
-  - {label: "0.5", eval: {eval: {chaser_speed: 0.5, seed: 31337}}}
-  - {label: "1.0", eval: {eval: {chaser_speed: 1.0, seed: 31337}}}
-  - {label: "1.5", eval: {eval: {chaser_speed: 1.5, seed: 31337}}}
-  - {label: "2.0", eval: {eval: {chaser_speed: 2.0, seed: 31337}}}
+  - {label: "0.5", eval: {eval: {chaser_speed: 0.5, seed: 27182}}}
+  - {label: "1.0", eval: {eval: {chaser_speed: 1.0, seed: 27182}}}
+  - {label: "1.5", eval: {eval: {chaser_speed: 1.5, seed: 27182}}}
+  - {label: "2.0", eval: {eval: {chaser_speed: 2.0, seed: 27182}}}

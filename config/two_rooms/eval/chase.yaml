@@ -13,9 +13,9 @@ planner:                    # the goal task's planner (eval/fast.yaml) with the 
   init_random_rows: 15
   warm_start: reference
   costs:
-    # minus the per-step mean squared latent distance to the chaser, summed over the horizon and saturated at 0.1
+    # minus the per-step mean squared latent distance to the chaser, summed over the horizon and saturated at 0.2
     # (ours: without it the agent runs to the farthest corner and is trapped there; docs/chase.md)
-    - {type: avoid, weight: 1.0, reduction: sum, saturation: 0.1}
+    - {type: avoid, weight: 1.0, reduction: sum, saturation: 0.2}
   seed: 0
 random:                     # the Random floor's actions
   max_norm: 1.84            # px: the planner's bound (max_step 2.45 normalised)
