@@ -23,6 +23,7 @@ function(pldm_ros_node name source)
 endfunction()
 
 pldm_ros_node(two_rooms_sim src/ros/two_rooms_sim_node.cpp)
+pldm_ros_node(chaser src/ros/chaser_node.cpp)
 target_sources(two_rooms_sim PRIVATE src/ros/sim_node_base.cpp)
 pldm_ros_node(pldm_controller src/ros/pldm_controller_node.cpp pldm_builtins)
 pldm_ros_node(world_model_trainer src/ros/world_model_trainer_node.cpp pldm_builtins)

@@ -8,7 +8,7 @@ find_package(OpenCV REQUIRED COMPONENTS core)
 
 add_message_files(DIRECTORY msg FILES ControllerStatus.msg)
 add_service_files(DIRECTORY srv FILES SetGoal.srv SetAvoidTarget.srv LoadCheckpoint.srv RenderObservation.srv
-  Teleport.srv LoadLayout.srv)
+  Teleport.srv LoadLayout.srv SetSpeed.srv)
 add_action_files(DIRECTORY action FILES TrainWorldModel.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs sensor_msgs actionlib_msgs)
 generate_dynamic_reconfigure_options(cfg/Controller.cfg)

@@ -47,6 +47,7 @@ endfunction()
 
 pldm_rostest(sim DEPENDS two_rooms_sim)
 pldm_rostest(controller NEEDS_MODEL DEPENDS two_rooms_sim pldm_controller)
+pldm_rostest(chaser DEPENDS two_rooms_sim chaser)
 pldm_rostest(bag DEPENDS two_rooms_sim pldm_bag_to_dataset)
 pldm_rostest(trainer LIBS pldm_learning DEPENDS world_model_trainer)
 pldm_rostest(bag_train LIBS pldm_builtins DEPENDS two_rooms_sim pldm_random_teleop)

@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -438,6 +439,17 @@ std::string checkTargetProprio(const MpcController::Session& s, const std::vecto
 }
 }  // namespace
 
+namespace
+{
+/// Whether the objective can keep away from a target (an `avoid` term of non-zero weight).
+bool hasAvoidTerm(const MppiConfig& c)
+{
+  return std::any_of(c.costs.begin(), c.costs.end(), [](const nlohmann::json& t) {
+    return t.value("type", "") == "avoid" && t.value("weight", 1.0) > 0.0;
+  });
+}
+}  // namespace
+
 MpcResult MpcController::setTarget(MpcMode mode, const std::vector<uint8_t>& obs,
                                    const std::optional<std::array<double, 2>>& px, bool update_only,
                                    const std::vector<float>& proprio)
@@ -464,6 +476,13 @@ MpcResult MpcController::setTarget(MpcMode mode, const std::vector<uint8_t>& obs
                             "model to plan with", s->meta.method);
     return r;
   }
+  if (mode == MpcMode::kAvoid && !update_only)
+    if (const auto pc = plannerInForce(); pc && !hasAvoidTerm(*pc))
+    {
+      r.message = "the planner in force has no `avoid` cost term to plan with: give the controller a planner_config "
+                  "with one (config/two_rooms/eval/chase.yaml)";
+      return r;
+    }
   r.message = s->env->checkTarget(obs);
   if (r.message.empty())
     r.message = checkTargetProprio(*s, proprio);

@@ -258,6 +258,20 @@ TEST(MpcController, AvoidModeAndMovingTargets)
   EXPECT_EQ(out.steps, 2) << "moving the target keeps the task";
 }
 
+TEST(MpcController, AvoidingNeedsAnAvoidTermInThePlanner)
+{
+  // A checkpoint whose recommended planner only reaches goals (as eval/fast.yaml's) cannot avoid: refused by name.
+  test::TempDir dir;
+  MppiConfig rec;
+  rec.costs = {nlohmann::json{{"type", "goal"}, {"weight", 1.0}}};
+  MpcController c(smallSettings());
+  ASSERT_TRUE(c.loadCheckpoint(saveRandomModel(dir.file("goal_only.pt"), 16, rec.toJson())).success);
+  const auto r = c.setAvoid(observationAt(20, 32), std::array<double, 2>{20, 32});
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("avoid"), std::string::npos) << r.message;
+  EXPECT_TRUE(c.setGoal(observationAt(20, 32), std::array<double, 2>{20, 32}).success) << "goals still work";
+}
+
 TEST(MpcController, PlansWithTheCheckpointsRecommendedPlannerUnlessAKnobIsSet)
 {
   test::TempDir dir;
