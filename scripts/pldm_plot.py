@@ -310,27 +310,40 @@ def cmd_curve(args):
 
 def cmd_chase(args):
     """The paper's chase figure from chase reports (pldm_eval with config/two_rooms/eval/chase.yaml): success against
-    the chaser's speed, one line per --series LABEL REPORT... (one report per speed); and the mean distance to the
-    chaser over the episode at --distance-speed."""
+    the chaser's speed, one line per --series LABEL REPORT... (one report per speed and training seed: several at a
+    speed give the mean and its standard error over them, one its binomial error); and the mean distance to the
+    chaser over the episode at --distance-speed (averaged over the series' reports at that speed)."""
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8), dpi=120)
     for series in args.series:
         label, paths = series[0], series[1:]
-        pts, curve = [], None
+        by_speed, curves = {}, []
         for path in paths:
             rep = one_run(json.load(open(path)))
             if rep.get("objective") != "avoid":
                 sys.exit(f"{path}: not a chase report (objective {rep.get('objective')})")
             speed = rep["eval"]["chaser_speed"]
-            pts.append((speed, rep["success_rate"], rep["episodes"]))
+            by_speed.setdefault(speed, []).append((rep["success_rate"], rep["episodes"]))
             if abs(speed - args.distance_speed) < 1e-9:
-                curve = rep["mean_distance_by_step"]
-        success_line(left, pts, label)
-        if curve is not None:
-            right.plot(range(len(curve)), curve, label=label)
+                curves.append(rep["mean_distance_by_step"])
+        x = sorted(by_speed)
+        y, err = [], []
+        for v in x:
+            rates = [r for r, _ in by_speed[v]]
+            mean = float(np.mean(rates))
+            if len(rates) > 1:
+                e = float(np.std(rates, ddof=1) / np.sqrt(len(rates)))
+            else:
+                e = float(np.sqrt(max(mean * (1 - mean), 1e-12) / by_speed[v][0][1]))
+            y.append(100 * mean)
+            err.append(100 * e)
+        left.errorbar(x, y, yerr=err, marker="o", capsize=3, label=label)
+        if curves:
+            right.plot(range(len(curves[0])), np.mean(np.asarray(curves), axis=0), label=label)
     if args.title:
         fig.suptitle(args.title, fontsize=9)
+    right.set_title(f"chaser speed {args.distance_speed:g} px per step", fontsize=9)
     right.set_xlabel("step")
-    right.set_ylabel(f"mean distance to the chaser (px), speed {args.distance_speed:g}")
+    right.set_ylabel("mean distance to the chaser (px)")
     right.grid(alpha=0.3)
     right.legend(fontsize=8)
     finish_success_plot(fig, left, "chaser speed (px per step)", args.out)

@@ -7,10 +7,13 @@
 #include "pldm/methods/registry.h"
 #include "pldm/methods/scripted/scripted.h"
 #include "pldm/plan/costs.h"
+#include "test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 namespace pldm
 {
@@ -179,6 +182,36 @@ TEST(Chase, TheEvaluatorScoresAvoidanceWithTheFloors)
   const auto random = runScripted("random", c);
   EXPECT_EQ(random.episodes, c.episodes);
   EXPECT_GE(random.success_rate, 0.5);
+}
+
+TEST(Chase, ReportsPlotAsThePapersFigureAndAsEpisodes)
+{
+  // pldm_eval --method zero's reports at two speeds, then the figure and the episodes with the chaser's path.
+  test::TempDir dir;
+  std::vector<std::string> reports;
+  for (const char* speed : {"0.5", "1.0"})
+  {
+    const auto root = ConfigNode::loadString(std::string("eval: {task: chase, episodes: 4, max_steps: 40, "
+                                                         "record_paths: 2, chaser_speed: ") + speed + "}\n",
+                                             "chase.yaml");
+    const auto j = eval::evaluateScripted("zero", "two_rooms", root, ".", {});
+    reports.push_back(dir.file(std::string("zero_") + speed + ".json"));
+    std::ofstream(reports.back()) << j.dump();
+  }
+  const std::string plot = "/usr/bin/python3 " + test::source("scripts/pldm_plot.py");
+  auto r = test::run(plot + " chase --series Zero " + reports[0] + " " + reports[1] + " --out " + dir.file("c.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GT(std::filesystem::file_size(dir.file("c.png")), 1000u);
+  r = test::run(plot + " eval " + reports[1] + " --out " + dir.file("e.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GT(std::filesystem::file_size(dir.file("e.png")), 1000u);
+  // A goal-reaching report is not a chase report: said, not drawn.
+  const auto reach = eval::evaluateScripted(
+      "zero", "two_rooms", ConfigNode::loadString("eval: {episodes: 2, max_steps: 5}\n", "reach.yaml"), ".", {});
+  std::ofstream(dir.file("reach.json")) << reach.dump();
+  r = test::run(plot + " chase --series Zero " + dir.file("reach.json") + " --out " + dir.file("x.png"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("not a chase report"), std::string::npos) << r.output;
 }
 
 TEST(Chase, GoalOnlyAgentsRefuseToAvoid)
