@@ -254,12 +254,17 @@ def cmd_maze(args):
     print(f"wrote {args.out}")
 
 
+def binomial_se(rate, episodes):
+    """The standard error of a success rate measured on `episodes` episodes."""
+    return float(np.sqrt(max(rate * (1 - rate), 1e-12) / episodes))
+
+
 def success_line(ax, pts, label):
     """One line of success rates (%) from (x, rate, episodes) points, the binomial standard error as error bars."""
     pts = sorted(pts)
     x = [p[0] for p in pts]
     y = [100 * p[1] for p in pts]
-    e = [100 * np.sqrt(max(p[1] * (1 - p[1]), 1e-12) / p[2]) for p in pts]
+    e = [100 * binomial_se(p[1], p[2]) for p in pts]
     ax.errorbar(x, y, yerr=e, marker="o", capsize=3, label=label)
 
 
@@ -333,7 +338,7 @@ def cmd_chase(args):
             if len(rates) > 1:
                 e = float(np.std(rates, ddof=1) / np.sqrt(len(rates)))
             else:
-                e = float(np.sqrt(max(mean * (1 - mean), 1e-12) / by_speed[v][0][1]))
+                e = binomial_se(mean, by_speed[v][0][1])
             y.append(100 * mean)
             err.append(100 * e)
         left.errorbar(x, y, yerr=err, marker="o", capsize=3, label=label)

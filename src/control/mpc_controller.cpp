@@ -437,10 +437,7 @@ std::string checkTargetProprio(const MpcController::Session& s, const std::vecto
       return "a target proprio value is not finite";
   return "";
 }
-}  // namespace
 
-namespace
-{
 /// Whether the objective can keep away from a target (an `avoid` term of non-zero weight).
 bool hasAvoidTerm(const MppiConfig& c)
 {

@@ -79,10 +79,11 @@ private:
   void score(int t)
   {
     const bool may_succeed = t > 0 || suite_.successAtStart();
-    addDistances(t);
+    double& curve = curvePoint(t);
     for (int i = 0; i < n_; ++i)
     {
       const double d = batch_->goalDistance(i);
+      curve += d / total_;
       auto& best = min_dist_[static_cast<size_t>(i)];
       best = std::min(best, d);
       // Reach: the first step within the distance succeeds. Avoid: the first step within it is the catch.
@@ -102,15 +103,14 @@ private:
     }
   }
 
-  /// Adds this batch's share of the mean distance after step `t`.
-  void addDistances(int t)
+  /// The report's mean distance after step `t`, to which each batch adds its episodes' shares.
+  double& curvePoint(int t)
   {
     auto& curve = report_.mean_distance_by_step;
     if (curve.size() <= static_cast<size_t>(t))
       curve.resize(static_cast<size_t>(t) + 1, 0.0);
-    for (int i = 0; i < n_; ++i)
-      curve[static_cast<size_t>(t)] += batch_->goalDistance(i) / total_;
     last_scored_ = t;
+    return curve[static_cast<size_t>(t)];
   }
 
   /// Drops the decided episodes from the agent's batch; false when none is left.
@@ -191,13 +191,17 @@ private:
   {
     // A batch stopped early (every episode decided) stands still for its remaining steps: so does its curve.
     for (int t = last_scored_ + 1; t <= p_.max_steps; ++t)
-      addDistances(t);
+    {
+      double& curve = curvePoint(t);
+      for (int i = 0; i < n_; ++i)
+        curve += batch_->goalDistance(i) / total_;
+    }
     for (int i = 0; i < n_; ++i)
     {
       EpisodeRecord& r = record(i);
-      r.success = avoid_ ? first_failure_[static_cast<size_t>(i)] < 0 : first_success_[static_cast<size_t>(i)] >= 0;
-      r.steps_to_success = avoid_ ? -1 : first_success_[static_cast<size_t>(i)];
-      r.steps_to_failure = first_failure_[static_cast<size_t>(i)];
+      r.steps_to_success = first_success_[static_cast<size_t>(i)];  // never set for kAvoid
+      r.steps_to_failure = first_failure_[static_cast<size_t>(i)];  // never set for kReach
+      r.success = avoid_ ? r.steps_to_failure < 0 : r.steps_to_success >= 0;
       r.min_distance = min_dist_[static_cast<size_t>(i)];
       r.final_distance = batch_->goalDistance(i);
     }

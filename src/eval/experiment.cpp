@@ -265,18 +265,17 @@ std::vector<SweepMethod> readMethods(const YAML::Node& root, const std::string& 
         fail(path, where, "without `train` needs `name` and `env` (a method that takes no checkpoint)");
       m.name = e["name"].as<std::string>();
       m.env = e["env"].as<std::string>();
-      if (!names.insert(m.name).second)
-        fail(path, where + ".name", fmt::format("= {} appears twice", m.name));
-      out.push_back(m);
-      continue;
     }
-    if (e["env"])
-      fail(path, where + ".env", "is for a method without `train` (a training config names its environment)");
-    m.train_file = baseFile(e["train"], path, where + ".train", dir);
-    m.name = e["name"] ? e["name"].as<std::string>() : methodOf(m.train_file);
-    if (methodOf(m.train_file) != m.name)
-      fail(path, where + ".name", fmt::format("= {}, but {} trains method {}", m.name, m.train_file,
-                                              methodOf(m.train_file)));
+    else
+    {
+      if (e["env"])
+        fail(path, where + ".env", "is for a method without `train` (a training config names its environment)");
+      m.train_file = baseFile(e["train"], path, where + ".train", dir);
+      m.name = e["name"] ? e["name"].as<std::string>() : methodOf(m.train_file);
+      if (methodOf(m.train_file) != m.name)
+        fail(path, where + ".name", fmt::format("= {}, but {} trains method {}", m.name, m.train_file,
+                                                methodOf(m.train_file)));
+    }
     if (!names.insert(m.name).second)
       fail(path, where + ".name", fmt::format("= {} appears twice", m.name));
     out.push_back(m);

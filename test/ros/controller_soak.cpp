@@ -15,8 +15,10 @@
 
 #include "pldm/common/rng.h"
 #include "pldm/envs/two_rooms/sim.h"
+#include "pldm/eval/report.h"
 
 #include <nlohmann/json.hpp>
+#include <nav_msgs/Odometry.h>
 #include <pldm/ControllerStatus.h>
 #include <pldm/LoadCheckpoint.h>
 #include <pldm/SetAvoidTarget.h>
@@ -31,13 +33,13 @@
 #include <map>
 #include <fstream>
 #include <mutex>
-#include <nav_msgs/Odometry.h>
 #include <sstream>
 #include <string>
 #include <vector>
 
 namespace
 {
+using pldm::eval::percentile;
 using pldm_ros_test::pose;
 
 struct Options
@@ -100,14 +102,6 @@ double rssMib(int pid)
     if (line.rfind("VmRSS:", 0) == 0)
       return std::stod(line.substr(6)) / 1024.0;
   return std::nan("");
-}
-
-double percentile(std::vector<double> v, double q)
-{
-  if (v.empty())
-    return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(q * (v.size() - 1))];
 }
 
 class Soak

@@ -1,7 +1,7 @@
 // rostest of the chaser node: it follows the shortest path through the door and catches a robot with no
 // controller; bad speeds and poses are refused and it keeps running.
 
-#include "test_util.h"
+#include "controller_test_fixture.h"  // toMap, kMpp
 
 #include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
@@ -23,12 +23,8 @@ using pldm_ros_test::waitFor;
 
 namespace
 {
-constexpr double kMpp = 0.1;
-
-Eigen::Vector2d toMap(double px, double py)
-{
-  return {px * kMpp, (64.0 - py) * kMpp};
-}
+using pldm_ros_test::kMpp;
+using pldm_ros_test::toMap;
 
 class ChaserTest : public ::testing::Test
 {
@@ -97,7 +93,7 @@ protected:
 TEST_F(ChaserTest, CatchesARobotWithNoControllerThroughTheDoor)
 {
   ASSERT_TRUE(setSpeed(0.0));  // hold still while the two are placed
-  const Eigen::Vector2d robot_at = toMap(45.0, 50.0), chaser_at = toMap(20.0, 50.0);
+  const Eigen::Vector2d robot_at = toMap({45.0, 50.0}), chaser_at = toMap({20.0, 50.0});
   pldm::Teleport tp;
   tp.request.pose = pose(robot_at.x(), robot_at.y());
   ASSERT_TRUE(call("/two_rooms_sim/teleport", tp)) << tp.response.message;
@@ -112,7 +108,7 @@ TEST_F(ChaserTest, CatchesARobotWithNoControllerThroughTheDoor)
   double highest = -1.0;
   for (size_t i = first; i < poseCount(); ++i)
     highest = std::max(highest, chaser(i).y());
-  EXPECT_GT(highest, toMap(0.0, 14.0).y()) << "the chaser must have gone through the door";
+  EXPECT_GT(highest, toMap({0.0, 14.0}).y()) << "the chaser must have gone through the door";
   std::lock_guard<std::mutex> lock(m_);
   EXPECT_EQ(marker_frame_, "map");
   EXPECT_EQ(poses_.back().header.frame_id, "map");
@@ -123,7 +119,7 @@ TEST_F(ChaserTest, BadSpeedsAndPosesAreRefusedAndItRunsOn)
   for (double v : {std::nan(""), -1.0, 1e9})
     EXPECT_FALSE(setSpeed(v)) << v;
   pldm::Teleport tp;
-  const Eigen::Vector2d in_wall = toMap(32.0, 40.0);
+  const Eigen::Vector2d in_wall = toMap({32.0, 40.0});
   tp.request.pose = pose(in_wall.x(), in_wall.y());
   EXPECT_FALSE(call("/chaser/reset", tp));
   EXPECT_NE(tp.response.message.find("wall"), std::string::npos) << tp.response.message;

@@ -50,7 +50,7 @@ public:
   virtual std::array<double, 2> position(int i) const = 0;
   /// The true distance to the goal (kAvoid: to the target) that scores the episode (env units).
   virtual double goalDistance(int i) const = 0;
-  /// The moving target's true position (kAvoid), for the report's paths; the goal otherwise.
+  /// The moving target's true position, for the report's paths (kAvoid only; read for no other objective).
   virtual std::array<double, 2> targetPosition(int i) const { return {0.0, 0.0}; }
 };
 
@@ -62,8 +62,8 @@ struct EvalProtocol
   int batch_envs = 100;     ///< episodes run together
   int record_paths = 8;     ///< episodes whose true paths go into the report
   int max_episodes = 0;     ///< > 0: only the first N tasks
-  /// Drop an episode once it has succeeded (kReach only) (success and steps to success are unchanged; the final distance is the
-  /// one at which it stopped). The reference runs every step (false).
+  /// Drop an episode once it has succeeded (kReach only; success and steps to success are unchanged, the final
+  /// distance is the one at which it stopped). The reference runs every step (false).
   bool stop_on_success = false;
   int single_env_timing = 0;  ///< extra single-environment calls timed at the full horizon (control-rate figure)
 };

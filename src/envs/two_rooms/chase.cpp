@@ -96,22 +96,26 @@ bool Pursuit::sees(const Vec2& from, const Vec2& to) const
   return (to - from).squaredNorm() < 1e-18 || !env::moveBlocked(g_, from, to - from);
 }
 
+std::vector<std::pair<int, double>> Pursuit::cellsSeenNear(const Vec2& p) const
+{
+  std::vector<std::pair<int, double>> out;
+  const int cx = static_cast<int>(std::lround(p.x())), cy = static_cast<int>(std::lround(p.y()));
+  for (int y = cy - 2; y <= cy + 2; ++y)
+    for (int x = cx - 2; x <= cx + 2; ++x)
+      if (x >= 0 && y >= 0 && x < size_ && y < size_ && freeCell(x, y) && sees(p, Vec2(x, y)))
+        out.push_back({static_cast<int>(index(x, y)), (Vec2(x, y) - p).norm()});
+  return out;
+}
+
 int Pursuit::nearestCell(const Vec2& p) const
 {
   int best = -1;
   double best_d = std::numeric_limits<double>::infinity();
-  const int cx = static_cast<int>(std::lround(p.x())), cy = static_cast<int>(std::lround(p.y()));
-  for (int y = cy - 2; y <= cy + 2; ++y)
-    for (int x = cx - 2; x <= cx + 2; ++x)
+  for (const auto& [cell, d] : cellsSeenNear(p))
+    if (d < best_d)
     {
-      if (x < 0 || y < 0 || x >= size_ || y >= size_ || !freeCell(x, y))
-        continue;
-      const double d = (Vec2(x, y) - p).norm();
-      if (d < best_d && sees(p, Vec2(x, y)))
-      {
-        best_d = d;
-        best = static_cast<int>(index(x, y));
-      }
+      best_d = d;
+      best = cell;
     }
   return best;
 }
@@ -121,15 +125,11 @@ void Pursuit::computeField(const Vec2& agent)
   std::fill(field_.begin(), field_.end(), std::numeric_limits<double>::infinity());
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  const int cx = static_cast<int>(std::lround(agent.x())), cy = static_cast<int>(std::lround(agent.y()));
-  for (int y = cy - 2; y <= cy + 2; ++y)
-    for (int x = cx - 2; x <= cx + 2; ++x)
-      if (x >= 0 && y >= 0 && x < size_ && y < size_ && freeCell(x, y) && sees(agent, Vec2(x, y)))
-      {
-        const double d = (Vec2(x, y) - agent).norm();
-        field_[index(x, y)] = d;
-        open.push({d, static_cast<int>(index(x, y))});
-      }
+  for (const auto& [cell, d] : cellsSeenNear(agent))
+  {
+    field_[static_cast<size_t>(cell)] = d;
+    open.push({d, cell});
+  }
   while (!open.empty())
   {
     const auto [d, c] = open.top();
@@ -156,40 +156,47 @@ void Pursuit::computeField(const Vec2& agent)
   }
 }
 
+int Pursuit::downhill(int cell) const
+{
+  const int x = cell % size_, y = cell / size_;
+  int next = cell;
+  for (int k = 0; k < 8; ++k)
+  {
+    const int nx = x + kDx[k], ny = y + kDy[k];
+    if (nx >= 0 && ny >= 0 && nx < size_ && ny < size_ && field_[index(nx, ny)] < field_[static_cast<size_t>(next)])
+      next = static_cast<int>(index(nx, ny));
+  }
+  return next;
+}
+
+Vec2 Pursuit::waypoint(const Vec2& chaser, const Vec2& agent)
+{
+  computeField(agent);
+  int cur = nearestCell(chaser);
+  if (cur < 0)
+    return agent;
+  // Walk down the field and keep the farthest cell of the path still in straight sight ("string pulling").
+  Vec2 target(cur % size_, cur / size_);
+  for (int hop = 0; hop < 64; ++hop)
+  {
+    const int next = downhill(cur);
+    if (next == cur)
+      break;
+    cur = next;
+    const Vec2 c(cur % size_, cur / size_);
+    if (!sees(chaser, c))
+      break;
+    target = c;
+  }
+  return target;
+}
+
 Vec2 Pursuit::move(const Vec2& chaser, const Vec2& agent, double speed)
 {
   const double dist = (agent - chaser).norm();
   if (dist < 1e-12 || speed <= 0.0)
     return Vec2::Zero();
-  Vec2 target = agent;
-  if (!sees(chaser, agent))
-  {
-    computeField(agent);
-    int cur = nearestCell(chaser);
-    if (cur >= 0)
-    {
-      // Walk down the field and keep the farthest cell of the path still in straight sight ("string pulling").
-      target = Vec2(cur % size_, cur / size_);
-      for (int hop = 0; hop < 64; ++hop)
-      {
-        const int x = cur % size_, y = cur / size_;
-        int next = cur;
-        for (int k = 0; k < 8; ++k)
-        {
-          const int nx = x + kDx[k], ny = y + kDy[k];
-          if (nx >= 0 && ny >= 0 && nx < size_ && ny < size_ && field_[index(nx, ny)] < field_[static_cast<size_t>(next)])
-            next = static_cast<int>(index(nx, ny));
-        }
-        if (next == cur)
-          break;
-        cur = next;
-        const Vec2 c(cur % size_, cur / size_);
-        if (!sees(chaser, c))
-          break;
-        target = c;
-      }
-    }
-  }
+  const Vec2 target = sees(chaser, agent) ? agent : waypoint(chaser, agent);
   const Vec2 dir = target - chaser;
   const double len = dir.norm();
   return len < 1e-12 ? Vec2::Zero() : Vec2(dir / len * std::min(speed, dist));

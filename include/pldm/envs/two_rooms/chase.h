@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pldm
@@ -60,9 +61,16 @@ public:
 private:
   size_t index(int x, int y) const { return static_cast<size_t>(y) * size_ + static_cast<size_t>(x); }
   bool sees(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
+  /// The free cells within two pixels of `p` that `p` sees, with their distances, in row order.
+  std::vector<std::pair<int, double>> cellsSeenNear(const Eigen::Vector2d& p) const;
   /// The free cell nearest `p` that `p` sees (-1 if none within two pixels).
   int nearestCell(const Eigen::Vector2d& p) const;
+  /// The geodesic field from the agent, seeded at the cells it sees.
   void computeField(const Eigen::Vector2d& agent);
+  /// The neighbour of `cell` lowest in the field (`cell` itself at a minimum).
+  int downhill(int cell) const;
+  /// Where a chaser that cannot see the agent heads: the farthest point of its shortest path it sees.
+  Eigen::Vector2d waypoint(const Eigen::Vector2d& chaser, const Eigen::Vector2d& agent);
 
   env::TwoRoomsGeometry g_;
   int size_;
