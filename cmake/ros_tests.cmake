@@ -82,3 +82,11 @@ add_test(NAME pldm_ros_maze_experiment_launch
   COMMAND ${CATKIN_ENV} bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/run_maze_experiment.sh
     ${CMAKE_BINARY_DIR}/ros_test_maze_experiment)
 set_tests_properties(pldm_ros_maze_experiment_launch PROPERTIES TIMEOUT 300)
+
+# The chase launch end to end on the rostests' small model: a slow chaser, 5 episodes kept away by the controller
+# (most must escape), 2 with no controller (each must be caught), the report, its PNG and the bag.
+add_test(NAME pldm_ros_chase_experiment_launch
+  COMMAND ${CATKIN_ENV} bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/run_chase_experiment.sh
+    ${CMAKE_BINARY_DIR}/ros_test_chase_experiment)
+set_tests_properties(pldm_ros_chase_experiment_launch PROPERTIES TIMEOUT 400 FIXTURES_REQUIRED pldm_ros_model
+  ENVIRONMENT "PLDM_TEST_MODEL=${PLDM_ROS_TEST_MODEL}/checkpoint.pt")

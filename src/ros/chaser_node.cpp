@@ -1,12 +1,13 @@
 // chaser: the chase task's pursuer as a ROS node (docs/chase.md). A thin adapter over pldm::envs::Pursuit, the
-// core's shortest-path pursuit through the door, moved with the Two-Rooms evaluation dynamics at the simulator's
-// rate, toward the robot's odometry.
+// core's shortest-path pursuit through the door, moved with the Two-Rooms evaluation dynamics toward the robot.
 //
-// Publishes (each step, at ~rate Hz): ~pose (geometry_msgs/PoseStamped, map frame) and ~marker
-// (visualization_msgs/Marker, a red sphere for rviz). Subscribes odom (nav_msgs/Odometry, the robot). Services:
-// ~set_speed (pldm/SetSpeed, px per step in [0, 8]) and ~reset (pldm/Teleport: the chaser to a pose in free space).
-// Parameters: ~rate (10 Hz: the simulator's), ~speed (1.0), ~metres_per_pixel (0.1: the simulator's), ~start_x,
-// ~start_y (map metres), ~map_frame (map). Bad values are refused with the reason and the node stays up.
+// It steps once per odom message, that is once per simulator step and after it, as the core's chase orders a step
+// (the agent moves, then the chaser). Each step publishes ~pose (geometry_msgs/PoseStamped, map frame, stamped with
+// the odom message it answers, so a scorer can pair the two) and ~marker (visualization_msgs/Marker, a red sphere
+// for rviz); with no odometry the pose is republished at ~rate Hz. Services: ~set_speed (pldm/SetSpeed, px per
+// step in [0, 8]; 0 holds it still) and ~reset (pldm/Teleport: the chaser to a pose in free space). Parameters:
+// ~rate (10 Hz: the simulator's), ~speed (1.0), ~metres_per_pixel (0.1: the simulator's), ~start_x, ~start_y (map
+// metres), ~map_frame (map). Bad values are refused with the reason and the node stays up.
 
 #include "sim_node_util.h"
 
@@ -23,7 +24,6 @@
 
 #include <cmath>
 #include <mutex>
-#include <optional>
 
 namespace pldm_ros
 {
@@ -81,10 +81,20 @@ private:
     return "";
   }
 
+  /// One step toward the robot's new position, then the pose (stamped as the odometry) and the marker.
   void onOdom(const nav_msgs::Odometry& o)
   {
-    std::lock_guard<std::mutex> lock(m_);
-    robot_px_ = frame_.toPixel({o.pose.pose.position.x, o.pose.pose.position.y});
+    Eigen::Vector2d px;
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      const Eigen::Vector2d robot = frame_.toPixel({o.pose.pose.position.x, o.pose.pose.position.y});
+      pldm::env::BatchMatrix a(1, 2);
+      a.row(0) = pursuit_.move(env_.states().row(0).transpose(), robot, speed_).transpose();
+      env_.step(a);
+      px = env_.states().row(0).transpose();
+      last_step_ = ros::WallTime::now();
+    }
+    publish(frame_.toMap(px), o.header.stamp);
   }
 
   bool onSetSpeed(pldm::SetSpeed::Request& req, pldm::SetSpeed::Response& res)
@@ -114,33 +124,32 @@ private:
     }
     res.success = res.message.empty();
     if (res.success)
+    {
+      publish(xy, ros::Time::now());
       res.message = fmt::format("chaser at ({:.3f}, {:.3f}) m", xy.x(), xy.y());
+    }
     else
       ROS_WARN("chaser: reset refused: %s", res.message.c_str());
     return true;
   }
 
-  /// One step toward the robot's last known position, then the pose and the marker.
+  /// Without odometry (no simulator yet, or it stopped) the chaser stands; its pose is still published.
   void onTimer(const ros::TimerEvent&)
   {
     Eigen::Vector2d px;
     {
       std::lock_guard<std::mutex> lock(m_);
-      if (robot_px_)
-      {
-        pldm::env::BatchMatrix a(1, 2);
-        a.row(0) = pursuit_.move(env_.states().row(0).transpose(), *robot_px_, speed_).transpose();
-        env_.step(a);
-      }
+      if ((ros::WallTime::now() - last_step_).toSec() < 1.0 / rate_)
+        return;
       px = env_.states().row(0).transpose();
     }
-    publish(frame_.toMap(px));
+    publish(frame_.toMap(px), ros::Time::now());
   }
 
-  void publish(const Eigen::Vector2d& xy)
+  void publish(const Eigen::Vector2d& xy, const ros::Time& stamp)
   {
     geometry_msgs::PoseStamped p;
-    p.header.stamp = ros::Time::now();
+    p.header.stamp = stamp;
     p.header.frame_id = map_frame_;
     p.pose.position.x = xy.x();
     p.pose.position.y = xy.y();
@@ -165,7 +174,7 @@ private:
   double rate_ = 10.0, speed_ = 1.0;
   std::string map_frame_ = "map";
   std::mutex m_;
-  std::optional<Eigen::Vector2d> robot_px_;
+  ros::WallTime last_step_;
   ros::Publisher pose_pub_, marker_pub_;
   ros::Subscriber odom_sub_;
   ros::ServiceServer speed_srv_, reset_srv_;

@@ -5,6 +5,13 @@
 // the start, calls set_goal, and scores the episode from the simulator's ground truth (odom) with the core's
 // EpisodeTracker. Writes pldm_eval's report (and its PNG through pldm_plot), then shuts down.
 //
+// Avoid tasks (the chase, `eval.task: chase`) are run with the chaser node (~chaser, default /chaser): per episode
+// the chaser is held, the robot and the chaser are placed at the task's starts, the controller is given
+// set_avoid_target on the chaser's pose topic, and the chaser is released at the task's target_speed. The chaser
+// steps once per simulator step and stamps its pose with the odometry it answers, so each step is scored as the core
+// scores it: the robot's position and the chaser's after that step. A chase runs its full max_steps. With
+// ~controller empty no controller is used: the robot stands still (the Zero floor).
+//
 // The tasks are those pldm_eval runs (envs::registry()): the `eval:` section of ~eval_config, each private parameter
 // other than the runner's own overriding the eval key of its name. An episode ends when the robot is within the
 // tasks' success distance of the goal, or after the section's max_steps simulator steps (odom messages); pldm_eval
@@ -25,7 +32,9 @@
 #include <nav_msgs/Path.h>
 #include <pldm/ControllerStatus.h>
 #include <pldm/LoadLayout.h>
+#include <pldm/SetAvoidTarget.h>
 #include <pldm/SetGoal.h>
+#include <pldm/SetSpeed.h>
 #include <pldm/Teleport.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -38,9 +47,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
+#include <utility>
 
 namespace fs = std::filesystem;
 
@@ -52,7 +64,7 @@ namespace
 std::set<std::string> runnerParams()
 {
   std::set<std::string> names = kCheckpointParams;
-  names.insert({"report", "plot", "controller", "sim", "metres_per_pixel"});
+  names.insert({"report", "plot", "controller", "sim", "chaser", "metres_per_pixel"});
   return names;
 }
 
@@ -65,6 +77,7 @@ struct Experiment
   nlohmann::json resolved = nlohmann::json::object();  ///< every eval key and the tasks' provenance
   std::shared_ptr<const pldm::plan::MpcEnv> io;        ///< env units <-> map metres
   int episodes = 0;                                    ///< all tasks, or the protocol's first max_episodes
+  bool avoid = false;                                  ///< the tasks keep away from a moving target (the chase)
 };
 
 /// The layout a task is run on, if it names one (the simulator loads it before the task starts).
@@ -103,9 +116,14 @@ public:
     pnh.param("plot", plot_, true);
     pnh.param<std::string>("controller", controller_, "/pldm_controller");
     pnh.param<std::string>("sim", sim_, "");
+    pnh.param<std::string>("chaser", chaser_, "/chaser");
     odom_sub_ = nh.subscribe("odom", 100, &ExperimentRunner::onOdom, this);
-    status_sub_ = nh.subscribe(controller_ + "/status", 50, &ExperimentRunner::onStatus, this);
-    path_sub_ = nh.subscribe(controller_ + "/planned_path", 5, &ExperimentRunner::onPath, this);
+    chaser_sub_ = nh.subscribe(chaser_ + "/pose", 100, &ExperimentRunner::onChaser, this);
+    if (!controller_.empty())
+    {
+      status_sub_ = nh.subscribe(controller_ + "/status", 50, &ExperimentRunner::onStatus, this);
+      path_sub_ = nh.subscribe(controller_ + "/planned_path", 5, &ExperimentRunner::onPath, this);
+    }
   }
 
   int run()
@@ -113,8 +131,8 @@ public:
     const std::string ckpt = ensureCheckpoint(training_, kLogName, kWaitS);
     if (ckpt.empty())
       return 1;
-    nlohmann::json summary;
-    if (!loadIntoController(controller_, ckpt, kLogName, kWaitS, &summary))
+    nlohmann::json summary = nlohmann::json::object();  // the model's, once loaded into the controller
+    if (!controller_.empty() && !loadIntoController(controller_, ckpt, kLogName, kWaitS, &summary))
       return 1;
     const Experiment ex = setUp(ckpt);
     const auto t0 = std::chrono::steady_clock::now();
@@ -128,7 +146,7 @@ public:
     }
     const auto report = summarize(ex, std::move(records), seconds, secondsSince(t0));
     writeReport(reportJson(ex, report, ckpt, summary), plotCommand(ex));
-    ROS_INFO("%s: success %.1f %% (%d/%d); report %s", kLogName, 100.0 * report.success_rate, report.successes,
+    ROS_INFO("%s: %s %.1f %% (%d/%d); report %s", kLogName, ex.avoid ? "escaped" : "success", 100.0 * report.success_rate, report.successes,
              report.episodes, report_.c_str());
     return 0;
   }
@@ -154,8 +172,11 @@ private:
     ex.io = environment.io(ex.meta.config, ex.meta.normalizer, units());
     const int all = ex.tasks->numTasks();
     ex.episodes = ex.protocol.max_episodes > 0 ? std::min(all, ex.protocol.max_episodes) : all;
-    ROS_INFO("%s: %d %s episodes of at most %d steps through %s and %s", kLogName, ex.episodes, ex.meta.env.c_str(),
-             ex.protocol.max_steps, sim_.c_str(), controller_.c_str());
+    ex.avoid = ex.tasks->objective() == pldm::env::Objective::kAvoid;
+    const std::string agent = controller_.empty() ? "no controller" : controller_;
+    ROS_INFO("%s: %d %s %s episodes of at most %d steps through %s and %s%s", kLogName, ex.episodes,
+             ex.meta.env.c_str(), ex.avoid ? "chase" : "goal", ex.protocol.max_steps, sim_.c_str(), agent.c_str(),
+             ex.avoid ? (" with " + chaser_).c_str() : "");
     return ex;
   }
 
@@ -173,22 +194,30 @@ private:
     const pldm::env::Task& task = ex.tasks->task(k);
     placeRobot(ex, task);
     pldm::eval::EpisodeTracker tracker(task.start, task.goal, ex.tasks->successDistance(),
-                                       k < ex.protocol.record_paths);
+                                       k < ex.protocol.record_paths, ex.tasks->objective());
     observeStart(*ex.tasks, task, tracker);
-    startGoal(ex, task);
+    if (ex.avoid)
+      startChase(ex, task);
+    else
+      startGoal(ex, task);
     const int steps = followEpisode(ex, tracker);
     pldm::eval::EpisodeRecord rec = finishEpisode(ex, task, tracker);
     const std::string group = task.group.empty() ? "" : " (" + task.group + ")";
+    const std::string outcome = !ex.avoid            ? (rec.success ? "success" : "failure")
+                                : rec.success        ? "escaped"
+                                                     : fmt::format("caught at step {}", rec.steps_to_failure);
     ROS_INFO("%s: episode %d/%d%s: %s (min distance %.2f, %d steps)", kLogName, k + 1, ex.episodes, group.c_str(),
-             rec.success ? "success" : "failure", rec.min_distance, steps);
+             outcome.c_str(), rec.min_distance, steps);
     return rec;
   }
 
-  /// Idle controller, the task's layout in the simulator, the robot at the start.
+  /// Idle controller (and a held chaser), the task's layout in the simulator, the robot at the start (and the
+  /// chaser at the target's).
   void placeRobot(const Experiment& ex, const pldm::env::Task& task)
   {
-    std_srvs::Trigger clear;
-    waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
+    clearController();
+    if (ex.avoid)
+      setChaserSpeed(0.0);
     if (const auto layout = layoutOf(task))
     {
       pldm::LoadLayout ll;
@@ -202,6 +231,40 @@ private:
     if (!waitAndCall(sim_ + "/teleport", tp, kLogName, kWaitS) || !tp.response.success)
       ROS_ERROR("%s: teleport failed: %s", kLogName, tp.response.message.c_str());
     waitForPosition(start);
+    if (ex.avoid)
+      placeChaser(ex.io->envToMap(vec(task.goal)));
+  }
+
+  void clearController()
+  {
+    std_srvs::Trigger clear;
+    if (!controller_.empty())
+      waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
+  }
+
+  void setChaserSpeed(double speed)
+  {
+    pldm::SetSpeed ss;
+    ss.request.speed = speed;
+    if (!waitAndCall(chaser_ + "/set_speed", ss, kLogName, kWaitS) || !ss.response.success)
+      throw std::runtime_error(fmt::format("{}/set_speed {} failed: {}", chaser_, speed, ss.response.message));
+  }
+
+  /// The chaser, held still, at map position `xy`.
+  void placeChaser(const Eigen::Vector2d& xy)
+  {
+    pldm::Teleport tp;
+    tp.request.pose = mapPose(xy);
+    if (!waitAndCall(chaser_ + "/reset", tp, kLogName, kWaitS) || !tp.response.success)
+      throw std::runtime_error(fmt::format("{}/reset failed: {}", chaser_, tp.response.message));
+    const bool there = pollUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          return (last_chaser_ - xy).norm() < 1e-4;
+        },
+        5.0);
+    if (!there)
+      ROS_WARN("%s: %s did not report its start position within 5 s", kLogName, chaser_.c_str());
   }
 
   /// The start is the episode's first position; the tracker would also score it, which a suite that counts
@@ -210,7 +273,9 @@ private:
                            pldm::eval::EpisodeTracker& tracker)
   {
     const double d = (vec(task.start) - vec(task.goal)).norm();
-    if (suite.successAtStart() || d >= suite.successDistance())
+    if (suite.objective() == pldm::env::Objective::kAvoid)
+      tracker.observe(0, task.start, task.goal);  // the target starts at `goal`
+    else if (suite.successAtStart() || d >= suite.successDistance())
       tracker.observe(0, task.start);
   }
 
@@ -230,24 +295,77 @@ private:
     recording_ = true;
   }
 
-  /// Scores odometry until success, max_steps or a stalled simulator; returns the steps observed.
+  /// The controller keeps away from the chaser's pose topic; steps count from the chaser's release on.
+  void startChase(const Experiment& ex, const pldm::env::Task& task)
+  {
+    const auto speed = task.info.find("target_speed");
+    if (speed == task.info.end() || !speed->is_number())
+      throw std::runtime_error("the avoid task gives no target_speed for the chaser");
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      planned_.clear();
+      chaser_at_.clear();
+    }
+    if (!controller_.empty())
+    {
+      pldm::SetAvoidTarget sa;
+      sa.request.target = mapPose(ex.io->envToMap(vec(task.goal)));
+      sa.request.target_topic = chaser_ + "/pose";
+      if (!waitAndCall(controller_ + "/set_avoid_target", sa, kLogName, kWaitS) || !sa.response.success)
+        ROS_ERROR("%s: set_avoid_target failed: %s", kLogName, sa.response.message.c_str());
+    }
+    {
+      // Recording first: a step taken before the release is scored with the chaser where it stands.
+      std::lock_guard<std::mutex> lock(mutex_);
+      positions_.clear();
+      recording_ = true;
+    }
+    setChaserSpeed(speed->get<double>());
+  }
+
+  /// The chaser's position after the simulator step stamped `stamp` (it answers every step; the latest if its
+  /// answer does not come within a second).
+  Eigen::Vector2d chaserAfter(const ros::Time& stamp)
+  {
+    Eigen::Vector2d at;
+    const bool paired = pollUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const auto it = chaser_at_.find(stamp);
+          at = it != chaser_at_.end() ? it->second : last_chaser_;
+          return it != chaser_at_.end();
+        },
+        1.0);
+    if (!paired)
+      ROS_WARN_THROTTLE(5.0, "%s: %s did not answer a simulator step; scored with its last pose", kLogName,
+                        chaser_.c_str());
+    return at;
+  }
+
+  /// Scores odometry until success (goal tasks), max_steps or a stalled simulator; returns the steps observed.
   int followEpisode(const Experiment& ex, pldm::eval::EpisodeTracker& tracker)
   {
     const int max_steps = ex.protocol.max_steps;
     int step = 0;
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(20.0 + max_steps * 2.0);
-    while (ros::ok() && step < max_steps && !tracker.success() && ros::WallTime::now() < deadline)
+    while (ros::ok() && step < max_steps && !tracker.decided() && ros::WallTime::now() < deadline)
     {
-      std::vector<Eigen::Vector2d> fresh;
+      std::vector<std::pair<ros::Time, Eigen::Vector2d>> fresh;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         fresh.swap(positions_);
       }
-      for (const auto& m : fresh)
-        if (step < max_steps && !tracker.success())
+      for (const auto& [stamp, m] : fresh)
+        if (step < max_steps && !tracker.decided())
         {
           const Eigen::Vector2d p = ex.io->mapToEnv(m);
-          tracker.observe(++step, {p.x(), p.y()});
+          if (ex.avoid)
+          {
+            const Eigen::Vector2d c = ex.io->mapToEnv(chaserAfter(stamp));
+            tracker.observe(++step, {p.x(), p.y()}, {c.x(), c.y()});
+          }
+          else
+            tracker.observe(++step, {p.x(), p.y()});
         }
       ros::WallDuration(0.005).sleep();
     }
@@ -272,8 +390,10 @@ private:
         tracker.setPlannedPath(path);
       }
     }
-    std_srvs::Trigger clear;
-    waitAndCall(controller_ + "/clear_goal", clear, kLogName, kWaitS);
+    clearController();
+    if (ex.avoid)
+      setChaserSpeed(0.0);
+    curves_.push_back(tracker.distances());
     pldm::eval::EpisodeRecord rec = tracker.record();
     rec.group = task.group;
     rec.info = task.info;
@@ -302,7 +422,9 @@ private:
     }
     auto r = pldm::eval::summarizeEpisodes(std::move(records), latencies, episode_seconds, 1);
     r.env = ex.tasks->env();
-    r.method = ex.meta.method;
+    r.method = controller_.empty() ? "zero" : ex.meta.method;  // no controller: the robot stands still
+    r.objective = ex.tasks->objective();
+    r.mean_distance_by_step = pldm::eval::meanDistanceByStep(curves_);
     r.seconds = seconds;
     // One robot: every re-plan is a single-environment one.
     r.replan_ms_per_env = r.replan_ms;
@@ -328,7 +450,9 @@ private:
         report[it.key()] = it.value();
     report["model"] = summary.value("model", nlohmann::json::object());
     report["config"] = {{"eval", ex.resolved.value("eval", nlohmann::json::object())}, {"model", summary}};
-    report["runner"] = fmt::format("pldm_experiment_runner (ROS: {} + {})", bareName(sim_), bareName(controller_));
+    const std::string agent = controller_.empty() ? "no controller" : bareName(controller_);
+    report["runner"] = fmt::format("pldm_experiment_runner (ROS: {} + {}{})", bareName(sim_), agent,
+                                   ex.avoid ? " + " + bareName(chaser_) : "");
     report["success_rate_stderr"] = 0.0;
     report["success_rates"] = nlohmann::json::array({r.success_rate});
     report["seeds"] = 1;
@@ -371,7 +495,17 @@ private:
     std::lock_guard<std::mutex> lock(mutex_);
     last_map_ = m;
     if (recording_)
-      positions_.push_back(m);
+      positions_.emplace_back(o.header.stamp, m);
+  }
+
+  void onChaser(const geometry_msgs::PoseStamped& p)
+  {
+    const Eigen::Vector2d m(p.pose.position.x, p.pose.position.y);
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_chaser_ = m;
+    chaser_at_[p.header.stamp] = m;
+    if (chaser_at_.size() > 1000)  // an episode reads each within a second of its step
+      chaser_at_.erase(chaser_at_.begin());
   }
 
   void onStatus(const pldm::ControllerStatus& s)
@@ -379,7 +513,8 @@ private:
     std::lock_guard<std::mutex> lock(mutex_);
     // One latency per re-plan: the status repeats the last one until the next re-plan (every tick or every
     // replan_every ticks), so count changes.
-    if (recording_ && s.mode == pldm::ControllerStatus::MODE_GOAL && s.replan_ms > 0.0 && s.replan_ms != last_replan_)
+    const bool planning = s.mode == pldm::ControllerStatus::MODE_GOAL || s.mode == pldm::ControllerStatus::MODE_AVOID;
+    if (recording_ && planning && s.replan_ms > 0.0 && s.replan_ms != last_replan_)
       replan_ms_.push_back(s.replan_ms);
     last_replan_ = s.replan_ms;
   }
@@ -399,13 +534,15 @@ private:
   ros::NodeHandle pnh_;
   CheckpointSource training_;
   EvalSection eval_;
-  std::string report_, controller_, sim_;
+  std::string report_, controller_, sim_, chaser_;
   bool plot_ = true;
-  ros::Subscriber odom_sub_, status_sub_, path_sub_;
+  ros::Subscriber odom_sub_, chaser_sub_, status_sub_, path_sub_;
+  std::vector<std::vector<double>> curves_;  // each episode's distance after each step
   // Filled by the callbacks (map frame), read by run().
   std::mutex mutex_;
-  Eigen::Vector2d last_map_{-1e9, -1e9};
-  std::vector<Eigen::Vector2d> positions_;
+  Eigen::Vector2d last_map_{-1e9, -1e9}, last_chaser_{-1e9, -1e9};
+  std::vector<std::pair<ros::Time, Eigen::Vector2d>> positions_;  // odometry: the step's stamp, the position
+  std::map<ros::Time, Eigen::Vector2d> chaser_at_;               // the chaser's answer to each step
   std::vector<Eigen::Vector2d> planned_;
   std::vector<double> replan_ms_;
   double last_replan_ = -1.0;

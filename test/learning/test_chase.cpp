@@ -3,6 +3,7 @@
 
 #include "pldm/envs/two_rooms/chase.h"
 #include "pldm/eval/checkpoint_eval.h"
+#include "pldm/eval/episode_tracker.h"
 #include "pldm/eval/evaluator.h"
 #include "pldm/methods/registry.h"
 #include "pldm/methods/scripted/scripted.h"
@@ -162,7 +163,9 @@ TEST(Chase, TheEvaluatorScoresAvoidanceWithTheFloors)
     EXPECT_EQ(r.success, r.steps_to_failure < 0);
     EXPECT_EQ(r.steps_to_success, -1);
     if (!r.success)
+    {
       EXPECT_LT(r.min_distance, c.catch_distance);
+    }
   }
   ASSERT_EQ(zero.mean_distance_by_step.size(), static_cast<size_t>(c.max_steps) + 1);
   EXPECT_LT(zero.mean_distance_by_step.back(), zero.mean_distance_by_step.front());
@@ -182,6 +185,48 @@ TEST(Chase, TheEvaluatorScoresAvoidanceWithTheFloors)
   const auto random = runScripted("random", c);
   EXPECT_EQ(random.episodes, c.episodes);
   EXPECT_GE(random.success_rate, 0.5);
+}
+
+// The ROS runner scores a chase from the robot's and the chaser's poses with EpisodeTracker: replayed through it,
+// the evaluator's recorded paths give the evaluator's catches, closest approaches and distance curve.
+TEST(Chase, TheStepTrackerScoresAChaseAsTheEvaluatorDoes)
+{
+  ChaseConfig c;
+  c.episodes = 12;
+  c.max_steps = 60;
+  c.chaser_speed = 0.5;  // slow enough that some random walks escape
+  c.record_paths = c.episodes;
+  const auto report = runScripted("random", c);
+  std::vector<std::vector<double>> curves;
+  int caught = 0;
+  for (const auto& r : report.records)
+  {
+    eval::EpisodeTracker tracker(r.start, r.goal, c.catch_distance, true, env::Objective::kAvoid);
+    ASSERT_EQ(r.path.size(), r.target_path.size());
+    for (size_t t = 0; t < r.path.size(); ++t)
+    {
+      tracker.observe(static_cast<int>(t), {r.path[t][0], r.path[t][1]}, {r.target_path[t][0], r.target_path[t][1]});
+      EXPECT_FALSE(tracker.decided()) << "a chase runs to its last step";
+    }
+    const auto& mine = tracker.record();
+    EXPECT_EQ(mine.success, r.success);
+    EXPECT_EQ(mine.steps_to_failure, r.steps_to_failure);
+    EXPECT_NEAR(mine.min_distance, r.min_distance, 1e-4);
+    EXPECT_EQ(mine.target_path.size(), r.target_path.size());
+    caught += r.success ? 0 : 1;
+    curves.push_back(tracker.distances());
+  }
+  EXPECT_GT(caught, 0) << "the comparison must see catches";
+  EXPECT_LT(caught, c.episodes) << "and escapes";
+  const auto curve = eval::meanDistanceByStep(curves);
+  ASSERT_EQ(curve.size(), report.mean_distance_by_step.size());
+  for (size_t t = 0; t < curve.size(); ++t)
+    EXPECT_NEAR(curve[t], report.mean_distance_by_step[t], 1e-4) << "step " << t;
+  // Each objective is observed its own way.
+  eval::EpisodeTracker reach({0, 0}, {1, 1}, 1.0, false);
+  EXPECT_THROW(reach.observe(0, {0, 0}, {1, 1}), std::logic_error);
+  eval::EpisodeTracker avoid({0, 0}, {1, 1}, 1.0, false, env::Objective::kAvoid);
+  EXPECT_THROW(avoid.observe(0, {0, 0}), std::logic_error);
 }
 
 TEST(Chase, ReportsPlotAsThePapersFigureAndAsEpisodes)

@@ -1,5 +1,5 @@
 // rostest of the chaser node: it follows the shortest path through the door and catches a robot with no
-// controller; bad speeds and poses are refused and it keeps running.
+// controller, one step per simulator step; bad speeds and poses are refused and it keeps running.
 
 #include "controller_test_fixture.h"  // toMap, kMpp
 
@@ -16,6 +16,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <set>
 #include <vector>
 
 using pldm_ros_test::pose;
@@ -57,6 +58,7 @@ protected:
   {
     std::lock_guard<std::mutex> lock(m_);
     robot_ = {o.pose.pose.position.x, o.pose.pose.position.y};
+    odom_stamps_.insert(o.header.stamp);
   }
   size_t poseCount()
   {
@@ -86,6 +88,7 @@ protected:
   ros::Subscriber pose_sub_, marker_sub_, odom_sub_;
   std::mutex m_;
   std::vector<geometry_msgs::PoseStamped> poses_;
+  std::set<ros::Time> odom_stamps_;
   std::string marker_frame_;
   Eigen::Vector2d robot_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
@@ -112,6 +115,11 @@ TEST_F(ChaserTest, CatchesARobotWithNoControllerThroughTheDoor)
   std::lock_guard<std::mutex> lock(m_);
   EXPECT_EQ(marker_frame_, "map");
   EXPECT_EQ(poses_.back().header.frame_id, "map");
+  // It steps once per simulator step: a moving chaser's pose carries the stamp of the odometry it answers.
+  int answered = 0;
+  for (size_t i = first; i < poses_.size(); ++i)
+    answered += odom_stamps_.count(poses_[i].header.stamp) > 0 ? 1 : 0;
+  EXPECT_GE(answered, static_cast<int>(poses_.size() - first) - 2) << "poses not paired with a simulator step";
 }
 
 TEST_F(ChaserTest, BadSpeedsAndPosesAreRefusedAndItRunsOn)

@@ -323,7 +323,8 @@ ChaseTasks::ChaseTasks(const env::TwoRoomsGeometry& geometry, const ChaseConfig&
     t.start = {agent.x(), agent.y()};
     t.goal = {chaser.x(), chaser.y()};
     t.group = same_room ? "same_room" : "opposite_rooms";
-    t.info = {{"start_distance", (agent - chaser).norm()}};
+    // target_speed: how fast the target moves, for runners that move it themselves (the ROS chaser node).
+    t.info = {{"start_distance", (agent - chaser).norm()}, {"target_speed", cfg_.chaser_speed}};
     tasks_.push_back(t);
   }
 }
