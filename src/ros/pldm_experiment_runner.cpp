@@ -257,14 +257,7 @@ private:
     tp.request.pose = mapPose(xy);
     if (!waitAndCall(chaser_ + "/reset", tp, kLogName, kWaitS) || !tp.response.success)
       throw std::runtime_error(fmt::format("{}/reset failed: {}", chaser_, tp.response.message));
-    const bool there = pollUntil(
-        [&] {
-          std::lock_guard<std::mutex> lock(mutex_);
-          return (last_chaser_ - xy).norm() < 1e-4;
-        },
-        5.0);
-    if (!there)
-      ROS_WARN("%s: %s did not report its start position within 5 s", kLogName, chaser_.c_str());
+    waitUntilAt(last_chaser_, xy, chaser_);
   }
 
   /// The start is the episode's first position; the tracker would also score it, which a suite that counts
@@ -400,16 +393,20 @@ private:
     return rec;
   }
 
-  void waitForPosition(const Eigen::Vector2d& map_xy)
+  void waitForPosition(const Eigen::Vector2d& map_xy) { waitUntilAt(last_map_, map_xy, sim_); }
+
+  /// Waits up to 5 s for `last` (a position the callbacks keep, read under the lock) to be map position `xy`;
+  /// warns, naming `node`, if it does not get there.
+  void waitUntilAt(const Eigen::Vector2d& last, const Eigen::Vector2d& xy, const std::string& node)
   {
-    const bool arrived = pollUntil(
+    const bool there = pollUntil(
         [&] {
           std::lock_guard<std::mutex> lock(mutex_);
-          return (last_map_ - map_xy).norm() < 1e-4;
+          return (last - xy).norm() < 1e-4;
         },
         5.0);
-    if (!arrived)
-      ROS_WARN("%s: the simulator did not report the start position within 5 s", kLogName);
+    if (!there)
+      ROS_WARN("%s: %s did not report the start position within 5 s", kLogName, node.c_str());
   }
 
   pldm::eval::EvalReport summarize(const Experiment& ex, std::vector<pldm::eval::EpisodeRecord> records,
