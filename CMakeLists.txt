@@ -120,6 +120,7 @@ foreach(tool pldm_generate pldm_train pldm_eval pldm_latent_map pldm_experiment)
   target_link_libraries(${tool} PRIVATE pldm_learning CLI11::CLI11)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+target_sources(pldm_experiment PRIVATE src/tools/sweep_backends.cpp)  # its local-jobs and Slurm backends
 add_executable(pldm_runtime_info src/tools/pldm_runtime_info.cpp)
 target_link_libraries(pldm_runtime_info PRIVATE pldm_runtime CLI11::CLI11)
 set_target_properties(pldm_runtime_info PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})

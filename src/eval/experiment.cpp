@@ -486,9 +486,17 @@ struct SweepState
   bool complete = true;      // every run so far has its evaluation
   bool interrupted = false;  // a stop request ended a run: do nothing more
   int64_t next_run = 0;      // the sweep-order number of the next run (shards)
+  nlohmann::json listing = nlohmann::json::array();  // every run in sweep order: results.json's `runs`
 
-  /// Whether this invocation's shard owns the next run (and counts it).
-  bool ownsNextRun() { return next_run++ % o.shard_count == o.shard_index; }
+  /// Whether this invocation owns run number `index`.
+  bool owns(int64_t index) const
+  {
+    if (o.mode != SweepMode::kRun)
+      return false;
+    if (o.run_index >= 0)
+      return index == o.run_index;
+    return index % o.shard_count == o.shard_index;
+  }
 
   void log(const std::string& s) const
   {
@@ -730,8 +738,13 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
     run.dir = pdir / fmt::format("seed{}", seed);
     run.ensure_dataset = ensure_dataset;
     keyRun(run, episodes);
+    const int64_t index = st.next_run++;
+    const bool done = static_cast<bool>(finishedEval(run));
+    st.listing.push_back({{"index", index}, {"name", run.name}, {"dir", run.dir.string()}, {"done", done}});
+    if (st.o.mode == SweepMode::kDatasets && !done && run.r.trained)
+      run.ensure_dataset();  // the job a job array's tasks depend on: each point's data, once
     // Another shard's run counts where its evaluation is already there; otherwise it is left to that shard.
-    if (!st.ownsNextRun() && !finishedEval(run))
+    if (!st.owns(index) && !done)
     {
       st.complete = false;
       continue;
@@ -780,9 +793,16 @@ nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& o)
         results["methods"][m]["points"].push_back(std::move(*pj));
       results["points"] = results["methods"][0]["points"];
       results["complete"] = st.complete && m + 1 == cfg.methods.size() && i + 1 == cfg.points.size();
-      writeJsonAtomic(out / "results.json", results);
+      results["runs"] = st.listing;
+      // A one-run invocation (a job array's task) leaves results.json to the collecting invocation: many tasks
+      // finish at once on a cluster, and each would otherwise rewrite it.
+      if (o.run_index < 0)
+        writeJsonAtomic(out / "results.json", results);
     }
   }
+  if (o.run_index >= st.next_run)
+    throw std::invalid_argument(fmt::format("run index {}: the sweep has {} runs (0 to {})", o.run_index,
+                                            st.next_run, st.next_run - 1));
   return results;
 }
 

@@ -1,10 +1,13 @@
-// pldm_experiment: runs one of the paper's Two-Rooms sweeps (config/experiments/*.yaml): per point, one dataset,
-// one model per training seed, the MPC evaluation of each; then results.json, results.md and a plot.
-// Interrupting (SIGINT / SIGTERM) saves the running training's checkpoint; running again resumes the sweep.
+// pldm_experiment: runs one of the paper's sweeps (config/experiments/*.yaml): per point, one dataset, one model per
+// method and training seed, the evaluation of each; then results.json, results.md and a plot. Interrupting
+// (SIGINT / SIGTERM) saves the running training's checkpoint; running again resumes the sweep. The runs may be
+// spread over processes (--jobs N, --shard k/n) or a Slurm job array (--backend slurm); every form runs the same
+// command, and --collect gathers what they finished (docs/scale.md).
 
 #include "pldm/builtins.h"
 #include "pldm/eval/experiment.h"
 #include "pldm/runtime/torch_runtime.h"
+#include "sweep_backends.h"
 #include "tool_common.h"
 
 #include <algorithm>
@@ -13,6 +16,52 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+/// Prints the runs a collection found unfinished, with the Slurm log of each where there is one.
+void listMissing(const nlohmann::json& results, const std::string& output)
+{
+  const fs::path logs = fs::path(output) / "slurm" / "logs";
+  for (const auto& r : results.at("runs"))
+  {
+    if (r.at("done").get<bool>())
+      continue;
+    std::string log;
+    const std::string prefix = fmt::format("run_{}_", r.at("index").get<int64_t>());
+    if (fs::exists(logs))
+      for (const auto& f : fs::directory_iterator(logs))
+        if (f.path().filename().string().rfind(prefix, 0) == 0)
+          log = f.path().string();  // the last submission's log of this run
+    std::fprintf(stderr, "[pldm_experiment] not done: run %lld, %s (%s)%s%s\n",
+                 static_cast<long long>(r.at("index").get<int64_t>()), r.at("name").get<std::string>().c_str(),
+                 r.at("dir").get<std::string>().c_str(), log.empty() ? "" : "; log ", log.c_str());
+  }
+}
+
+/// The unfinished runs' numbers.
+std::vector<int64_t> pendingRuns(const nlohmann::json& results)
+{
+  std::vector<int64_t> out;
+  for (const auto& r : results.at("runs"))
+    if (!r.at("done").get<bool>())
+      out.push_back(r.at("index").get<int64_t>());
+  return out;
+}
+
+/// Draws the sweep's plot with pldm_plot, which sits beside this executable in the devel/install space.
+void plotSweep(const std::string& output, const std::string& name)
+{
+  const auto plot = fs::canonical("/proc/self/exe").parent_path() / "pldm_plot";
+  const std::string png = (fs::path(output) / (name + ".png")).string();
+  const std::string cmd = fmt::format("'{}' sweep '{}' --out '{}'", plot.string(),
+                                      (fs::path(output) / "results.json").string(), png);
+  if (std::system(cmd.c_str()) != 0)
+    throw std::runtime_error(fmt::format("the plot failed: {}", cmd));
+}
+}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -51,9 +100,40 @@ int main(int argc, char** argv)
                  "another sweep's output folder: its finished runs with the same training config are not trained "
                  "again (repeatable)")
       ->check(CLI::ExistingDirectory);
+  int64_t run_index = -1;
+  app.add_option("--run-index", run_index,
+                 "train and evaluate only run I of the sweep, in the order --collect lists (a job array's task); "
+                 "results.json is left to --collect")
+      ->check(CLI::NonNegativeNumber);
+  bool collect = false, datasets_only = false;
+  app.add_flag("--collect", collect,
+               "train nothing: write results.json, results.md and the plot from the runs that are done, and list "
+               "the others (exit 3 while any is missing)");
+  app.add_flag("--datasets-only", datasets_only, "generate the dataset of every point that has a run to train, "
+                                                 "and nothing else");
+  std::string backend = "local";
+  app.add_option("--backend", backend, "local: this machine; slurm: submit the runs not yet done as a job array")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  int jobs = 1;
+  app.add_option("--jobs", jobs, "local: run N shards side by side as child processes, then collect")
+      ->check(CLI::PositiveNumber);
+  pldm::tools::SlurmOptions slurm;
+  app.add_option("--partition", slurm.partition, "slurm: the partition");
+  app.add_option("--time", slurm.time, "slurm: each job's time limit (sbatch --time, e.g. 2:00:00)");
+  app.add_option("--cpus-per-task", slurm.cpus_per_task, "slurm: CPUs per run, also its torch threads")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--gpus", slurm.gpus, "slurm: GPUs per run")->check(CLI::NonNegativeNumber);
   return pldm::tools::runTool("pldm_experiment", app, argc, argv, [&]() {
     pldm::registerBuiltins();
-    namespace fs = std::filesystem;
+    const int modes = (collect ? 1 : 0) + (datasets_only ? 1 : 0) + (run_index >= 0 ? 1 : 0) + (!shard.empty() ? 1 : 0) +
+                      (jobs > 1 ? 1 : 0) + (backend == "slurm" ? 1 : 0);
+    if (modes > 1)
+      throw std::invalid_argument("--collect, --datasets-only, --run-index, --shard, --jobs and --backend slurm "
+                                  "each choose what this invocation does: give one of them");
+    const bool slurm_set = !slurm.partition.empty() || !slurm.time.empty() || slurm.gpus > 0 ||
+                           app.count("--cpus-per-task") > 0;
+    if (slurm_set && backend != "slurm")
+      throw std::invalid_argument("--partition, --time, --cpus-per-task and --gpus go with --backend slurm");
     auto cfg = pldm::eval::ExperimentConfig::fromFile(config_path);
     for (auto s : seeds)
       if (std::find(cfg.seeds.begin(), cfg.seeds.end(), s) == cfg.seeds.end())
@@ -68,7 +148,7 @@ int main(int argc, char** argv)
         for (auto seed : cfg.seeds)
         {
           const auto r = pldm::eval::resolveRun(cfg, m, i, seed);
-          if (dry_run)
+          if (dry_run && backend == "local")
             std::printf("%s\n", nlohmann::json({{"method", r.method},
                                                 {"point", cfg.points[i].label},
                                                 {"seed", seed},
@@ -79,7 +159,7 @@ int main(int argc, char** argv)
         }
     std::fprintf(stderr, "[pldm_experiment] %s: %zu methods x %zu points x %zu seeds, %d episodes each, into %s\n",
                  cfg.name.c_str(), cfg.methods.size(), cfg.points.size(), cfg.seeds.size(), episodes > 0 ? episodes : cfg.episodes, output.c_str());
-    if (dry_run)
+    if (dry_run && backend == "local")
       return 0;
     const auto info = pldm::runtime::initTorchRuntime({threads, true});
     std::fprintf(stderr, "[pldm_experiment] %s\n", pldm::runtime::describe(info).c_str());
@@ -94,29 +174,72 @@ int main(int argc, char** argv)
     if (!shard.empty())
       std::sscanf(shard.c_str(), "%d/%d", &o.shard_index, &o.shard_count);
     o.log = [](const std::string& s) { std::fprintf(stderr, "[pldm_experiment] %s\n", s.c_str()); };
+    o.run_index = run_index;
+    // What every process of a sweep shares: the experiment, the output and the run-shaping overrides.
+    pldm::tools::SweepCommand cmd;
+    cmd.exe = fs::canonical("/proc/self/exe").string();
+    cmd.output = fs::absolute(output).string();
+    cmd.name = cfg.name;
+    cmd.args = {fs::absolute(config_path).string(), "--output", cmd.output};
+    if (episodes > 0)
+      cmd.args.insert(cmd.args.end(), {"--episodes", std::to_string(episodes)});
+    if (max_steps > 0)
+      cmd.args.insert(cmd.args.end(), {"--max-steps", std::to_string(max_steps)});
+    for (auto seed : seeds)
+      cmd.args.insert(cmd.args.end(), {"--seeds", std::to_string(seed)});
+    for (const auto& r : reuse)
+      cmd.args.insert(cmd.args.end(), {"--reuse", fs::absolute(r).string()});
+    if (backend == "slurm")
+    {
+      o.mode = pldm::eval::SweepMode::kCollect;
+      o.log = nullptr;
+      const auto pending = pendingRuns(pldm::eval::runSweep(cfg, o));
+      if (!pending.empty())
+        return pldm::tools::submitSlurm(cmd, pending, slurm, dry_run);
+      std::fprintf(stderr, "[pldm_experiment] every run is done; collecting here\n");
+      collect = true;
+    }
+    if (jobs > 1)
+    {
+      o.mode = pldm::eval::SweepMode::kDatasets;  // once, before the shards that train on them start
+      pldm::eval::runSweep(cfg, o);
+      const auto threads_args = std::vector<std::string>{"--threads", std::to_string(threads)};
+      cmd.args.insert(cmd.args.end(), threads_args.begin(), threads_args.end());
+      const int rc = pldm::tools::runLocalJobs(cmd, jobs);
+      if (rc != 0 || stop->load())
+        return rc != 0 ? rc : 130;
+      collect = true;
+    }
+    if (collect)
+      o.mode = pldm::eval::SweepMode::kCollect;
+    if (datasets_only)
+      o.mode = pldm::eval::SweepMode::kDatasets;
     const auto results = pldm::eval::runSweep(cfg, o);
-    std::ofstream(fs::path(output) / "results.md") << pldm::eval::resultsMarkdown(results);
+    if (datasets_only)
+      return 0;
+    if (run_index < 0)
+      std::ofstream(fs::path(output) / "results.md") << pldm::eval::resultsMarkdown(results);
     if (!results.at("complete").get<bool>())
     {
-      if (o.shard_count > 1 && !stop->load())
+      if (collect)
       {
-        std::fprintf(stderr, "[pldm_experiment] shard %d/%d done; the others' runs are not all finished yet\n",
-                     o.shard_index, o.shard_count);
+        listMissing(results, output);
+        return 3;
+      }
+      if ((o.shard_count > 1 || run_index >= 0) && !stop->load())
+      {
+        std::fprintf(stderr, "[pldm_experiment] %s done; the other runs are not all finished yet\n",
+                     run_index >= 0 ? fmt::format("run {}", run_index).c_str()
+                                    : fmt::format("shard {}/{}", o.shard_index, o.shard_count).c_str());
         return 0;
       }
       std::fprintf(stderr, "[pldm_experiment] interrupted; run the same command again to resume\n");
       return 130;
     }
+    if (run_index >= 0)
+      return 0;  // the collecting invocation writes the results and the plot
     if (!no_plot)
-    {
-      // pldm_plot sits beside this executable in the devel/install space.
-      const auto plot = fs::canonical("/proc/self/exe").parent_path() / "pldm_plot";
-      const std::string png = (fs::path(output) / (cfg.name + ".png")).string();
-      const std::string cmd = fmt::format("'{}' sweep '{}' --out '{}'", plot.string(),
-                                          (fs::path(output) / "results.json").string(), png);
-      if (std::system(cmd.c_str()) != 0)
-        throw std::runtime_error(fmt::format("the plot failed: {}", cmd));
-    }
+      plotSweep(output, cfg.name);
     std::printf("%s\n", results.dump().c_str());
     return 0;
   });

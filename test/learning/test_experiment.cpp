@@ -272,6 +272,132 @@ TEST(Experiment, ShardsSplitTheRunsAndAnUnshardedInvocationCollectsThem)
     EXPECT_EQ(l.find("training"), std::string::npos) << l;  // nothing trained again
 }
 
+// A job array's task runs one run by its number; a collection trains nothing and lists what is still to do; the
+// dataset job generates data and trains nothing.
+TEST(Experiment, OneRunByNumberACollectionAndTheDatasetJob)
+{
+  test::TempDir dir;
+  const auto cfg = ExperimentConfig::fromFile(writeExperiment(dir, kTwoPoints));
+  SweepOptions o;
+  o.output_dir = dir.file("data_only");
+  o.mode = SweepMode::kDatasets;
+  const auto data = runSweep(cfg, o);
+  bool any_npz = false, any_model = false;
+  for (const auto& f : fs::recursive_directory_iterator(o.output_dir))
+  {
+    any_npz = any_npz || f.path().extension() == ".npz";
+    any_model = any_model || f.path().filename() == "checkpoint.pt" || f.path().filename() == "eval.json";
+  }
+  EXPECT_TRUE(any_npz) << "the dataset job generates the points' data";
+  EXPECT_FALSE(any_model) << "and trains nothing";
+  ASSERT_EQ(data.at("runs").size(), 2u);
+
+  o.output_dir = dir.file("out");
+  o.mode = SweepMode::kRun;
+  o.run_index = 1;
+  const auto one = runSweep(cfg, o);
+  EXPECT_FALSE(one.at("complete").get<bool>());
+  EXPECT_FALSE(fs::exists(fs::path(o.output_dir) / "8" / "seed5" / "eval.json"));
+  EXPECT_TRUE(fs::exists(fs::path(o.output_dir) / "16" / "seed5" / "eval.json"));
+  EXPECT_FALSE(fs::exists(fs::path(o.output_dir) / "results.json")) << "a task leaves results.json to --collect";
+  o.run_index = 2;
+  EXPECT_THROW(runSweep(cfg, o), std::invalid_argument) << "there is no run 2";
+
+  std::vector<std::string> lines;
+  o.run_index = -1;
+  o.mode = SweepMode::kCollect;
+  o.log = [&](const std::string& l) { lines.push_back(l); };
+  const auto partial = runSweep(cfg, o);
+  EXPECT_FALSE(partial.at("complete").get<bool>());
+  const auto& runs = partial.at("runs");
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].at("index"), 0);
+  EXPECT_FALSE(runs[0].at("done").get<bool>());
+  EXPECT_TRUE(runs[1].at("done").get<bool>());
+  EXPECT_EQ(partial.at("points").size(), 1u) << "the finished point is reported";
+  for (const auto& l : lines)
+    EXPECT_EQ(l.find("training"), std::string::npos) << l;
+  EXPECT_FALSE(fs::exists(fs::path(o.output_dir) / "8" / "seed5" / "checkpoint.pt"));
+}
+
+// pldm_experiment --backend slurm writes the three job scripts and submits them chained through sbatch (a
+// stand-in here that records its arguments); the array's task command is the local one, and submitting again
+// submits only the runs not yet done. --collect exits 3 while a run is missing.
+TEST(Experiment, ToolSubmitsTheRunsNotDoneAsASlurmArray)
+{
+  test::TempDir dir;
+  const auto path = writeExperiment(dir, kTwoPoints);
+  const std::string bin = dir.file("bin"), calls = dir.file("sbatch_calls.txt");
+  fs::create_directories(bin);
+  std::ofstream(bin + "/sbatch") << "#!/bin/bash\necho \"$*\" >> " << calls << "\n"
+                                 << "echo $(( $(wc -l < " << calls << ") + 100 ))\n";
+  fs::permissions(bin + "/sbatch", fs::perms::owner_all);
+  const std::string exe = std::string(PLDM_BIN_DIR) + "/pldm_experiment " + path + " --output " + dir.file("out");
+  const std::string with_sbatch = "PATH=" + bin + ":$PATH " + exe;
+  const auto dry = test::run(with_sbatch + " --backend slurm --dry-run --partition cpu");
+  ASSERT_EQ(dry.exit_code, 0) << dry.output;
+  EXPECT_NE(dry.output.find("#SBATCH --partition=cpu"), std::string::npos) << dry.output;
+  EXPECT_FALSE(fs::exists(calls)) << "a dry run submits nothing";
+
+  const auto sub = test::run(with_sbatch + " --backend slurm --partition cpu --time 1:00:00 --cpus-per-task 2");
+  ASSERT_EQ(sub.exit_code, 0) << sub.output;
+  std::ifstream in(calls);
+  std::vector<std::string> c;
+  for (std::string l; std::getline(in, l);)
+    c.push_back(l);
+  ASSERT_EQ(c.size(), 3u) << sub.output;
+  EXPECT_NE(c[0].find("datasets.sbatch"), std::string::npos) << c[0];
+  EXPECT_NE(c[1].find("--dependency=afterok:101 --array=0-1"), std::string::npos) << c[1];
+  EXPECT_NE(c[2].find("--dependency=afterany:102"), std::string::npos) << c[2];
+  const std::string array = dir.file("out/slurm/array.sbatch");
+  std::ifstream script(array);
+  const std::string text((std::istreambuf_iterator<char>(script)), std::istreambuf_iterator<char>());
+  for (const char* want : {"#SBATCH --cpus-per-task=2", "#SBATCH --time=1:00:00", "--run-index \"$SLURM_ARRAY_TASK_ID\"",
+                           "--threads 2"})
+    EXPECT_NE(text.find(want), std::string::npos) << want << " in\n" << text;
+
+  // Task 1 runs as the cluster would run it; a collection then lists run 0 as missing.
+  const auto task = test::run("SLURM_ARRAY_TASK_ID=1 bash " + array);
+  ASSERT_EQ(task.exit_code, 0) << task.output;
+  const auto missing = test::run(exe + " --collect");
+  EXPECT_EQ(missing.exit_code, 3) << missing.output;
+  EXPECT_NE(missing.output.find("not done: run 0"), std::string::npos) << missing.output;
+  const auto again = test::run(with_sbatch + " --backend slurm");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  std::ifstream in2(calls);
+  std::string l, last_array;
+  while (std::getline(in2, l))
+    if (l.find("--array=") != std::string::npos)
+      last_array = l;
+  EXPECT_NE(last_array.find("--array=0 "), std::string::npos) << "only run 0 is submitted again: " << last_array;
+  ASSERT_EQ(test::run("SLURM_ARRAY_TASK_ID=0 bash " + array).exit_code, 0);
+  const auto done = test::run(exe + " --collect --no-plot");
+  EXPECT_EQ(done.exit_code, 0) << done.output;
+  EXPECT_TRUE(fs::exists(dir.file("out/results.md")));
+  // One thing an invocation does: modes do not mix, and cluster options need the cluster.
+  EXPECT_EQ(test::run(exe + " --collect --run-index 0").exit_code, 1);
+  EXPECT_EQ(test::run(exe + " --partition cpu").exit_code, 1);
+}
+
+// --jobs N runs N shard processes side by side and collects their runs into one result.
+TEST(Experiment, ToolRunsShardsSideBySideWithJobs)
+{
+  test::TempDir dir;
+  const auto path = writeExperiment(dir, kTwoPoints);
+  const std::string out = dir.file("out");
+  const auto r = test::run(std::string(PLDM_BIN_DIR) + "/pldm_experiment " + path + " --output " + out +
+                           " --jobs 2 --no-plot");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/logs/shard_0_of_2.log"));
+  EXPECT_TRUE(fs::exists(out + "/logs/shard_1_of_2.log"));
+  const auto results = nlohmann::json::parse(std::ifstream(out + "/results.json"));
+  EXPECT_TRUE(results.at("complete").get<bool>());
+  EXPECT_EQ(results.at("points").size(), 2u);
+  std::ifstream log(out + "/logs/shard_1_of_2.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("point 16 seed 5: starting training"), std::string::npos) << "shard 1 trains run 1:\n" << text;
+}
+
 TEST(Experiment, APointsMethodOverridesApplyToThatMethodOnly)
 {
   test::TempDir dir;

@@ -87,9 +87,18 @@ ResolvedRun resolveRun(const ExperimentConfig& cfg, size_t point, uint64_t seed)
 /// names no generator.
 nlohmann::json generatedDatasetConfig(const train::TrainConfig& train);
 
+/// What one sweep invocation does.
+enum class SweepMode
+{
+  kRun,       ///< train and evaluate the runs it owns (all, a shard, or one run), report the others that are done
+  kCollect,   ///< train nothing: report the runs that are done and list the ones that are not (results `runs`)
+  kDatasets   ///< generate the dataset of every point that has a run still to train, and nothing else
+};
+
 /// Options of a sweep run.
 struct SweepOptions
 {
+  SweepMode mode = SweepMode::kRun;
   std::string output_dir;   ///< <output_dir>/<point>/seed<k>/ holds each run; results.json sits at the top
   int threads = 1;
   int episodes_override = 0;   ///< > 0: fewer episodes (smoke runs)
@@ -105,11 +114,14 @@ struct SweepOptions
   /// invocations with the same output folder and different indices split a sweep over processes, cores or a job
   /// array; one without a shard then collects the results.
   int shard_index = 0, shard_count = 1;
+  /// >= 0: own only the run of this number in sweep order (a job array's task); the shard is then ignored.
+  int64_t run_index = -1;
 };
 
 /// Runs (or resumes) the sweep and returns results.json's content: per method (`methods`) and point the per-seed
 /// success rates, their mean and standard error, the re-plan latency, training time, and the configs' hashes; the
-/// first method's points are also `points`.
+/// first method's points are also `points`. `runs` lists every run in sweep order (`index`, `name`, `dir`, `done`),
+/// the numbering that shards, run_index and a job array's task ids use.
 nlohmann::json runSweep(const ExperimentConfig& cfg, const SweepOptions& options);
 
 /// A Markdown table of a results.json (ours beside the paper's numbers).
