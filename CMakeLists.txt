@@ -167,6 +167,12 @@ if(CATKIN_ENABLE_TESTING)
 
   pldm_add_gtest(test_learning learning LIBS pldm_learning DEPENDS pldm_train pldm_latent_map pldm_experiment TORCH_PCH)
 
+  # A tiny sweep through a real one-node Slurm cluster started on localhost (test/slurm/; about a minute).
+  add_test(NAME pldm_slurm_sweep
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/slurm/run_sweep.sh ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}
+      ${CMAKE_BINARY_DIR}/slurm_sweep)
+  set_tests_properties(pldm_slurm_sweep PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+
   pldm_add_gtest(test_baselines baselines LIBS pldm_learning DEPENDS pldm_train pldm_eval TORCH_PCH)
 
   catkin_add_gtest(test_runtime test/runtime/test_torch_runtime.cpp)

@@ -33,6 +33,8 @@ PKGS=(
   googletest libgtest-dev libbenchmark-dev python3-matplotlib python3-numpy
   # the clang build: libFuzzer harnesses and the cross-compiler draw check (scripts/fuzz.sh)
   clang libclang-rt-14-dev
+  # the one-node Slurm cluster of the sweep test (test/slurm/); its daemons run only inside that test
+  slurm-wlm munge
 )
 
 WITH_RVIZ="${PLDM_INSTALL_RVIZ:-0}"

@@ -516,7 +516,8 @@ struct SweepRun
   std::function<void()> ensure_dataset;
 };
 
-/// A run's identity: its settings without the thread count (which changes speed, not results).
+/// A run's identity: its settings without the thread count (which changes speed, and results only in the last
+/// digits of floating-point sums: docs/scale.md).
 void keyRun(SweepRun& run, int episodes)
 {
   run.resolved = run.r.eval_settings;
