@@ -61,30 +61,36 @@ void plotSweep(const std::string& output, const std::string& name)
   if (std::system(cmd.c_str()) != 0)
     throw std::runtime_error(fmt::format("the plot failed: {}", cmd));
 }
-}  // namespace
 
-int main(int argc, char** argv)
+/// Every option of the tool.
+struct Args
 {
-  CLI::App app{"Run a sweep: train one model per method, point and seed, evaluate each, plot the results."};
-  std::string config_path, output;
-  int threads = 1, episodes = 0;
-  int64_t max_steps = 0;
-  bool dry_run = false, no_plot = false;
-  app.add_option("config", config_path, "experiment YAML, e.g. config/experiments/sequence_length.yaml")
+  std::string config_path, output, shard, backend = "local";
+  int threads = 1, episodes = 0, jobs = 1;
+  int64_t max_steps = 0, run_index = -1;
+  bool dry_run = false, no_plot = false, collect = false, datasets_only = false;
+  std::vector<uint64_t> seeds;
+  std::vector<std::string> reuse;
+  pldm::tools::SlurmOptions slurm;
+  bool slurm_set = false;  ///< a cluster option was given
+};
+
+void addOptions(CLI::App& app, Args& a)
+{
+  app.add_option("config", a.config_path, "experiment YAML, e.g. config/experiments/sequence_length.yaml")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--output", output, "output folder (default runs/experiments/<name>)");
-  app.add_option("--threads", threads, "torch threads")->check(CLI::PositiveNumber);
-  app.add_option("--episodes", episodes, "override the evaluation episodes (smoke runs)")->check(CLI::PositiveNumber);
-  app.add_option("--max-steps", max_steps, "override every point's training steps (smoke runs)")
+  app.add_option("--output", a.output, "output folder (default runs/experiments/<name>)");
+  app.add_option("--threads", a.threads, "torch threads")->check(CLI::PositiveNumber);
+  app.add_option("--episodes", a.episodes, "override the evaluation episodes (smoke runs)")
       ->check(CLI::PositiveNumber);
-  app.add_flag("--dry-run", dry_run, "resolve and validate every run's config, print them, run nothing");
-  app.add_flag("--no-plot", no_plot, "skip the matplotlib plot");
-  std::vector<uint64_t> seeds;
-  app.add_option("--seeds", seeds, "train only these seeds of the experiment's (runs keep their folders and keys, so "
-                                   "a later invocation with all seeds reuses them)");
-  std::string shard;
-  app.add_option("--shard", shard,
+  app.add_option("--max-steps", a.max_steps, "override every point's training steps (smoke runs)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--dry-run", a.dry_run, "resolve and validate every run's config, print them, run nothing");
+  app.add_flag("--no-plot", a.no_plot, "skip the matplotlib plot");
+  app.add_option("--seeds", a.seeds, "train only these seeds of the experiment's (runs keep their folders and keys, "
+                                     "so a later invocation with all seeds reuses them)");
+  app.add_option("--shard", a.shard,
                  "k/n: train and evaluate only runs k, k + n, ... of the sweep (0 <= k < n), into the same --output "
                  "as the other shards; a later invocation without --shard collects the results")
       ->check([](const std::string& s) {
@@ -95,152 +101,192 @@ int main(int argc, char** argv)
         return (in && slash == '/' && n >= 1 && k >= 0 && k < n && in.peek() == EOF) ? std::string()
                                                                                        : "expected k/n with 0 <= k < n";
       });
-  std::vector<std::string> reuse;
-  app.add_option("--reuse", reuse,
+  app.add_option("--reuse", a.reuse,
                  "another sweep's output folder: its finished runs with the same training config are not trained "
                  "again (repeatable)")
       ->check(CLI::ExistingDirectory);
-  int64_t run_index = -1;
-  app.add_option("--run-index", run_index,
+  app.add_option("--run-index", a.run_index,
                  "train and evaluate only run I of the sweep, in the order --collect lists (a job array's task); "
                  "results.json is left to --collect")
       ->check(CLI::NonNegativeNumber);
-  bool collect = false, datasets_only = false;
-  app.add_flag("--collect", collect,
+  app.add_flag("--collect", a.collect,
                "train nothing: write results.json, results.md and the plot from the runs that are done, and list "
                "the others (exit 3 while any is missing)");
-  app.add_flag("--datasets-only", datasets_only, "generate the dataset of every point that has a run to train, "
-                                                 "and nothing else");
-  std::string backend = "local";
-  app.add_option("--backend", backend, "local: this machine; slurm: submit the runs not yet done as a job array")
+  app.add_flag("--datasets-only", a.datasets_only,
+               "generate the dataset of every point that has a run to train, and nothing else");
+  app.add_option("--backend", a.backend, "local: this machine; slurm: submit the runs not yet done as a job array")
       ->check(CLI::IsMember({"local", "slurm"}));
-  int jobs = 1;
-  app.add_option("--jobs", jobs, "local: run N shards side by side as child processes, then collect")
+  app.add_option("--jobs", a.jobs, "local: run N shards side by side as child processes, then collect")
       ->check(CLI::PositiveNumber);
-  pldm::tools::SlurmOptions slurm;
-  app.add_option("--partition", slurm.partition, "slurm: the partition");
-  app.add_option("--time", slurm.time, "slurm: each job's time limit (sbatch --time, e.g. 2:00:00)");
-  app.add_option("--cpus-per-task", slurm.cpus_per_task, "slurm: CPUs per run, also its torch threads")
+  app.add_option("--partition", a.slurm.partition, "slurm: the partition");
+  app.add_option("--time", a.slurm.time, "slurm: each job's time limit (sbatch --time, e.g. 2:00:00)");
+  app.add_option("--cpus-per-task", a.slurm.cpus_per_task, "slurm: CPUs per run, also its torch threads")
       ->check(CLI::PositiveNumber);
-  app.add_option("--gpus", slurm.gpus, "slurm: GPUs per run")->check(CLI::NonNegativeNumber);
+  app.add_option("--gpus", a.slurm.gpus, "slurm: GPUs per run")->check(CLI::NonNegativeNumber);
+}
+
+/// One invocation does one thing; cluster options need the cluster.
+void checkModes(const Args& a)
+{
+  const int modes = (a.collect ? 1 : 0) + (a.datasets_only ? 1 : 0) + (a.run_index >= 0 ? 1 : 0) +
+                    (!a.shard.empty() ? 1 : 0) + (a.jobs > 1 ? 1 : 0) + (a.backend == "slurm" ? 1 : 0);
+  if (modes > 1)
+    throw std::invalid_argument("--collect, --datasets-only, --run-index, --shard, --jobs and --backend slurm each "
+                                "choose what this invocation does: give one of them");
+  if (a.slurm_set && a.backend != "slurm")
+    throw std::invalid_argument("--partition, --time, --cpus-per-task and --gpus go with --backend slurm");
+}
+
+/// The experiment with --seeds applied, every run's config validated up front (a typo in the last point fails now,
+/// not after hours of training), and printed on a local --dry-run.
+pldm::eval::ExperimentConfig loadExperiment(Args& a)
+{
+  auto cfg = pldm::eval::ExperimentConfig::fromFile(a.config_path);
+  for (auto s : a.seeds)
+    if (std::find(cfg.seeds.begin(), cfg.seeds.end(), s) == cfg.seeds.end())
+      throw std::invalid_argument(fmt::format("--seeds {}: not one of the experiment's seeds", s));
+  if (!a.seeds.empty())
+    cfg.seeds = a.seeds;
+  if (a.output.empty())
+    a.output = (fs::path("runs") / "experiments" / cfg.name).string();
+  const bool print = a.dry_run && a.backend == "local";
+  for (size_t m = 0; m < cfg.methods.size(); ++m)
+    for (size_t i = 0; i < cfg.points.size(); ++i)
+      for (auto seed : cfg.seeds)
+      {
+        const auto r = pldm::eval::resolveRun(cfg, m, i, seed);
+        if (print)
+          std::printf("%s\n", nlohmann::json({{"method", r.method},
+                                              {"point", cfg.points[i].label},
+                                              {"seed", seed},
+                                              {"train", r.train.toJson()},
+                                              {"eval_settings", r.eval_settings}})
+                                  .dump()
+                                  .c_str());
+      }
+  std::fprintf(stderr, "[pldm_experiment] %s: %zu methods x %zu points x %zu seeds, %d episodes each, into %s\n",
+               cfg.name.c_str(), cfg.methods.size(), cfg.points.size(), cfg.seeds.size(),
+               a.episodes > 0 ? a.episodes : cfg.episodes, a.output.c_str());
+  return cfg;
+}
+
+/// What every process of a sweep shares: this executable, the experiment, the output and the run-shaping options.
+pldm::tools::SweepCommand sweepCommand(const Args& a, const std::string& name)
+{
+  pldm::tools::SweepCommand cmd;
+  cmd.exe = fs::canonical("/proc/self/exe").string();
+  cmd.output = fs::absolute(a.output).string();
+  cmd.name = name;
+  cmd.args = {fs::absolute(a.config_path).string(), "--output", cmd.output};
+  if (a.episodes > 0)
+    cmd.args.insert(cmd.args.end(), {"--episodes", std::to_string(a.episodes)});
+  if (a.max_steps > 0)
+    cmd.args.insert(cmd.args.end(), {"--max-steps", std::to_string(a.max_steps)});
+  for (auto seed : a.seeds)
+    cmd.args.insert(cmd.args.end(), {"--seeds", std::to_string(seed)});
+  for (const auto& r : a.reuse)
+    cmd.args.insert(cmd.args.end(), {"--reuse", fs::absolute(r).string()});
+  return cmd;
+}
+
+pldm::eval::SweepOptions sweepOptions(const Args& a, const std::atomic<bool>* stop)
+{
+  pldm::eval::SweepOptions o;
+  o.output_dir = a.output;
+  o.threads = a.threads;
+  o.episodes_override = a.episodes;
+  o.max_steps_override = a.max_steps;
+  o.stop = stop;
+  o.reuse_dirs = a.reuse;
+  if (!a.shard.empty())
+    std::sscanf(a.shard.c_str(), "%d/%d", &o.shard_index, &o.shard_count);
+  o.run_index = a.run_index;
+  o.log = [](const std::string& s) { std::fprintf(stderr, "[pldm_experiment] %s\n", s.c_str()); };
+  return o;
+}
+
+/// The results of this invocation's runs, as the exit code says: 0 when done (or this invocation's part is), 3 for
+/// a collection with runs missing, 130 when interrupted.
+int report(const Args& a, const pldm::eval::ExperimentConfig& cfg, const pldm::eval::SweepOptions& o,
+           const nlohmann::json& results, bool stopped)
+{
+  if (a.run_index < 0)
+    std::ofstream(fs::path(a.output) / "results.md") << pldm::eval::resultsMarkdown(results);
+  if (!results.at("complete").get<bool>())
+  {
+    if (a.collect)
+    {
+      listMissing(results, a.output);
+      return 3;
+    }
+    if ((o.shard_count > 1 || a.run_index >= 0) && !stopped)
+    {
+      std::fprintf(stderr, "[pldm_experiment] %s done; the other runs are not all finished yet\n",
+                   a.run_index >= 0 ? fmt::format("run {}", a.run_index).c_str()
+                                    : fmt::format("shard {}/{}", o.shard_index, o.shard_count).c_str());
+      return 0;
+    }
+    std::fprintf(stderr, "[pldm_experiment] interrupted; run the same command again to resume\n");
+    return 130;
+  }
+  if (a.run_index >= 0)
+    return 0;  // the collecting invocation writes the results and the plot
+  if (!a.no_plot)
+    plotSweep(a.output, cfg.name);
+  std::printf("%s\n", results.dump().c_str());
+  return 0;
+}
+
+/// The sweep, wherever it runs: submitted to Slurm, split over child processes, or here (all runs, a shard, one
+/// run, the datasets, or a collection).
+int runExperimentTool(Args& a, const CLI::App& app)
+{
+  a.slurm_set = !a.slurm.partition.empty() || !a.slurm.time.empty() || a.slurm.gpus > 0 ||
+                app.count("--cpus-per-task") > 0;
+  checkModes(a);
+  const auto cfg = loadExperiment(a);
+  if (a.dry_run && a.backend == "local")
+    return 0;
+  const auto info = pldm::runtime::initTorchRuntime({a.threads, true});
+  std::fprintf(stderr, "[pldm_experiment] %s\n", pldm::runtime::describe(info).c_str());
+  const auto* stop = pldm::tools::stopOnSignals();
+  auto o = sweepOptions(a, stop);
+  auto cmd = sweepCommand(a, cfg.name);
+  if (a.backend == "slurm")
+  {
+    auto listing = o;
+    listing.mode = pldm::eval::SweepMode::kCollect;
+    listing.log = nullptr;
+    const auto pending = pendingRuns(pldm::eval::runSweep(cfg, listing));
+    if (!pending.empty())
+      return pldm::tools::submitSlurm(cmd, pending, a.slurm, a.dry_run);
+    std::fprintf(stderr, "[pldm_experiment] every run is done; collecting here\n");
+    a.collect = true;
+  }
+  if (a.jobs > 1)
+  {
+    auto data = o;
+    data.mode = pldm::eval::SweepMode::kDatasets;  // once, before the shards that train on them start
+    pldm::eval::runSweep(cfg, data);
+    cmd.args.insert(cmd.args.end(), {"--threads", std::to_string(a.threads)});
+    if (const int rc = pldm::tools::runLocalJobs(cmd, a.jobs); rc != 0 || stop->load())
+      return rc != 0 ? rc : 130;
+    a.collect = true;
+  }
+  o.mode = a.collect ? pldm::eval::SweepMode::kCollect
+                     : a.datasets_only ? pldm::eval::SweepMode::kDatasets : pldm::eval::SweepMode::kRun;
+  const auto results = pldm::eval::runSweep(cfg, o);
+  return a.datasets_only ? 0 : report(a, cfg, o, results, stop->load());
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  CLI::App app{"Run a sweep: train one model per method, point and seed, evaluate each, plot the results."};
+  Args args;
+  addOptions(app, args);
   return pldm::tools::runTool("pldm_experiment", app, argc, argv, [&]() {
     pldm::registerBuiltins();
-    const int modes = (collect ? 1 : 0) + (datasets_only ? 1 : 0) + (run_index >= 0 ? 1 : 0) + (!shard.empty() ? 1 : 0) +
-                      (jobs > 1 ? 1 : 0) + (backend == "slurm" ? 1 : 0);
-    if (modes > 1)
-      throw std::invalid_argument("--collect, --datasets-only, --run-index, --shard, --jobs and --backend slurm "
-                                  "each choose what this invocation does: give one of them");
-    const bool slurm_set = !slurm.partition.empty() || !slurm.time.empty() || slurm.gpus > 0 ||
-                           app.count("--cpus-per-task") > 0;
-    if (slurm_set && backend != "slurm")
-      throw std::invalid_argument("--partition, --time, --cpus-per-task and --gpus go with --backend slurm");
-    auto cfg = pldm::eval::ExperimentConfig::fromFile(config_path);
-    for (auto s : seeds)
-      if (std::find(cfg.seeds.begin(), cfg.seeds.end(), s) == cfg.seeds.end())
-        throw std::invalid_argument(fmt::format("--seeds {}: not one of the experiment's seeds", s));
-    if (!seeds.empty())
-      cfg.seeds = seeds;
-    if (output.empty())
-      output = (fs::path("runs") / "experiments" / cfg.name).string();
-    // Validate every run up front, so that a typo in the last point fails now and not after hours of training.
-    for (size_t m = 0; m < cfg.methods.size(); ++m)
-      for (size_t i = 0; i < cfg.points.size(); ++i)
-        for (auto seed : cfg.seeds)
-        {
-          const auto r = pldm::eval::resolveRun(cfg, m, i, seed);
-          if (dry_run && backend == "local")
-            std::printf("%s\n", nlohmann::json({{"method", r.method},
-                                                {"point", cfg.points[i].label},
-                                                {"seed", seed},
-                                                {"train", r.train.toJson()},
-                                                {"eval_settings", r.eval_settings}})
-                                    .dump()
-                                    .c_str());
-        }
-    std::fprintf(stderr, "[pldm_experiment] %s: %zu methods x %zu points x %zu seeds, %d episodes each, into %s\n",
-                 cfg.name.c_str(), cfg.methods.size(), cfg.points.size(), cfg.seeds.size(), episodes > 0 ? episodes : cfg.episodes, output.c_str());
-    if (dry_run && backend == "local")
-      return 0;
-    const auto info = pldm::runtime::initTorchRuntime({threads, true});
-    std::fprintf(stderr, "[pldm_experiment] %s\n", pldm::runtime::describe(info).c_str());
-    const auto* stop = pldm::tools::stopOnSignals();
-    pldm::eval::SweepOptions o;
-    o.output_dir = output;
-    o.threads = threads;
-    o.episodes_override = episodes;
-    o.max_steps_override = max_steps;
-    o.stop = stop;
-    o.reuse_dirs = reuse;
-    if (!shard.empty())
-      std::sscanf(shard.c_str(), "%d/%d", &o.shard_index, &o.shard_count);
-    o.log = [](const std::string& s) { std::fprintf(stderr, "[pldm_experiment] %s\n", s.c_str()); };
-    o.run_index = run_index;
-    // What every process of a sweep shares: the experiment, the output and the run-shaping overrides.
-    pldm::tools::SweepCommand cmd;
-    cmd.exe = fs::canonical("/proc/self/exe").string();
-    cmd.output = fs::absolute(output).string();
-    cmd.name = cfg.name;
-    cmd.args = {fs::absolute(config_path).string(), "--output", cmd.output};
-    if (episodes > 0)
-      cmd.args.insert(cmd.args.end(), {"--episodes", std::to_string(episodes)});
-    if (max_steps > 0)
-      cmd.args.insert(cmd.args.end(), {"--max-steps", std::to_string(max_steps)});
-    for (auto seed : seeds)
-      cmd.args.insert(cmd.args.end(), {"--seeds", std::to_string(seed)});
-    for (const auto& r : reuse)
-      cmd.args.insert(cmd.args.end(), {"--reuse", fs::absolute(r).string()});
-    if (backend == "slurm")
-    {
-      o.mode = pldm::eval::SweepMode::kCollect;
-      o.log = nullptr;
-      const auto pending = pendingRuns(pldm::eval::runSweep(cfg, o));
-      if (!pending.empty())
-        return pldm::tools::submitSlurm(cmd, pending, slurm, dry_run);
-      std::fprintf(stderr, "[pldm_experiment] every run is done; collecting here\n");
-      collect = true;
-    }
-    if (jobs > 1)
-    {
-      o.mode = pldm::eval::SweepMode::kDatasets;  // once, before the shards that train on them start
-      pldm::eval::runSweep(cfg, o);
-      const auto threads_args = std::vector<std::string>{"--threads", std::to_string(threads)};
-      cmd.args.insert(cmd.args.end(), threads_args.begin(), threads_args.end());
-      const int rc = pldm::tools::runLocalJobs(cmd, jobs);
-      if (rc != 0 || stop->load())
-        return rc != 0 ? rc : 130;
-      collect = true;
-    }
-    if (collect)
-      o.mode = pldm::eval::SweepMode::kCollect;
-    if (datasets_only)
-      o.mode = pldm::eval::SweepMode::kDatasets;
-    const auto results = pldm::eval::runSweep(cfg, o);
-    if (datasets_only)
-      return 0;
-    if (run_index < 0)
-      std::ofstream(fs::path(output) / "results.md") << pldm::eval::resultsMarkdown(results);
-    if (!results.at("complete").get<bool>())
-    {
-      if (collect)
-      {
-        listMissing(results, output);
-        return 3;
-      }
-      if ((o.shard_count > 1 || run_index >= 0) && !stop->load())
-      {
-        std::fprintf(stderr, "[pldm_experiment] %s done; the other runs are not all finished yet\n",
-                     run_index >= 0 ? fmt::format("run {}", run_index).c_str()
-                                    : fmt::format("shard {}/{}", o.shard_index, o.shard_count).c_str());
-        return 0;
-      }
-      std::fprintf(stderr, "[pldm_experiment] interrupted; run the same command again to resume\n");
-      return 130;
-    }
-    if (run_index >= 0)
-      return 0;  // the collecting invocation writes the results and the plot
-    if (!no_plot)
-      plotSweep(output, cfg.name);
-    std::printf("%s\n", results.dump().c_str());
-    return 0;
+    return runExperimentTool(args, app);
   });
 }
