@@ -621,12 +621,13 @@ std::optional<nlohmann::json> finishedEval(const SweepRun& run)
   return ej;
 }
 
-/// One run from nothing or from where an earlier invocation left it: its eval.json's content, or nothing when a
-/// stop request interrupted it.
-std::optional<nlohmann::json> doRun(SweepState& st, const SweepRun& run, int episodes)
+/// One run from nothing or from where an earlier invocation left it (`finished`: its finishedEval()): its
+/// eval.json's content, or nothing when a stop request interrupted it.
+std::optional<nlohmann::json> doRun(SweepState& st, const SweepRun& run, int episodes,
+                                    std::optional<nlohmann::json> finished)
 {
   const fs::path eval_path = run.dir / "eval.json";
-  if (auto done = finishedEval(run))
+  if (auto done = std::move(finished))
   {
     nlohmann::json ej = std::move(*done);
     if (ej.contains("model_dir"))
@@ -740,7 +741,8 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
     run.ensure_dataset = ensure_dataset;
     keyRun(run, episodes);
     const int64_t index = st.next_run++;
-    const bool done = static_cast<bool>(finishedEval(run));
+    auto finished = finishedEval(run);  // read once: a collection reads every run's
+    const bool done = finished.has_value();
     st.listing.push_back({{"index", index}, {"name", run.name}, {"dir", run.dir.string()}, {"done", done}});
     if (st.o.mode == SweepMode::kDatasets && !done && run.r.trained)
       run.ensure_dataset();  // the job a job array's tasks depend on: each point's data, once
@@ -750,7 +752,7 @@ std::optional<nlohmann::json> runPoint(SweepState& st, size_t m, size_t i, const
       st.complete = false;
       continue;
     }
-    const auto ej = doRun(st, run, episodes);
+    const auto ej = doRun(st, run, episodes, std::move(finished));
     if (!ej)
     {
       st.complete = false;

@@ -164,6 +164,7 @@ int runLocalJobs(const SweepCommand& cmd, int jobs)
 {
   const fs::path logs = fs::path(cmd.output) / "logs";
   fs::create_directories(logs);
+  const auto log_of = [&](int k) { return (logs / fmt::format("shard_{}_of_{}.log", k, jobs)).string(); };
   std::vector<pid_t> pids;
   for (int k = 0; k < jobs; ++k)
   {
@@ -174,7 +175,7 @@ int runLocalJobs(const SweepCommand& cmd, int jobs)
     for (auto& a : args)
       argv.push_back(a.data());
     argv.push_back(nullptr);
-    const std::string log = (logs / fmt::format("shard_{}_of_{}.log", k, jobs)).string();
+    const std::string log = log_of(k);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
@@ -199,7 +200,7 @@ int runLocalJobs(const SweepCommand& cmd, int jobs)
     if (code != 0)
     {
       std::fprintf(stderr, "[pldm_experiment] shard %zu/%d exited with %d; see %s\n", k, jobs, code,
-                   (logs / fmt::format("shard_{}_of_{}.log", k, jobs)).string().c_str());
+                   log_of(static_cast<int>(k)).c_str());
       rc = rc == 0 ? code : rc;
     }
   }
