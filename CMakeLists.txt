@@ -80,6 +80,7 @@ add_library(pldm_learning
   src/train/checkpoint.cpp
   src/train/trainer.cpp
   src/train/probe.cpp
+  src/train/distributed.cpp
   src/eval/episode_tracker.cpp
   src/eval/checkpoint_eval.cpp
   src/eval/experiment.cpp
@@ -106,6 +107,17 @@ target_include_directories(pldm_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(pldm_learning PUBLIC pldm_core pldm_runtime ${TORCH_LIBRARIES} PRIVATE spdlog::spdlog)
+# Data-parallel training over c10d's Gloo backend (src/train/distributed.cpp). Without libgloo the build goes on and
+# pldm_train refuses a multi-process launch with a message saying what to install.
+find_library(PLDM_GLOO_LIBRARY gloo)
+find_path(PLDM_GLOO_INCLUDE gloo/algorithm.h)
+if(PLDM_GLOO_LIBRARY AND PLDM_GLOO_INCLUDE)
+  set_source_files_properties(src/train/distributed.cpp PROPERTIES COMPILE_DEFINITIONS "PLDM_HAVE_GLOO;USE_C10D_GLOO"
+                              SKIP_PRECOMPILE_HEADERS ON)
+  target_link_libraries(pldm_learning PRIVATE ${PLDM_GLOO_LIBRARY})
+else()
+  message(WARNING "libgloo-dev not found: pldm_train builds without data-parallel training")
+endif()
 target_precompile_headers(pldm_learning PRIVATE <torch/torch.h>)
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -21,6 +21,7 @@
   <depend>libopencv-dev</depend>
   <build_depend>libcli11-dev</build_depend>
   <depend>libtorch-dev</depend>
+  <depend>libgloo-dev</depend>
   <depend>libmujoco-dev</depend>
   <exec_depend>libosmesa6-dev</exec_depend>
   <exec_depend>libopenblas0-openmp</exec_depend>

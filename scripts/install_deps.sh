@@ -26,6 +26,8 @@ PKGS=(
   libtorch-dev libeigen3-dev libopencv-dev libyaml-cpp-dev libzip-dev libcli11-dev
   libfmt-dev libspdlog-dev nlohmann-json3-dev
   libmujoco-dev libqhull-dev libosmesa6-dev
+  # data-parallel training: libtorch's c10d Gloo backend needs Gloo's headers and library
+  libgloo-dev
   # OpenMP OpenBLAS: without it libtorch runs on the reference BLAS (5-40x slower). Not the pthread
   # build, which ignores at::set_num_threads and oversubscribes cores.
   libopenblas0-openmp

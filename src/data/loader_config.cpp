@@ -37,9 +37,19 @@ nlohmann::json LoaderConfig::toJson() const
   return params().toJson(*this);  // the seed stays unsigned (an unsigned member)
 }
 
+namespace
+{
+/// Whether an epoch's last, partial batch of `rest` windows is trained: not with drop_last, and not when it is too
+/// small to give every data-parallel shard a window.
+bool keepsPartial(const LoaderConfig& cfg, int64_t rest)
+{
+  return rest > 0 && !cfg.drop_last && rest >= cfg.shard_count;
+}
+}  // namespace
+
 int64_t batchesPerEpoch(const LoaderConfig& cfg, int64_t windows)
 {
-  return cfg.drop_last ? windows / cfg.batch_size : (windows + cfg.batch_size - 1) / cfg.batch_size;
+  return windows / cfg.batch_size + (keepsPartial(cfg, windows % cfg.batch_size) ? 1 : 0);
 }
 
 void epochOrder(const LoaderConfig& cfg, int64_t windows, int64_t epoch, std::vector<uint32_t>& order)
@@ -57,10 +67,12 @@ bool nextBatchIds(const LoaderConfig& cfg, const std::vector<uint32_t>& order, i
                   std::vector<int64_t>& ids)
 {
   const int64_t remaining = windows - cursor;
-  if (remaining <= 0 || (cfg.drop_last && remaining < cfg.batch_size))
+  if (remaining <= 0 || (remaining < cfg.batch_size && !keepsPartial(cfg, remaining)))
     return false;
   const int64_t b = std::min<int64_t>(cfg.batch_size, remaining);
-  ids.assign(order.begin() + cursor, order.begin() + cursor + b);
+  // This shard's contiguous share of the global batch (all of it with one shard).
+  const int64_t lo = b * cfg.shard_index / cfg.shard_count, hi = b * (cfg.shard_index + 1) / cfg.shard_count;
+  ids.assign(order.begin() + cursor + lo, order.begin() + cursor + hi);
   cursor += b;
   return true;
 }

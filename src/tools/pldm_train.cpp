@@ -1,5 +1,6 @@
 // pldm_train: trains a world model from a config (config/two_rooms/train/*.yaml) into an output folder.
 // SIGINT / SIGTERM save a checkpoint and exit; --resume continues from it (also after SIGKILL).
+// Started as several processes by torchrun-style variables or by `srun`, it trains data-parallel (docs/scale.md).
 
 #include "pldm/builtins.h"
 #include "pldm/runtime/torch_runtime.h"
@@ -32,10 +33,23 @@ int main(int argc, char** argv)
     const auto info = pldm::runtime::initTorchRuntime({cfg.run.threads, true});
     std::fprintf(stderr, "[pldm_train] %s\n", pldm::runtime::describe(info).c_str());
     const auto* stop = pldm::tools::stopOnSignals();
-    pldm::train::Trainer trainer(cfg, output, resume);
+    const auto pg = pldm::train::ProcessGroupConfig::fromEnvironment();
+    std::shared_ptr<pldm::train::Collective> group;
+    if (pg.distributed())
+    {
+      pldm::train::checkDataParallel(cfg, pg.world_size);
+      std::fprintf(stderr, "[pldm_train] data-parallel: %s\n", pg.describe().c_str());
+      group = pldm::train::joinProcessGroup(pg);
+    }
+    pldm::train::Trainer trainer(cfg, output, resume, nullptr, group);
     const auto r = trainer.run(stop);
+    if (pg.rank != 0)
+      return r.interrupted ? 130 : 0;  // rank 0 reports for the run
     nlohmann::json j = {{"checkpoint", r.checkpoint}, {"steps", r.steps},  {"interrupted", r.interrupted},
                         {"seconds", r.seconds},       {"final_losses", r.final_losses}, {"threads", info.threads}};
+    if (r.world_size > 1)
+      j["data_parallel"] = {{"world_size", r.world_size}, {"allreduce_seconds", r.allreduce_seconds},
+                            {"allreduce_floats", r.allreduce_floats}};
     std::printf("%s\n", j.dump().c_str());
     return r.interrupted ? 130 : 0;
   });

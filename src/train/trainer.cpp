@@ -216,14 +216,48 @@ struct Trainer::State
   std::unique_ptr<Learner> learner;
   int64_t step = 0, schedule_steps = 0, run_steps = 0, steps_per_epoch = 0;
   std::vector<std::string> csv_columns;
+  // Data-parallel: the process group and its gradient all-reduce (null alone); only the lead (rank 0) writes files.
+  std::shared_ptr<Collective> group;
+  std::unique_ptr<GradientSync> sync;
+  int rank = 0, world = 1;
+  bool lead() const { return rank == 0; }
 };
 
-Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const DataSourceFactory& data)
+namespace
+{
+/// How long the other ranks wait for rank 0 to build (perhaps generate) the dataset.
+constexpr double kDataWaitS = 6 * 3600.0;
+
+/// A data-parallel rank's share of each batch: the loader's shard.
+void shardLoader(TrainConfig& cfg, int rank, int world)
+{
+  checkDataParallel(cfg, world);
+  cfg.loader.shard_index = rank;
+  cfg.loader.shard_count = world;
+}
+}  // namespace
+
+void checkDataParallel(const TrainConfig& cfg, int world)
+{
+  if (cfg.loader.batch_size % world != 0)
+    throw ConfigError(fmt::format("loader.batch_size = {} (the global batch) is not divisible by the {} data-parallel "
+                                  "ranks", cfg.loader.batch_size, world));
+}
+
+Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const DataSourceFactory& data,
+                 std::shared_ptr<Collective> group)
   : s_(std::make_unique<State>())
 {
   State& s = *s_;
   s.cfg = std::move(config);
   s.out_dir = std::move(output_dir);
+  s.group = std::move(group);
+  if (s.group && s.group->worldSize() > 1)
+  {
+    s.rank = s.group->rank();
+    s.world = s.group->worldSize();
+    shardLoader(s.cfg, s.rank, s.world);
+  }
   runtime::initTorchRuntime({s.cfg.run.threads, true});
   fs::create_directories(s.out_dir);
   const std::string ckpt = checkpointPath();
@@ -242,8 +276,16 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const 
   if (resume && prior.method != s.cfg.method)
     throw CheckpointError(fmt::format("{}: a checkpoint of method `{}`, but the config trains method `{}`", ckpt,
                                       prior.method, s.cfg.method));
-  s.data = (data ? data : DataSourceFactory(envs::registry().at(s.cfg.env).data_source))(
-      s.cfg, s.out_dir, resume ? &prior : nullptr);
+  // Rank 0 builds its data first (it may generate the dataset into out_dir); the others then read what it wrote.
+  const auto buildData = [&] {
+    s.data = (data ? data : DataSourceFactory(envs::registry().at(s.cfg.env).data_source))(
+        s.cfg, s.out_dir, resume ? &prior : nullptr);
+  };
+  if (s.world > 1 && !s.lead())
+    s.group->waitDone("pldm/data_ready", kDataWaitS);
+  buildData();
+  if (s.world > 1 && s.lead())
+    s.group->markDone("pldm/data_ready");
   const auto& method = methods::registry().at(s.cfg.method);
   if (!method.make_learner)
     throw std::invalid_argument(fmt::format("method `{}` is not a trained method", s.cfg.method));
@@ -260,9 +302,16 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const 
   if (resume)
   {
     s.step = s.learner->restore(ckpt).step;
-    spdlog::info("resuming {} at step {}/{}", ckpt, s.step, s.run_steps);
+    if (s.lead())
+      spdlog::info("resuming {} at step {}/{}", ckpt, s.step, s.run_steps);
   }
-  std::ofstream(fs::path(s.out_dir) / "config.json") << s.cfg.toJson().dump(2) << "\n";
+  if (s.world > 1)
+  {
+    s.sync = std::make_unique<GradientSync>(s.group);
+    s.learner->attach(*s.sync, s.rank, s.world);  // every replica starts as rank 0's
+  }
+  if (s.lead())
+    std::ofstream(fs::path(s.out_dir) / "config.json") << s.cfg.toJson().dump(2) << "\n";
 }
 
 Trainer::~Trainer() = default;
@@ -296,12 +345,15 @@ struct Trainer::Run
   int window_n = 0;
   Clock::time_point t_window;
   int64_t window_first = 0;
+  double window_allreduce_s = 0.0;  // GradientSync's all-reduce seconds at the window's start
   CheckpointMeta meta;
 
   /// Opens losses.csv. On resume it keeps only the rows up to the checkpoint, so no step appears twice. The kept rows
   /// are written to a temporary file and renamed into place: a kill at any moment leaves the old log or the new one.
   void prepareLossLog()
   {
+    if (!s.lead())
+      return;
     const fs::path csv_path = fs::path(s.out_dir) / "losses.csv";
     const std::vector<std::string> kept = s.step > 0 ? rowsUpTo(csv_path, s.step) : std::vector<std::string>();
     const fs::path tmp = csv_path.string() + ".tmp";
@@ -341,6 +393,17 @@ struct Trainer::Run
     return kept;
   }
 
+  /// Whether to stop before the next step. Data-parallel, a stop is voted through the next step's all-reduce, so that
+  /// every rank stops after the same step (and rank 0's checkpoint is every rank's state).
+  bool stopNow(const std::atomic<bool>* stop)
+  {
+    const bool local = stop && stop->load();
+    if (!s.sync)
+      return local;
+    s.sync->voteStop(local);
+    return s.sync->stopRequested();
+  }
+
   /// Puts the data source where the step count says (exact resume).
   void seekToStep()
   {
@@ -357,6 +420,7 @@ struct Trainer::Run
     window_n = 0;
     t_window = Clock::now();
     window_first = s.step;
+    window_allreduce_s = s.sync ? s.sync->allreduceSeconds() : 0.0;
   }
 
   /// What every checkpoint of the run records besides its step and losses.
@@ -412,8 +476,30 @@ struct Trainer::Run
     p.embedding_std = embedding_std->value_or(0.0);
     for (const auto& kv : window_sum)
       p.losses[kv.first] = kv.second / window_n;
+    if (s.world > 1)
+      averageOverRanks(p);
     result.final_losses = p.losses;
     return p;
+  }
+
+  /// Data-parallel: the logged losses and embedding std are the ranks' means (every rank logs at the same steps, and
+  /// their window sums have the same keys), and the all-reduce's share of the window's time is reported.
+  void averageOverRanks(TrainProgress& p)
+  {
+    std::vector<float> v;
+    for (const auto& kv : p.losses)
+      v.push_back(static_cast<float>(kv.second));
+    v.push_back(static_cast<float>(p.embedding_std));
+    auto t = torch::tensor(v);
+    s.group->allreduceSum(t);
+    t.div_(s.world);
+    size_t i = 0;
+    for (auto& kv : p.losses)
+      kv.second = t[static_cast<int64_t>(i++)].item<double>();
+    p.embedding_std = t[static_cast<int64_t>(i)].item<double>();
+    p.world_size = s.world;
+    const double el = std::chrono::duration<double>(Clock::now() - t_window).count();
+    p.allreduce_fraction = el > 0 ? (s.sync->allreduceSeconds() - window_allreduce_s) / el : 0.0;
   }
 
   // The progress line and the CSV row read p.losses with operator[], so a term missing from the window reads as 0
@@ -424,9 +510,12 @@ struct Trainer::Run
     for (const auto& kv : terms)
       if (kv.first != "total")
         line += fmt::format(" {} {:.4g}", kv.first, p.losses[kv.first]);
-    std::fprintf(stderr, "[pldm_train] step %lld/%lld (%.1f%%) loss %.4g |%s | lr %.2e | %.2f steps/s | ETA %s | z-std %.3f\n",
+    const std::string ranks =
+        p.world_size > 1 ? fmt::format(" | {} ranks, all-reduce {:.0f}%", p.world_size, 100 * p.allreduce_fraction) : "";
+    std::fprintf(stderr, "[pldm_train] step %lld/%lld (%.1f%%) loss %.4g |%s | lr %.2e | %.2f steps/s | ETA %s | z-std %.3f%s\n",
                  static_cast<long long>(s.step), static_cast<long long>(s.run_steps), 100.0 * s.step / s.run_steps,
-                 p.losses["total"], line.c_str(), lr, p.steps_per_s, formatDuration(p.eta_s).c_str(), p.embedding_std);
+                 p.losses["total"], line.c_str(), lr, p.steps_per_s, formatDuration(p.eta_s).c_str(), p.embedding_std,
+                 ranks.c_str());
   }
 
   /// One losses.csv row; the columns are the first logged step's terms, the header is written once per file.
@@ -454,6 +543,11 @@ struct Trainer::Run
   {
     std::optional<double> embedding_std;
     TrainProgress p = windowAverages(&embedding_std);
+    if (!s.lead())
+    {
+      startWindow();
+      return;
+    }
     printProgress(p, terms);
     if (embedding_std && p.embedding_std < s.cfg.run.collapse_std)
       spdlog::warn("embedding collapse: the mean per-dimension std of z_0 over the batch is {:.4f} < {} "
@@ -467,6 +561,8 @@ struct Trainer::Run
 
   void save()
   {
+    if (!s.lead())
+      return;
     csv.flush();  // every row up to this checkpoint is on disk before it: a resume never lacks one
     meta.step = s.step;
     meta.losses = result.final_losses;
@@ -500,7 +596,13 @@ struct Trainer::Run
     }
     result.steps = s.step;
     result.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
-    if (!result.interrupted)
+    if (s.sync)
+    {
+      result.world_size = s.world;
+      result.allreduce_seconds = s.sync->allreduceSeconds();
+      result.allreduce_floats = s.sync->bufferSize();
+    }
+    if (!result.interrupted && s.lead())
       s.learner->finish(*s.data, s.out_dir);
     return std::move(result);
   }
@@ -517,7 +619,7 @@ TrainResult Trainer::run(const std::atomic<bool>* stop, const std::function<void
   r.prepareMeta();
   while (s.step < s.run_steps)
   {
-    if (stop && stop->load())
+    if (r.stopNow(stop))
     {
       r.result.interrupted = true;
       break;

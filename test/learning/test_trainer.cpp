@@ -425,13 +425,17 @@ TEST(TrainerSoak, TwentyRandomSigkillsThenResumeEqualAnUninterruptedRun)
   const int run_ms = msSince(t0);
   ASSERT_GT(startup_ms, 0) << "no checkpoint appeared before the run ended";
 
-  // Each attempt lives from half the start-up to the start-up plus a 40th of the training, so kills land in
-  // start-up, in training and in checkpoint writes, and 20 of them cover at most half the run.
+  // The first 4 kills land in start-up. Kill k >= 4 waits until the checkpoint has reached step 120 (k - 3), then
+  // comes after a random share of a 40th of the training, so it lands mid-step or mid-checkpoint. The schedule
+  // follows the run's progress, not the clock alone, so a loaded machine cannot push every kill early; 20 kills
+  // cover at most 1920 of the 2400 steps.
   std::mt19937 rng(2026);
-  std::uniform_int_distribution<int> life(startup_ms / 2, startup_ms + std::max(2, (run_ms - startup_ms) / 40));
+  std::uniform_int_distribution<int> startup_life(startup_ms / 2, startup_ms);
+  std::uniform_int_distribution<int> extra(1, std::max(2, (run_ms - startup_ms) / 40));
   int kills = 0, attempts = 0, resumes = 0;
   std::vector<int64_t> killed_after;  // the step of the checkpoint each kill left behind
   const std::string ckpt = dir.file("b/checkpoint.pt");
+  auto checkpointStep = [&] { return std::filesystem::exists(ckpt) ? readCheckpointMeta(ckpt).step : 0; };
   bool finished = false;
   while (!finished)
   {
@@ -439,7 +443,19 @@ TEST(TrainerSoak, TwentyRandomSigkillsThenResumeEqualAnUninterruptedRun)
     const bool resume = std::filesystem::exists(ckpt);
     resumes += resume;
     const pid_t pid = spawn(args("b", resume), dir.file("b.log"));
-    finished = waitFor(pid, kills < 20 ? life(rng) : 600000, status);
+    if (kills >= 20)
+      finished = waitFor(pid, 600000, status);
+    else if (kills < 4)
+      finished = waitFor(pid, startup_life(rng), status);
+    else
+    {
+      const int64_t target = 120 * (kills - 3);
+      while (!(finished = waitFor(pid, 20, status)) && checkpointStep() < target)
+      {
+      }
+      if (!finished)
+        finished = waitFor(pid, extra(rng), status);
+    }
     if (!finished)
     {
       kill(pid, SIGKILL);

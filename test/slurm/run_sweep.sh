@@ -2,7 +2,8 @@
 # ctest: a tiny sweep (2 points x 2 seeds, 30 training steps, 2 episodes) through a real one-node Slurm cluster
 # (cluster.sh): `pldm_experiment --backend slurm` end to end, the dataset job, the array and the collect job; the
 # results equal the same sweep run locally; an array task cancelled with scancel is run again by a second
-# submission, and only that one. Skipped (exit 77) without root or Slurm.
+# submission, and only that one; `srun -n 2 pldm_train` trains data-parallel and writes the checkpoint the same two
+# ranks write on the loopback. Skipped (exit 77) without root or Slurm.
 # Usage: run_sweep.sh <dir of pldm_experiment> <output dir>
 set -euo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
@@ -66,6 +67,34 @@ grep -q "not done: run 3" "$out/collect.log" || { cat "$out/collect.log"; exit 1
 sub="$(sweep --output "$out/cancel" --backend slurm --cpus-per-task 1 2> "$out/submit3.log")"
 grep -q "(tasks 3)" "$out/submit3.log" || { cat "$out/submit3.log"; echo "only run 3 must be submitted again"; exit 1; }
 wait_job "$(job_of collect_job <<< "$sub")"
+
+echo "== srun -n 2 pldm_train: data-parallel training under Slurm equals the same two ranks on the loopback"
+ddp=(--config "$here/../data/tiny_train.yaml" --max-steps 20)
+port=$((29400 + $$ % 500))
+for r in 1 0; do
+  WORLD_SIZE=2 RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=$port \
+      "$bin/pldm_train" "${ddp[@]}" --output "$out/ddp_loopback" > "$out/ddp_loopback.rank$r.log" 2>&1 &
+done
+wait
+srun -n 2 --cpus-per-task 1 --time 0:05:00 "$bin/pldm_train" "${ddp[@]}" --output "$out/ddp_srun" \
+    > "$out/ddp_srun.log" 2>&1 || { cat "$out/ddp_srun.log"; echo "srun -n 2 pldm_train failed"; exit 1; }
+grep -q "data-parallel: rank 0 of 2 (local rank 0, slurm variables)" "$out/ddp_srun.log" \
+    || { cat "$out/ddp_srun.log"; echo "pldm_train did not read srun's variables"; exit 1; }
+grep -q "data-parallel: rank 1 of 2 (local rank 1, slurm variables)" "$out/ddp_srun.log" || exit 1
+# The checkpoint's metadata holds the checksum of every model weight (FNV-1a over the bytes) and the step.
+weights() {
+  python3 - "$1" <<'PY'
+import re, sys, zipfile
+z = zipfile.ZipFile(sys.argv[1])
+found = [m for n in z.namelist() for m in re.findall(rb'"(?:step|weights_checksum)":"?([0-9]+)', z.read(n))]
+assert len(found) == 2, found
+print(b" ".join(sorted(found)).decode())
+PY
+}
+a="$(weights "$out/ddp_loopback/checkpoint.pt")"
+b="$(weights "$out/ddp_srun/checkpoint.pt")"
+[ -n "$a" ] && [ "$a" = "$b" ] || { echo "the srun weights ($b) differ from the loopback run's ($a)"; exit 1; }
+echo "srun data-parallel ok: the same weights as on the loopback ($a)"
 
 python3 - "$out" <<'PY'
 import json, sys

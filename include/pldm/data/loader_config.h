@@ -23,6 +23,9 @@ struct LoaderConfig
   bool drop_last;
   uint64_t seed;     ///< the epoch order's stream (up to int64 max)
   bool normalize;    ///< apply the Normalizer; otherwise states are raw 0..255 floats and actions raw px
+  /// Data-parallel training: this process reads shard `shard_index` of `shard_count` of every batch. Not knobs: the
+  /// trainer sets them from the process group, and they are in no config, report or sweep key.
+  int shard_index = 0, shard_count = 1;
 
   static const Params<LoaderConfig>& params();
   static LoaderConfig fromConfig(const ConfigNode& node);
@@ -37,7 +40,8 @@ int64_t batchesPerEpoch(const LoaderConfig& cfg, int64_t windows);
 void epochOrder(const LoaderConfig& cfg, int64_t windows, int64_t epoch, std::vector<uint32_t>& order);
 
 /// The next batch of an epoch: up to batch_size window ids from `order` at `cursor` (of `windows` in all), which
-/// advances past them. False at the epoch's end, or before a short last batch when drop_last is set.
+/// advances past them; of those, shard cfg.shard_index's contiguous share. False at the epoch's end, or before a
+/// short last batch when drop_last is set or it has fewer windows than there are shards.
 bool nextBatchIds(const LoaderConfig& cfg, const std::vector<uint32_t>& order, int64_t windows, int64_t& cursor,
                   std::vector<int64_t>& ids);
 

@@ -7,6 +7,7 @@
 
 #include "pldm/train/checkpoint.h"
 #include "pldm/train/data_source.h"
+#include "pldm/train/distributed.h"
 
 #include <torch/torch.h>
 
@@ -42,6 +43,15 @@ public:
   /// Restores weights and optimiser state from a checkpoint this learner's method wrote (for --resume); returns its
   /// metadata. Throws CheckpointError when the checkpoint's architecture differs from the config's.
   virtual CheckpointMeta restore(const std::string& path) = 0;
+  /// Data-parallel training (docs/scale.md): called once, after construction and any restore, before the first step,
+  /// when this process is rank `rank` of `world`. The learner broadcasts its parameters and buffers through `sync`
+  /// (every replica starts as rank 0's) and, in every step, calls sync.average() once, between backward and the
+  /// optimiser step. The trainer's batches then hold this rank's share; a learner drawing its own samples draws its
+  /// share itself. The default refuses: a method must opt in.
+  virtual void attach(GradientSync& sync, int rank, int world)
+  {
+    throw DistributedError("method " + method() + " has no data-parallel training");
+  }
   /// After the last step of an uninterrupted run: whatever the method trains or writes once (PLDM: the position
   /// probe into out_dir/probe.pt and probe.json).
   virtual void finish(TrainingDataSource& data, const std::string& out_dir) {}

@@ -11,6 +11,7 @@
 #include "pldm/model/world_model.h"
 #include "pldm/train/checkpoint.h"
 #include "pldm/train/data_source.h"
+#include "pldm/train/distributed.h"
 #include "pldm/train/probe.h"
 
 #include <atomic>
@@ -92,10 +93,17 @@ struct TrainConfig
 /// Peak LR, warm-up and cosine (reference Scheduler.adjust_learning_rate).
 double learningRate(const OptimConfig& o, int batch_size, int64_t step, int64_t schedule_steps);
 
+/// Throws ConfigError if `cfg` cannot train data-parallel over `world` ranks (its global batch must divide among
+/// them). The trainer checks it too; a launcher calls it before the rendezvous, so a bad config fails at once.
+void checkDataParallel(const TrainConfig& cfg, int world);
+
 /// One progress report.
 struct TrainProgress
 {
   int64_t step = 0, total_steps = 0;
+  /// Data-parallel: the ranks and the share of the window's time spent in the gradient all-reduce (0 alone).
+  int world_size = 1;
+  double allreduce_fraction = 0.0;
   double steps_per_s = 0.0, eta_s = 0.0, lr = 0.0, embedding_std = 0.0;
   std::map<std::string, double> losses;
 };
@@ -107,7 +115,11 @@ struct TrainResult
   int64_t steps = 0;
   bool interrupted = false;
   std::map<std::string, double> final_losses;
-  double seconds = 0.0;
+  double seconds = 0.0;  ///< run()'s wall time (training; the data was built before)
+  /// Data-parallel: the ranks, the seconds this rank spent in the gradient all-reduce and the floats it sums per step.
+  int world_size = 1;
+  double allreduce_seconds = 0.0;
+  int64_t allreduce_floats = 0;
 };
 
 /// Trains into `output_dir` (checkpoint.pt, losses.csv, config.json, dataset.npz if generated, probe.pt).
@@ -116,7 +128,11 @@ class Trainer
 public:
   /// With `resume`, continues from output_dir/checkpoint.pt; without it, refuses to overwrite an existing one.
   /// `data` builds the data source (default: the registered environment's, EnvEntry::data_source).
-  Trainer(TrainConfig config, std::string output_dir, bool resume, const DataSourceFactory& data = nullptr);
+  /// `group`: this process is one rank of a data-parallel run (distributed.h; null: a single process). Every rank
+  /// trains on its share of each batch of loader.batch_size (the global batch, so the schedule is the one-process
+  /// run's); rank 0 alone writes the output folder, which every rank reads (a shared filesystem across nodes).
+  Trainer(TrainConfig config, std::string output_dir, bool resume, const DataSourceFactory& data = nullptr,
+          std::shared_ptr<Collective> group = nullptr);
   ~Trainer();
 
   /// Runs to the end, or until `*stop` becomes true (then saves a checkpoint). `on_progress` gets every log line.

@@ -128,18 +128,31 @@ MlpOptions mlpOptions(const GcCommonConfig& c, int64_t out, bool layer_norm)
 
 // ---------------------------------------------------------------------------------------------------------------
 GcBatch::GcBatch(const GoalSampler& sampler, train::FrameSource& frames, uint64_t seed, int batch,
-                 const torch::Tensor& action_scale, const torch::Device& device, bool channels_last)
-  : sampler_(sampler), source_(frames), rng_(seed), action_scale_(action_scale), device_(device),
-    channels_last_(channels_last)
+                 const torch::Tensor& action_scale, const torch::Device& device, bool channels_last, int shard_index,
+                 int shard_count)
+  : sampler_(sampler), source_(frames), rng_(seed), rank_rng_(Rng::derive(seed, static_cast<uint64_t>(shard_index) + 1)),
+    action_scale_(action_scale), device_(device), channels_last_(channels_last)
 {
+  if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count || batch % shard_count != 0)
+    throw std::invalid_argument(fmt::format("GcBatch: shard {} of {} of a batch of {}", shard_index, shard_count, batch));
   states_.resize(static_cast<size_t>(batch));
   for (auto& s : states_)
     s = sampler_.sampleState(rng_);
+  lo_ = static_cast<int64_t>(batch) * shard_index / shard_count;
+  hi_ = static_cast<int64_t>(batch) * (shard_index + 1) / shard_count;
+  local_states_ = shard(states_);
+}
+
+std::vector<int64_t> GcBatch::shard(std::vector<int64_t> all) const
+{
+  if (!sharded())
+    return all;
+  return std::vector<int64_t>(all.begin() + lo_, all.begin() + hi_);
 }
 
 std::vector<int64_t> GcBatch::next() const
 {
-  std::vector<int64_t> out(states_);
+  std::vector<int64_t> out(local_states_);
   for (auto& r : out)
     ++r;
   return out;
@@ -150,14 +163,14 @@ std::vector<int64_t> GcBatch::goals(const GoalMix& mix, double discount)
   std::vector<int64_t> out(states_.size());
   for (size_t i = 0; i < out.size(); ++i)
     out[i] = sampler_.sampleGoal(states_[i], mix, discount, rng_);
-  return out;
+  return shard(std::move(out));
 }
 
 std::vector<int64_t> GcBatch::ahead(int64_t k) const
 {
-  std::vector<int64_t> out(states_.size());
+  std::vector<int64_t> out(local_states_.size());
   for (size_t i = 0; i < out.size(); ++i)
-    out[i] = sampler_.ahead(states_[i], k);
+    out[i] = sampler_.ahead(local_states_[i], k);
   return out;
 }
 
@@ -170,15 +183,15 @@ Frames GcBatch::frames(const std::vector<int64_t>& rows)
 
 torch::Tensor GcBatch::actions()
 {
-  return (source_.actions(states_) / action_scale_).to(device_);
+  return (source_.actions(local_states_) / action_scale_).to(device_);
 }
 
 torch::Tensor GcBatch::success(const std::vector<int64_t>& goals) const
 {
-  auto out = torch::empty({static_cast<int64_t>(states_.size())});
+  auto out = torch::empty({static_cast<int64_t>(local_states_.size())});
   auto a = out.accessor<float, 1>();
-  for (size_t i = 0; i < states_.size(); ++i)
-    a[static_cast<int64_t>(i)] = goals[i] == states_[i] ? 1.f : 0.f;
+  for (size_t i = 0; i < local_states_.size(); ++i)
+    a[static_cast<int64_t>(i)] = goals[i] == local_states_[i] ? 1.f : 0.f;
   return out.to(device_);
 }
 
@@ -263,7 +276,7 @@ public:
   {
     // A batch is a function of the run seed and the step, so a resumed run draws what the uninterrupted one would.
     GcBatch b(*sampler_, *frames_, Rng::derive(cfg_.run.seed, static_cast<uint64_t>(batch.step)).nextU64(),
-              cfg_.loader.batch_size, action_scale_, device_, cfg_.run.channels_last);
+              cfg_.loader.batch_size, action_scale_, device_, cfg_.run.channels_last, rank_, world_);
     const auto terms = method_->losses(b);
     optimizer_->zero_grad();
     train::LossTerms out;
@@ -278,11 +291,29 @@ public:
       out.emplace_back(t.name, t.value.detach().cpu());
     }
     out.emplace_back("total", total);
+    if (sync_)
+      sync_->average(method_->trainable(), b.size());
     for (auto& g : optimizer_->param_groups())
       static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
     optimizer_->step();
     method_->afterStep();
     return out;
+  }
+
+  // Batch-wide terms (CRL's contrastive negatives) see this rank's share of the batch; per-sample terms average to the
+  // global batch's gradient.
+  void attach(train::GradientSync& sync, int rank, int world) override
+  {
+    if (cfg_.loader.batch_size % world != 0)
+      throw ConfigError(fmt::format("loader.batch_size = {} is not divisible by the {} ranks", cfg_.loader.batch_size,
+                                    world));
+    std::vector<torch::Tensor> state = method_->parameters();
+    for (auto& b : method_->buffers())
+      state.push_back(b);
+    sync.broadcast(state);
+    sync_ = &sync;
+    rank_ = rank;
+    world_ = world;
   }
 
   void save(const std::string& path, const train::CheckpointMeta& meta) override
@@ -334,6 +365,8 @@ private:
   torch::Tensor action_scale_;
   std::shared_ptr<GcMethod> method_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
+  train::GradientSync* sync_ = nullptr;  // data-parallel: the gradient all-reduce, and this rank's shard
+  int rank_ = 0, world_ = 1;
 };
 
 // ---------------------------------------------------------------------------------------------------------------

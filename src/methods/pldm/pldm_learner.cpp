@@ -42,11 +42,11 @@ public:
     loss_->to(torch::Device(cfg.run.device));
     if (cfg.run.channels_last)
       toChannelsLast(*model_);
-    std::vector<torch::Tensor> params = model_->parameters();
+    params_ = model_->parameters();
     for (auto& p : loss_->trainableParameters())
-      params.push_back(p);
+      params_.push_back(p);
     optimizer_ = std::make_unique<torch::optim::Adam>(
-        params, torch::optim::AdamOptions(cfg.optim.base_lr).weight_decay(cfg.optim.weight_decay));
+        params_, torch::optim::AdamOptions(cfg.optim.base_lr).weight_decay(cfg.optim.weight_decay));
     model_->train();
   }
 
@@ -65,9 +65,29 @@ public:
       static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
     optimizer_->zero_grad();
     out.total.backward();
+    if (sync_)
+      sync_->average(params_, batch.batch);
     optimizer_->step();
     z0_ = z[0].detach();
     return out.terms;
+  }
+
+  // The batch's VICReg statistics (variance, covariance) are this rank's share's, as in data-parallel training
+  // without synchronised statistics; the other terms are per-sample means, so their gradient is the global batch's.
+  void attach(train::GradientSync& sync, int, int world) override
+  {
+    // A variance over one sample is undefined: refuse rather than train on NaN.
+    if (cfg_.loader.batch_size / world < 2 && (cfg_.loss.std > 0 || cfg_.loss.cov > 0))
+      throw ConfigError(fmt::format("loader.batch_size = {} over {} ranks leaves {} window per rank, too few for the "
+                                    "VICReg variance and covariance (loss.std, loss.cov), which each rank computes "
+                                    "over its share", cfg_.loader.batch_size, world, cfg_.loader.batch_size / world));
+    std::vector<torch::Tensor> state = params_;
+    for (auto& b : model_->buffers())
+      state.push_back(b);
+    for (auto& b : loss_->buffers())
+      state.push_back(b);
+    sync.broadcast(state);
+    sync_ = &sync;
   }
 
   std::optional<double> embeddingStd() override
@@ -109,6 +129,8 @@ private:
   model::WorldModel model_{nullptr};
   model::JepaLoss loss_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::vector<torch::Tensor> params_;      // what the optimiser trains: the model's and the loss's (the IDM head)
+  train::GradientSync* sync_ = nullptr;    // data-parallel: the gradient all-reduce
   torch::Tensor z0_;  // the last batch's first-frame latents, for embeddingStd()
 };
 }  // namespace

@@ -68,16 +68,24 @@ MlpOptions mlpOptions(const GcCommonConfig& c, int64_t out, bool layer_norm);
 
 /// One goal-conditioned training batch, drawn lazily: B current states with successors, and whatever goals and
 /// frames the method asks for, all from one Rng (a batch is a function of the run seed and the step).
+///
+/// Data-parallel shard `shard_index` of `shard_count` draws the whole batch's states and goals (index arithmetic,
+/// so every rank draws the same global batch) and keeps its contiguous share of them: the ranks' shards together are
+/// the one-process batch. Draws a method makes itself through rng() come from a per-rank stream instead, so ranks
+/// do not repeat each other's draws; with one shard, rng() is the batch's one stream, as always.
 class GcBatch
 {
 public:
   GcBatch(const GoalSampler& sampler, train::FrameSource& frames, uint64_t seed, int batch,
-          const torch::Tensor& action_scale, const torch::Device& device, bool channels_last);
-  int size() const { return static_cast<int>(states_.size()); }
-  const std::vector<int64_t>& states() const { return states_; }
+          const torch::Tensor& action_scale, const torch::Device& device, bool channels_last, int shard_index = 0,
+          int shard_count = 1);
+  /// This shard's sample count.
+  int size() const { return static_cast<int>(hi_ - lo_); }
+  /// This shard's states.
+  const std::vector<int64_t>& states() const { return local_states_; }
   /// Each state's successor row.
   std::vector<int64_t> next() const;
-  /// One goal row per state from `mix`.
+  /// One goal row per state from `mix` (drawn for the whole batch, this shard's returned).
   std::vector<int64_t> goals(const GoalMix& mix, double discount);
   /// min(state + k, its trajectory's last row), per state.
   std::vector<int64_t> ahead(int64_t k) const;
@@ -87,15 +95,19 @@ public:
   torch::Tensor actions();
   /// 1 where goals[i] == states[i], else 0 ([B] float on the device).
   torch::Tensor success(const std::vector<int64_t>& goals) const;
-  Rng& rng() { return rng_; }
+  Rng& rng() { return sharded() ? rank_rng_ : rng_; }
   const GoalSampler& sampler() const { return sampler_; }
   const torch::Device& device() const { return device_; }
 
 private:
   const GoalSampler& sampler_;
   train::FrameSource& source_;
-  Rng rng_;
-  std::vector<int64_t> states_;
+  bool sharded() const { return static_cast<size_t>(hi_ - lo_) != states_.size(); }
+  std::vector<int64_t> shard(std::vector<int64_t> all) const;
+
+  Rng rng_, rank_rng_;
+  std::vector<int64_t> states_, local_states_;  // the whole batch's, this shard's
+  int64_t lo_ = 0, hi_ = 0;
   torch::Tensor action_scale_;
   torch::Device device_;
   bool channels_last_;
