@@ -3,14 +3,14 @@
 # rank, on the loopback) against one process with 2 threads, and the gradient all-reduce's time and volume per
 # step, for the fast and the faithful Two-Rooms models. steps/s is the run's last third (it logs every third).
 # One JSON object per line on stdout, then a table on stderr. Changes no environment variable (OPENBLAS_* stay as
-# set). Usage: scripts/bench_ddp.sh [out_dir] [fast_steps] [faithful_steps]; about 6 minutes on 2 cores.
+# set). Usage: scripts/bench_ddp.sh [out_dir] [fast_steps] [faithful_steps]; about 8 minutes on 2 cores.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 source "$here/scripts/common.sh"
 pldm_source_devel
 out="${1:-/tmp/pldm_bench_ddp}"
 fast_steps="${2:-300}"
-faithful_steps="${3:-12}"
+faithful_steps="${3:-30}"
 rm -rf "$out" && mkdir -p "$out"
 train="$(pldm_devel_dir)/lib/pldm/pldm_train"
 
