@@ -40,12 +40,27 @@ std::string stringVar(const ProcessGroupConfig::Getenv& env, const char* name)
   return v ? std::string(v) : std::string();
 }
 
+/// A launcher's world size from `world_var` (1 when unset).
+ProcessGroupConfig launcher(const ProcessGroupConfig::Getenv& env, const char* source, const char* world_var)
+{
+  ProcessGroupConfig c;
+  c.source = source;
+  c.world_size = static_cast<int>(intVar(env, world_var, 1, 1, 65536));
+  return c;
+}
+
+/// This process's rank, in [0, world size), and its rank on its node.
+void readRanks(const ProcessGroupConfig::Getenv& env, const char* rank_var, const char* local_var,
+               ProcessGroupConfig& c)
+{
+  c.rank = static_cast<int>(intVar(env, rank_var, 0, 0, c.world_size - 1));
+  c.local_rank = static_cast<int>(intVar(env, local_var, 0, 0, 65535));
+}
+
 /// torchrun's variables: all of WORLD_SIZE, RANK, MASTER_ADDR and MASTER_PORT, LOCAL_RANK optional.
 ProcessGroupConfig fromTorchrun(const ProcessGroupConfig::Getenv& env)
 {
-  ProcessGroupConfig c;
-  c.source = "torchrun";
-  c.world_size = static_cast<int>(intVar(env, "WORLD_SIZE", 1, 1, 65536));
+  ProcessGroupConfig c = launcher(env, "torchrun", "WORLD_SIZE");
   if (c.world_size == 1)
     return c;
   for (const char* name : {"RANK", "MASTER_ADDR", "MASTER_PORT"})
@@ -53,8 +68,7 @@ ProcessGroupConfig fromTorchrun(const ProcessGroupConfig::Getenv& env)
       throw DistributedError(fmt::format("WORLD_SIZE={} is set but {} is not: a data-parallel run needs WORLD_SIZE, "
                                          "RANK, MASTER_ADDR and MASTER_PORT (as torchrun sets them)",
                                          c.world_size, name));
-  c.rank = static_cast<int>(intVar(env, "RANK", 0, 0, c.world_size - 1));
-  c.local_rank = static_cast<int>(intVar(env, "LOCAL_RANK", 0, 0, 65535));
+  readRanks(env, "RANK", "LOCAL_RANK", c);
   c.master_addr = stringVar(env, "MASTER_ADDR");
   c.master_port = static_cast<int>(intVar(env, "MASTER_PORT", 0, 1, 65535));
   return c;
@@ -64,15 +78,12 @@ ProcessGroupConfig fromTorchrun(const ProcessGroupConfig::Getenv& env)
 /// SLURM_NTASKS but runs one process) stays a single process.
 ProcessGroupConfig fromSlurm(const ProcessGroupConfig::Getenv& env)
 {
-  ProcessGroupConfig c;
-  c.source = "slurm";
-  c.world_size = static_cast<int>(intVar(env, "SLURM_STEP_NUM_TASKS", 1, 1, 65536));
+  ProcessGroupConfig c = launcher(env, "slurm", "SLURM_STEP_NUM_TASKS");
   if (c.world_size == 1)
     return c;
   if (stringVar(env, "SLURM_PROCID").empty())
     throw DistributedError(fmt::format("SLURM_STEP_NUM_TASKS={} is set but SLURM_PROCID is not", c.world_size));
-  c.rank = static_cast<int>(intVar(env, "SLURM_PROCID", 0, 0, c.world_size - 1));
-  c.local_rank = static_cast<int>(intVar(env, "SLURM_LOCALID", 0, 0, 65535));
+  readRanks(env, "SLURM_PROCID", "SLURM_LOCALID", c);
   c.master_addr = stringVar(env, "MASTER_ADDR");
   if (c.master_addr.empty())
   {
