@@ -68,7 +68,7 @@ class PointMazeSimNode : public SimNodeBase
 {
 public:
   PointMazeSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
-    : SimNodeBase(nh, pnh, {"point_maze_sim", "cmd_accel", "a point mass", "braking"}),
+    : SimNodeBase(nh, pnh, {"point_maze_sim", "cmd_accel", "a point mass", "braking", nullptr}),
       layouts_dir_(pnh.param<std::string>("layouts_dir", "")),
       sim_(readConfig(pnh, layouts_dir_))  // throws with the reason on a bad config
   {

@@ -90,7 +90,9 @@ TEST(MazeLayout, CompactOfASingleInteriorRowParsesBack)
         ASSERT_EQ(layoutError(m.compact()), "") << key << " -> " << m.compact();
         ASSERT_EQ(MazeLayout::parse(m.compact()), m) << key << " -> " << m.compact();
         if (h > 1)
+        {
           EXPECT_EQ(m.compact().find('\\'), std::string::npos) << m.compact();
+        }
         ++checked;
       }
   EXPECT_GT(checked, 100);

@@ -116,7 +116,7 @@ private:
 class PlaneSimNode : public SimNodeBase
 {
 public:
-  PlaneSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : SimNodeBase(nh, pnh, {"plane_sim", "cmd_vel", "a point on a plane", "stopping"})
+  PlaneSimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : SimNodeBase(nh, pnh, {"plane_sim", "cmd_vel", "a point on a plane", "stopping", nullptr})
   {
     start<geometry_msgs::Twist>(sim_);
   }
