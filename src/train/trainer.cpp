@@ -277,13 +277,10 @@ Trainer::Trainer(TrainConfig config, std::string output_dir, bool resume, const 
     throw CheckpointError(fmt::format("{}: a checkpoint of method `{}`, but the config trains method `{}`", ckpt,
                                       prior.method, s.cfg.method));
   // Rank 0 builds its data first (it may generate the dataset into out_dir); the others then read what it wrote.
-  const auto buildData = [&] {
-    s.data = (data ? data : DataSourceFactory(envs::registry().at(s.cfg.env).data_source))(
-        s.cfg, s.out_dir, resume ? &prior : nullptr);
-  };
   if (s.world > 1 && !s.lead())
     s.group->waitDone("pldm/data_ready", kDataWaitS);
-  buildData();
+  s.data = (data ? data : DataSourceFactory(envs::registry().at(s.cfg.env).data_source))(
+      s.cfg, s.out_dir, resume ? &prior : nullptr);
   if (s.world > 1 && s.lead())
     s.group->markDone("pldm/data_ready");
   const auto& method = methods::registry().at(s.cfg.method);

@@ -302,11 +302,9 @@ public:
 
   // Batch-wide terms (CRL's contrastive negatives) see this rank's share of the batch; per-sample terms average to the
   // global batch's gradient.
+  // The trainer has checked that the batch divides among the ranks (train::checkDataParallel).
   void attach(train::GradientSync& sync, int rank, int world) override
   {
-    if (cfg_.loader.batch_size % world != 0)
-      throw ConfigError(fmt::format("loader.batch_size = {} is not divisible by the {} ranks", cfg_.loader.batch_size,
-                                    world));
     std::vector<torch::Tensor> state = method_->parameters();
     for (auto& b : method_->buffers())
       state.push_back(b);
