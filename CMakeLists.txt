@@ -45,7 +45,7 @@ include(cmake/ros_interfaces.cmake)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES pldm_core pldm_runtime pldm_learning pldm_mujoco pldm_maze_learning pldm_builtins
+  LIBRARIES pldm_core pldm_runtime pldm_learning pldm_mujoco pldm_maze_learning pldm_ant_learning pldm_builtins
   CATKIN_DEPENDS ${PLDM_ROS_CATKIN_DEPENDS}
 )
 
@@ -256,6 +256,29 @@ install(TARGETS pldm_maze_learning pldm_builtins
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # --- end of Diverse PointMaze ---
+
+# ---------------------------------------------------------------------------------------------------------------
+# Ant U-Maze. Its physics is in pldm_mujoco (cmake/core_sources.cmake); SAC and the directional expert need libtorch.
+add_library(pldm_ant_learning
+  src/methods/sac/sac.cpp
+  src/envs/ant_umaze/expert.cpp
+  src/envs/ant_umaze/generator.cpp
+)
+target_include_directories(pldm_ant_learning PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(pldm_ant_learning PUBLIC pldm_learning pldm_mujoco PRIVATE mujoco::mujoco)
+add_executable(pldm_ant_expert src/tools/pldm_ant_expert.cpp)
+target_link_libraries(pldm_ant_expert PRIVATE pldm_ant_learning CLI11::CLI11)
+set_target_properties(pldm_ant_expert PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  pldm_add_gtest(test_ant ant LIBS pldm_ant_learning mujoco::mujoco DEPENDS pldm_ant_expert TORCH_PCH)
+endif()
+install(TARGETS pldm_ant_learning pldm_ant_expert
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# --- end of Ant U-Maze ---
 
 # ---------------------------------------------------------------------------------------------------------------
 # ROS layer, part 2 of 2: nodes, rostests, install rules.

@@ -28,11 +28,16 @@ set(PLDM_CORE_SOURCES
   src/envs/point_maze/render.cpp
   src/envs/point_maze/dataset.cpp
 )
-# Diverse PointMaze's MuJoCo physics and OSMesa renderer (libOSMesa is dlopen'ed at run time).
+# The MuJoCo environments: Diverse PointMaze's physics and OSMesa renderer (libOSMesa is dlopen'ed at run time), and
+# Ant U-Maze's physics.
 set(PLDM_MUJOCO_SOURCES
   src/envs/point_maze/env.cpp
   src/envs/point_maze/sim.cpp
   src/envs/point_maze/generator.cpp
   src/envs/point_maze/loader.cpp
   src/envs/point_maze/tasks.cpp
+  # Ant U-Maze's MuJoCo model and batched environment
+  src/envs/ant_umaze/model.cpp
+  src/envs/ant_umaze/env.cpp
+  src/envs/ant_umaze/dataset.cpp
 )

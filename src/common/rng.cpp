@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <iomanip>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 namespace pldm
@@ -102,6 +105,27 @@ double Rng::vonMises(double mu, double kappa)
       return mu + (u3 > 0.5 ? theta : -theta);
     }
   }
+}
+
+std::string Rng::state() const
+{
+  std::ostringstream os;
+  os << gen_ << ' ' << (has_spare_ ? 1 : 0) << ' ' << std::hexfloat << spare_;
+  return os.str();
+}
+
+void Rng::setState(const std::string& text)
+{
+  std::istringstream is(text);
+  std::mt19937_64 g;
+  int spare_flag = -1;
+  std::string spare;
+  is >> g >> spare_flag >> spare;
+  if (!is || (spare_flag != 0 && spare_flag != 1))
+    throw std::invalid_argument("Rng::setState: not a generator state");
+  gen_ = g;
+  has_spare_ = spare_flag == 1;
+  spare_ = std::strtod(spare.c_str(), nullptr);
 }
 
 }  // namespace pldm

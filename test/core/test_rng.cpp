@@ -81,3 +81,18 @@ TEST(Rng, VonMisesMeanResultantLength)
 }
 
 }  // namespace pldm
+
+TEST(Rng, StateRoundTripContinuesTheStream)
+{
+  Rng a(7);
+  for (int k = 0; k < 5; ++k)
+    a.normal();  // leaves a spare normal behind
+  Rng b(123);
+  b.setState(a.state());
+  for (int k = 0; k < 100; ++k)
+  {
+    ASSERT_EQ(a.normal(), b.normal()) << k;
+    ASSERT_EQ(a.nextU64(), b.nextU64()) << k;
+  }
+  EXPECT_THROW(b.setState("not a state"), std::invalid_argument);
+}

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <random>
+#include <string>
 
 namespace pldm
 {
@@ -43,6 +44,11 @@ public:
       std::swap(first[i], first[j]);
     }
   }
+
+  /// The whole generator state as text (the standard's portable mt19937_64 format plus the spare normal), for a
+  /// resumable run's checkpoint; setState() continues the stream exactly. Throws std::invalid_argument on bad text.
+  std::string state() const;
+  void setState(const std::string& text);
 
 private:
   std::mt19937_64 gen_;
