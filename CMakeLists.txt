@@ -244,7 +244,7 @@ add_library(pldm_builtins src/builtins.cpp)
 target_include_directories(pldm_builtins PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(pldm_builtins PUBLIC pldm_maze_learning)
+target_link_libraries(pldm_builtins PUBLIC pldm_maze_learning pldm_ant_learning)
 foreach(tool pldm_generate pldm_train pldm_eval pldm_latent_map pldm_experiment)
   target_link_libraries(${tool} PRIVATE pldm_builtins)
 endforeach()
@@ -263,6 +263,9 @@ add_library(pldm_ant_learning
   src/methods/sac/sac.cpp
   src/envs/ant_umaze/expert.cpp
   src/envs/ant_umaze/generator.cpp
+  src/envs/ant_umaze/io.cpp
+  src/envs/ant_umaze/data_source.cpp
+  src/envs/ant_umaze/entry.cpp
 )
 target_include_directories(pldm_ant_learning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -272,7 +275,7 @@ add_executable(pldm_ant_expert src/tools/pldm_ant_expert.cpp)
 target_link_libraries(pldm_ant_expert PRIVATE pldm_ant_learning CLI11::CLI11)
 set_target_properties(pldm_ant_expert PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
-  pldm_add_gtest(test_ant ant LIBS pldm_ant_learning mujoco::mujoco DEPENDS pldm_ant_expert TORCH_PCH)
+  pldm_add_gtest(test_ant ant LIBS pldm_ant_learning mujoco::mujoco DEPENDS pldm_ant_expert pldm_generate pldm_train pldm_eval TORCH_PCH)
 endif()
 install(TARGETS pldm_ant_learning pldm_ant_expert
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -40,4 +40,5 @@ set(PLDM_MUJOCO_SOURCES
   src/envs/ant_umaze/model.cpp
   src/envs/ant_umaze/env.cpp
   src/envs/ant_umaze/dataset.cpp
+  src/envs/ant_umaze/tasks.cpp
 )

@@ -16,6 +16,7 @@ void registerBuiltins()
 {
   envs::registerTwoRooms();
   envs::registerPointMaze();
+  envs::registerAntUMaze();
   methods::registerPldm();
   methods::registerScripted();
   methods::registerGcMethod(methods::gcbcSpec());

@@ -30,6 +30,7 @@
 #include <geometry_msgs/Accel.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <std_msgs/Float64MultiArray.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <pldm/ControllerConfig.h>
@@ -210,6 +211,8 @@ public:
 
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 2);
     accel_pub_ = nh.advertise<geometry_msgs::Accel>("cmd_accel", 2);
+    // ros_control's JointGroupEffortController convention: one value per joint, in the robot's documented order.
+    effort_pub_ = nh.advertise<std_msgs::Float64MultiArray>("effort_cmd", 2);
     status_pub_ = pnh.advertise<pldm::ControllerStatus>("status", 10);
     path_pub_ = pnh.advertise<nav_msgs::Path>("planned_path", 2, true);
     marker_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("rollouts", 2);
@@ -358,10 +361,11 @@ private:
       publishCommand(env->commandKind(), out.command);
       was_active_ = true;
       last_kind_ = env->commandKind();
+      last_dim_ = static_cast<size_t>(env->actionDim());
     }
     else if (was_active_)
     {
-      publishCommand(last_kind_, {});  // one stop command when control ends
+      publishCommand(last_kind_, std::vector<double>(last_dim_, 0.0));  // one stop command when control ends
       was_active_ = false;
     }
     if (out.goal_reached && !reported_reached_)
@@ -385,6 +389,13 @@ private:
   /// `command` as MpcEnv::actionToCommand made it; empty = stop.
   void publishCommand(pldm::plan::CommandKind kind, const std::vector<double>& command)
   {
+    if (kind == pldm::plan::CommandKind::kEffort)
+    {
+      std_msgs::Float64MultiArray m;
+      m.data = command;
+      effort_pub_.publish(m);
+      return;
+    }
     const double x = command.size() > 0 ? command[0] : 0.0, y = command.size() > 1 ? command[1] : 0.0;
     if (kind == pldm::plan::CommandKind::kAcceleration)
     {
@@ -679,9 +690,10 @@ private:
   std::vector<std::pair<ros::Time, std::array<float, 2>>> velocities_;  // recent odom twists, oldest first
   bool was_active_ = false;         // control thread only
   pldm::plan::CommandKind last_kind_ = pldm::plan::CommandKind::kVelocity;  // control thread only
+  size_t last_dim_ = 2;                                                     // control thread only
   std::atomic<bool> reported_reached_{false};  // set by the control thread, reset by set_goal
   double last_replan_ms_ = 0.0;     // control thread only
-  ros::Publisher cmd_pub_, accel_pub_, status_pub_, path_pub_, marker_pub_;
+  ros::Publisher cmd_pub_, accel_pub_, effort_pub_, status_pub_, path_pub_, marker_pub_;
   ros::Subscriber obs_sub_, odom_sub_, avoid_sub_;
   ros::ServiceServer goal_srv_, avoid_srv_, clear_srv_, load_srv_;
   ros::ServiceClient render_client_;

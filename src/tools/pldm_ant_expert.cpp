@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 
 namespace
@@ -82,7 +83,7 @@ int main(int argc, char** argv)
                    static_cast<long long>(p.episodes), p.recent_return, p.losses.critic, p.losses.alpha,
                    p.losses.entropy, p.steps_per_second,
                    p.steps_per_second > 0 ? (p.total - p.step) / p.steps_per_second / 60.0 : 0.0,
-                   p.eval_speed >= 0 ? fmt::format(" speed {:.3f} m/s", p.eval_speed).c_str() : "");
+                   std::isfinite(p.eval_speed) ? fmt::format(" speed {:.3f} m/s", p.eval_speed).c_str() : "");
     });
     nlohmann::json j = {{"steps", r.steps}, {"interrupted", r.interrupted}, {"seconds", r.seconds},
                         {"expert", r.expert}};

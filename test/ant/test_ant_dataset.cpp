@@ -186,3 +186,72 @@ TEST(AntDataset, Diagnostics)
   EXPECT_EQ(st.cell_visits[1][1], 11);
   EXPECT_EQ(st.cell_visits[2][3] + st.cell_visits[1][3], 11);
 }
+
+#include "test_util.h"
+
+#include <fstream>
+
+TEST(AntTools, GenerateTrainAndEvaluate)
+{
+  pldm::test::TempDir dir;
+  {
+    methods::SacConfig c;
+    c.hidden = 16;
+    env::DirectionalExpert::save(dir.file("expert.pt"), methods::SacAgent(29, 8, c, 1));
+  }
+  std::ofstream(dir.file("ds.yaml")) << "env: ant_umaze\nname: tiny\ntransitions: 120\ntrajectory_length: 20\n"
+                                        "expert: expert.pt\nbatch: 3\n";
+  auto r = pldm::test::run(pldm::test::bin("pldm_generate") + " --config " + dir.file("ds.yaml") + " --output " +
+                           dir.file("d.npz"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"episodes\":6"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("corner_crossing_fraction"), std::string::npos) << r.output;
+  const auto ds = loadAntDataset(dir.file("d.npz"));
+  EXPECT_EQ(ds.numTransitions(), 120);
+  EXPECT_EQ(ds.metadata.at("config").at("batch"), 3);
+  // A bad knob names itself; a missing expert names the file.
+  std::ofstream(dir.file("bad.yaml")) << "env: ant_umaze\ntrajectory_lenght: 20\nexpert: expert.pt\n";
+  r = pldm::test::run(pldm::test::bin("pldm_generate") + " --config " + dir.file("bad.yaml") + " --output " +
+                      dir.file("e.npz"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("trajectory_lenght"), std::string::npos) << r.output;
+  std::ofstream(dir.file("noexp.yaml")) << "env: ant_umaze\nexpert: none.pt\n";
+  r = pldm::test::run(pldm::test::bin("pldm_generate") + " --config " + dir.file("noexp.yaml") + " --output " +
+                      dir.file("e.npz"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("none.pt: no such Ant expert file"), std::string::npos) << r.output;
+
+  // A small PLDM on it (the faithful encoder, a narrow 2-member predictor), then the evaluator on 2 short trials.
+  std::ofstream(dir.file("train.yaml"))
+      << "env: ant_umaze\ndata: {dataset: " << dir.file("d.npz") << "}\n"
+      << "loader: {window: 5, batch_size: 8, normalize: false}\n"
+      << "model: {encoder: ant_mlp, predictor: ant_mlp, action_dim: 8, proprio_dim: 27, hidden: 32, ensemble: 2}\n"
+      << "loss: {std: 26.2, cov: 0.5, sim_t: 8.1, idm: 0.58, vicreg_channels: 256}\n"
+      << "optim: {base_lr: 0.003, epochs: 1, max_steps: 12}\nrun: {log_every: 4, checkpoint_every: 6}\n"
+      << "probe: {epochs: 1, batches_per_epoch: 2, eval_batches: 1}\n";
+  r = pldm::test::run(pldm::test::bin("pldm_train") + " --config " + dir.file("train.yaml") + " --output " +
+                      dir.file("run"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"steps\":12"), std::string::npos) << r.output;
+  std::ofstream(dir.file("eval.yaml"))
+      << "planner: {num_samples: 16, noise_sigma: 5.0, lambda: 0.0025, max_horizon: 4, max_step: 2.8285,\n"
+      << "  costs: [{type: goal, weight: 1.0}, {type: uncertainty, weight: 1.0, gamma: 0.9}]}\n"
+      << "eval: {trials: 2, max_steps: 6, batch_envs: 2, seed: 3}\n";
+  r = pldm::test::run(pldm::test::bin("pldm_eval") + " --checkpoint " + dir.file("run/checkpoint.pt") + " --config " +
+                      dir.file("eval.yaml") + " --output " + dir.file("report.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir.file("report.json"));
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_EQ(report.at("episodes"), 2) << report.dump().substr(0, 2000);
+  EXPECT_EQ(report.at("env"), "ant_umaze");
+  const auto& groups = report.at("runs").at(0).at("groups");
+  EXPECT_TRUE(groups.contains("A") && groups.contains("B")) << groups.dump();
+  EXPECT_EQ(groups.at("A").at("episodes"), 1);
+  // A model of the wrong environment is refused by name.
+  std::ofstream(dir.file("wrong.yaml")) << "env: ant_umaze\ndata: {dataset: " << dir.file("d.npz") << "}\n"
+                                        << "model: {encoder: impala}\n";
+  r = pldm::test::run(pldm::test::bin("pldm_train") + " --config " + dir.file("wrong.yaml") + " --output " +
+                      dir.file("run2"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("ant_mlp"), std::string::npos) << r.output;
+}

@@ -118,6 +118,8 @@ EnvRegistry& registry();
 void registerTwoRooms();
 /// Registers Diverse PointMaze (library pldm_maze_learning).
 void registerPointMaze();
+/// Registers Ant U-Maze (library pldm_ant_learning).
+void registerAntUMaze();
 
 }  // namespace envs
 }  // namespace pldm

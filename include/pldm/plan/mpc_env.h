@@ -8,7 +8,7 @@
 ///
 /// Positions: the controller works in the environment's own units (Two-Rooms pixels with y down, maze qpos); the
 /// map frame is metres (REP-103). Commands: Two-Rooms plans displacements per step and commands a velocity (m/s);
-/// the maze plans actuator controls in [-1, 1] and commands them as they are.
+/// the maze plans actuator controls in [-1, 1] and commands them as they are; the Ant commands its 8 motor efforts.
 
 
 #include <Eigen/Core>
@@ -29,6 +29,7 @@ enum class CommandKind
 {
   kVelocity,      ///< geometry_msgs/Twist linear x, y in m/s (map axes)
   kAcceleration,  ///< geometry_msgs/Accel linear x, y: the actuator controls in [-1, 1] (map axes)
+  kEffort,        ///< std_msgs/Float64MultiArray: one effort per actuator in [-1, 1] (the Ant's 8 motors)
 };
 
 /// Scales the Two-Rooms controller needs from the robot's side (the maze has fixed units).

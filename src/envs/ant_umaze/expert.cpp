@@ -10,6 +10,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 namespace pldm
@@ -174,7 +175,7 @@ ExpertTrainResult trainDirectionalExpert(const ExpertTrainOptions& o, const std:
   const auto t_start = SteadyClock::now();
   auto t_window = t_start;
   int64_t window_start = r.step;
-  double eval_speed = -1.0;
+  double eval_speed = std::numeric_limits<double>::quiet_NaN();
   methods::SacLosses last;
   ExpertTrainResult out;
   while (r.step < o.sac.train_steps)

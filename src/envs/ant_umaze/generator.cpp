@@ -27,8 +27,9 @@ const Params<AntDatasetConfig>& AntDatasetConfig::params()
           .add("noise", &C::noise, 1.0, 0.0, 10.0, "std of the Gaussian noise added to the expert's action")
           .add("direction_every", &C::direction_every, 10, 1, 100000, "steps between new random directions")
           .add("seed", &C::seed, 0, 0, std::numeric_limits<int64_t>::max(), "episode e draws from stream (seed, e)")
-          .add("expert", &C::expert, "config/ant_umaze/expert/expert.pt", {},
-               "the directional expert (pldm_ant_expert train writes one; the shipped one is the default)")
+          .add("expert", &C::expert, "../expert/expert.pt", {},
+               "the directional expert, relative to the config file (pldm_ant_expert train writes one; the default "
+               "is the shipped config/ant_umaze/expert/expert.pt)")
           .add("batch", &C::batch, 64, 1, 4096, "ants stepped together (one expert forward pass per step)")
           .add("store_physics", &C::store_physics, true,
                "also store qpos and qvel (OGBench's locomotion sets do; the observation holds the same numbers)");
@@ -37,10 +38,12 @@ const Params<AntDatasetConfig>& AntDatasetConfig::params()
 
 AntDatasetConfig AntDatasetConfig::fromConfig(const ConfigNode& node, const std::string& base_dir)
 {
+  node.getEnum("env", "ant_umaze", {"ant_umaze"});  // pldm_generate's choice of environment
   AntDatasetConfig c = params().make(node);
-  if (!c.expert.empty() && fs::path(c.expert).is_relative() && !fs::exists(c.expert) &&
-      fs::exists(fs::path(base_dir) / c.expert))
-    c.expert = (fs::path(base_dir) / c.expert).string();
+  if (c.expert.empty())
+    node.fail("expert", "is empty: name the directional expert (an expert.pt)");
+  if (fs::path(c.expert).is_relative())
+    c.expert = (fs::path(base_dir) / c.expert).lexically_normal().string();
   return c;
 }
 

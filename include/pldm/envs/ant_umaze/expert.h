@@ -38,7 +38,7 @@ struct ExpertProgress
   int64_t step = 0, total = 0, episodes = 0;
   double recent_return = 0.0;   ///< mean return of the last 20 finished episodes
   double steps_per_second = 0.0;
-  double eval_speed = -1.0;     ///< the latest quick check's noise-free speed along z (m/s), or -1
+  double eval_speed = 0.0;      ///< the latest quick check's noise-free speed along z (m/s); NaN before the first
   methods::SacLosses losses;
 };
 

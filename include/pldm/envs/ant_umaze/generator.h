@@ -34,8 +34,8 @@ struct AntDatasetConfig
   bool store_physics;
 
   static const Params<AntDatasetConfig>& params();
-  /// Reads a dataset config's root (`env: ant_umaze` already read); `base_dir` resolves a relative `expert`
-  /// (tried against the repository root, then the config's folder).
+  /// Reads a dataset config's root (`env: ant_umaze` already read); a relative `expert` is relative to `base_dir`,
+  /// the config file's folder.
   static AntDatasetConfig fromConfig(const ConfigNode& node, const std::string& base_dir);
   nlohmann::json toJson() const { return params().toJson(*this); }
   /// ceil(transitions / trajectory_length): whole episodes, at least the transitions asked for.
