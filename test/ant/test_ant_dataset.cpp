@@ -247,6 +247,17 @@ TEST(AntTools, GenerateTrainAndEvaluate)
   const auto& groups = report.at("runs").at(0).at("groups");
   EXPECT_TRUE(groups.contains("A") && groups.contains("B")) << groups.dump();
   EXPECT_EQ(groups.at("A").at("episodes"), 1);
+  // A goal-conditioned baseline on the same data: the state is its networks' vector input.
+  std::ofstream(dir.file("hiql.yaml"))
+      << "env: ant_umaze\nmethod: hiql\ndata: {dataset: " << dir.file("d.npz") << "}\n"
+      << "loader: {batch_size: 16, normalize: false}\noptim: {base_lr: 3.0e-4, max_steps: 6}\n"
+      << "run: {log_every: 3, checkpoint_every: 6}\nhiql: {encoder: none, hidden: 32, depth: 2, subgoal_steps: 5}\n";
+  r = pldm::test::run(pldm::test::bin("pldm_train") + " --config " + dir.file("hiql.yaml") + " --output " +
+                      dir.file("hiql"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = pldm::test::run(pldm::test::bin("pldm_eval") + " --checkpoint " + dir.file("hiql/checkpoint.pt") + " --config " +
+                      dir.file("eval.yaml") + " --output " + dir.file("hiql.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   // A model of the wrong environment is refused by name.
   std::ofstream(dir.file("wrong.yaml")) << "env: ant_umaze\ndata: {dataset: " << dir.file("d.npz") << "}\n"
                                         << "model: {encoder: impala}\n";

@@ -50,6 +50,51 @@ data::AntDataset loadOrGenerate(const TrainConfig& cfg, const std::string& out_d
   return ds;
 }
 
+/// The rows of an Ant dataset for the goal-conditioned methods: row e * (L + 1) + t is state t of episode e; the
+/// state is the networks' vector input (no image).
+class AntFrames : public FrameSource
+{
+public:
+  explicit AntFrames(const data::AntDataset& ds) : ds_(ds)
+  {
+    for (int64_t e = 0; e <= ds.numEpisodes(); ++e)
+      starts_.push_back(e * ds.rowsPerEpisode());
+  }
+  const std::vector<int64_t>& trajectoryStarts() const override { return starts_; }
+  void frames(const std::vector<int64_t>& rows, const torch::Device& device, bool, torch::Tensor& obs,
+              torch::Tensor& proprio) override
+  {
+    auto v = torch::empty({static_cast<int64_t>(rows.size()), S});
+    float* p = v.data_ptr<float>();
+    for (size_t i = 0; i < rows.size(); ++i)
+      std::copy_n(&ds_.observations[static_cast<size_t>(check(rows[i]) * S)], S, p + static_cast<int64_t>(i) * S);
+    obs = torch::Tensor();
+    proprio = v.to(device);
+  }
+  torch::Tensor actions(const std::vector<int64_t>& rows) const override
+  {
+    auto a = torch::empty({static_cast<int64_t>(rows.size()), A});
+    float* p = a.data_ptr<float>();
+    for (size_t i = 0; i < rows.size(); ++i)
+      std::copy_n(&ds_.actions[static_cast<size_t>(check(rows[i]) * A)], A, p + static_cast<int64_t>(i) * A);
+    return a;
+  }
+  int channels() const override { return 0; }
+  int imageSize() const override { return 0; }
+  int proprioDim() const override { return S; }
+  int actionDim() const override { return A; }
+
+private:
+  int64_t check(int64_t row) const
+  {
+    if (row < 0 || row >= starts_.back())
+      throw std::out_of_range(fmt::format("ant_umaze frames: row {} outside [0, {})", row, starts_.back()));
+    return row;
+  }
+  const data::AntDataset& ds_;
+  std::vector<int64_t> starts_;
+};
+
 class AntDataSource : public TrainingDataSource
 {
 public:
@@ -65,6 +110,7 @@ public:
       throw ConfigError(fmt::format("loader.window = {} does not fit the dataset's episodes of {} states", cfg_.window,
                                     ds_.rowsPerEpisode()));
     windows_ = per_episode_ * ds_.numEpisodes();
+    frames_ = std::make_unique<AntFrames>(ds_);
     if (windows_ > std::numeric_limits<uint32_t>::max())
       throw ConfigError("the Ant dataset has more than 2^32 windows");
     if (cfg_.drop_last && windows_ < cfg_.batch_size)
@@ -92,6 +138,8 @@ public:
               {"expert_hash", m.value("expert_hash", std::string())},
               {"maze", m.value("maze", env::AntMaze::uMaze().text())}}}};
   }
+
+  FrameSource* frames() override { return frames_.get(); }
 
   void checkModel(const model::ModelConfig& m) const override
   {
@@ -147,6 +195,7 @@ private:
   int64_t per_episode_ = 0, windows_ = 0, cursor_ = 0;
   std::vector<uint32_t> order_;
   std::vector<int64_t> ids_;
+  std::unique_ptr<AntFrames> frames_;
 };
 }  // namespace
 }  // namespace train
