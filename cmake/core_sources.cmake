@@ -41,4 +41,5 @@ set(PLDM_MUJOCO_SOURCES
   src/envs/ant_umaze/env.cpp
   src/envs/ant_umaze/dataset.cpp
   src/envs/ant_umaze/tasks.cpp
+  src/envs/ant_umaze/sim.cpp
 )

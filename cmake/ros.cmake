@@ -32,6 +32,7 @@ pldm_ros_node(pldm_experiment_runner src/ros/pldm_experiment_runner.cpp pldm_bui
 pldm_ros_node(pldm_random_teleop src/ros/pldm_random_teleop_node.cpp)
 pldm_ros_node(point_maze_sim src/ros/point_maze_sim_node.cpp pldm_mujoco)
 target_sources(point_maze_sim PRIVATE src/ros/sim_node_base.cpp)
+pldm_ros_node(ant_umaze_sim src/ros/ant_umaze_sim_node.cpp pldm_mujoco)
 
 install(DIRECTORY msg srv action cfg rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # rosbag record that creates the bag's folder first (used by two_rooms_experiment.launch).

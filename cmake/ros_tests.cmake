@@ -46,6 +46,7 @@ function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL|NEEDS_MAZE_MODEL
 endfunction()
 
 pldm_rostest(sim DEPENDS two_rooms_sim)
+pldm_rostest(ant_sim DEPENDS ant_umaze_sim)
 pldm_rostest(controller NEEDS_MODEL DEPENDS two_rooms_sim pldm_controller)
 pldm_rostest(chaser DEPENDS two_rooms_sim chaser)
 pldm_rostest(bag DEPENDS two_rooms_sim pldm_bag_to_dataset)

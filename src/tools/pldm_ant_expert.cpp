@@ -28,7 +28,7 @@ pldm::env::ExpertTrainOptions trainOptions(const std::string& config_path)
 
 int main(int argc, char** argv)
 {
-  CLI::App app{"The Ant's directional expert: train it with SAC (train), or measure a trained one (check)."};
+  CLI::App app{"The Ant's directional expert: train it with SAC (train), measure one (check), or snapshot a run (export)."};
   app.require_subcommand(1);
   auto* train = app.add_subcommand("train", "train (or --resume) the expert into an output folder");
   std::string config_path, output;
@@ -56,9 +56,20 @@ int main(int argc, char** argv)
       ->check(CLI::NonNegativeNumber);
   check->add_option("--seed", check_seed, "seed of the check's ants and noise");
 
+  auto* exp = app.add_subcommand("export", "write a training run's current actor as an expert.pt (to check a run)");
+  std::string ckpt, exp_out;
+  exp->add_option("--checkpoint", ckpt, "a run's checkpoint.pt")->required()->check(CLI::ExistingFile);
+  exp->add_option("--output", exp_out, "expert.pt to write")->required();
+
   return pldm::tools::runTool("pldm_ant_expert", app, argc, argv, [&]() {
     const auto info = pldm::runtime::initTorchRuntime({1, true});
     std::fprintf(stderr, "[pldm_ant_expert] %s\n", pldm::runtime::describe(info).c_str());
+    if (*exp)
+    {
+      pldm::env::exportExpert(ckpt, exp_out);
+      std::printf("%s\n", nlohmann::json({{"expert", exp_out}, {"checkpoint", ckpt}}).dump().c_str());
+      return 0;
+    }
     if (*check)
     {
       const auto e = pldm::env::DirectionalExpert::load(expert_path);

@@ -224,6 +224,26 @@ ExpertTrainResult trainDirectionalExpert(const ExpertTrainOptions& o, const std:
   return out;
 }
 
+void exportExpert(const std::string& checkpoint, const std::string& expert)
+{
+  torch::serialize::InputArchive ar;
+  try
+  {
+    ar.load_from(checkpoint);
+  }
+  catch (const c10::Error& e)
+  {
+    throw std::runtime_error(fmt::format("{}: not a readable checkpoint ({})", checkpoint, e.what_without_backtrace()));
+  }
+  if (readString(ar, "format", checkpoint) != kFormat)
+    throw std::runtime_error(checkpoint + ": not an Ant expert checkpoint");
+  const auto identity = nlohmann::json::parse(readString(ar, "identity", checkpoint));
+  const auto cfg = methods::SacConfig::fromJson(identity.at("sac"), checkpoint);
+  SacAgent agent(kObs, kAntNu, cfg);
+  agent.load(ar);
+  DirectionalExpert::save(expert, agent);
+}
+
 // ------------------------------------------------------------------------------------------------------------
 void DirectionalExpert::save(const std::string& path, const SacAgent& agent)
 {

@@ -55,6 +55,10 @@ struct ExpertTrainResult
 ExpertTrainResult trainDirectionalExpert(const ExpertTrainOptions& opts, const std::atomic<bool>* stop,
                                          const std::function<void(const ExpertProgress&)>& progress);
 
+/// Writes the actor of a training run's checkpoint.pt as an expert.pt (a snapshot of a run in progress, for
+/// checking it); throws std::runtime_error naming the file when it is not such a checkpoint.
+void exportExpert(const std::string& checkpoint, const std::string& expert);
+
 /// A trained expert: the SAC actor's mode, tanh(mean), on the 29-d input state[2:29] ++ z.
 class DirectionalExpert
 {
