@@ -22,8 +22,15 @@ add_test(NAME pldm_ros_policy_test_model
     ${PLDM_ROS_POLICY_TEST_MODEL} ros_policy_train.yaml)
 set_tests_properties(pldm_ros_policy_test_model PROPERTIES FIXTURES_SETUP pldm_ros_policy_model TIMEOUT 400)
 
-function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL|NEEDS_MAZE_MODEL|NEEDS_POLICY] [LIBS ...] [DEPENDS ...])
-  cmake_parse_arguments(arg "NEEDS_MODEL;NEEDS_MAZE_MODEL;NEEDS_POLICY" "" "LIBS;DEPENDS" ${ARGN})
+# The Ant controller rostest's model: a tiny SAC expert, its dataset and a small PLDM (test/ros/train_ant_test_model.sh,
+# about 20 s).
+set(PLDM_ROS_ANT_TEST_MODEL ${CMAKE_BINARY_DIR}/ros_ant_test_model)
+add_test(NAME pldm_ros_ant_test_model
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/train_ant_test_model.sh ${PLDM_ROS_BIN} ${PLDM_ROS_ANT_TEST_MODEL})
+set_tests_properties(pldm_ros_ant_test_model PROPERTIES FIXTURES_SETUP pldm_ros_ant_model TIMEOUT 300)
+
+function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL|NEEDS_MAZE_MODEL|NEEDS_POLICY|NEEDS_ANT_MODEL] [LIBS ...] [DEPENDS ...])
+  cmake_parse_arguments(arg "NEEDS_MODEL;NEEDS_MAZE_MODEL;NEEDS_POLICY;NEEDS_ANT_MODEL" "" "LIBS;DEPENDS" ${ARGN})
   add_rostest_gtest(test_ros_${name} test/ros/${name}.test test/ros/test_${name}.cpp)
   target_link_libraries(test_ros_${name} pldm_ros_adapters ${arg_LIBS})
   add_dependencies(test_ros_${name} ${PROJECT_NAME}_generate_messages_cpp ${arg_DEPENDS})
@@ -39,6 +46,10 @@ function(pldm_rostest name)  # pldm_rostest(<name> [NEEDS_MODEL|NEEDS_MAZE_MODEL
     set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_policy_model
       ENVIRONMENT "PLDM_TEST_POLICY=${PLDM_ROS_POLICY_TEST_MODEL}/checkpoint.pt")
   endif()
+  if(arg_NEEDS_ANT_MODEL)
+    set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_ant_model
+      ENVIRONMENT "PLDM_ANT_TEST_MODEL=${PLDM_ROS_ANT_TEST_MODEL}/model/checkpoint.pt")
+  endif()
   if(arg_NEEDS_MAZE_MODEL)
     set_tests_properties(${ctest_name} PROPERTIES FIXTURES_REQUIRED pldm_ros_maze_model
       ENVIRONMENT "PLDM_MAZE_TEST_MODEL=${PLDM_ROS_MAZE_TEST_MODEL}/checkpoint.pt")
@@ -47,6 +58,7 @@ endfunction()
 
 pldm_rostest(sim DEPENDS two_rooms_sim)
 pldm_rostest(ant_sim DEPENDS ant_umaze_sim)
+pldm_rostest(ant_controller NEEDS_ANT_MODEL DEPENDS ant_umaze_sim pldm_controller pldm_ant_expert pldm_generate pldm_train)
 pldm_rostest(controller NEEDS_MODEL DEPENDS two_rooms_sim pldm_controller)
 pldm_rostest(chaser DEPENDS two_rooms_sim chaser)
 pldm_rostest(bag DEPENDS two_rooms_sim pldm_bag_to_dataset)

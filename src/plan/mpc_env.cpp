@@ -10,6 +10,11 @@ namespace pldm
 {
 namespace plan
 {
+std::string MpcEnv::stateFromRobot(const RobotState&, std::vector<float>*) const
+{
+  return name() + " observes images, not a robot's joint state";
+}
+
 std::string MpcEnv::checkModel(int input_channels, int image_size, int action_dim, int proprio_dim) const
 {
   if (input_channels == channels() && image_size == imageSize() && action_dim == actionDim() &&

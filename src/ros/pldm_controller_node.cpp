@@ -30,6 +30,7 @@
 #include <geometry_msgs/Accel.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
@@ -218,6 +219,8 @@ public:
     marker_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("rollouts", 2);
     obs_sub_ = nh.subscribe("observation", 2, &ControllerNode::onObservation, this);
     odom_sub_ = nh.subscribe("odom", 10, &ControllerNode::onOdom, this);
+    // A state environment (the Ant) observes odometry and joint states instead of an image.
+    joint_sub_ = nh.subscribe("joint_states", 10, &ControllerNode::onJointState, this);
     goal_srv_ = pnh.advertiseService("set_goal", &ControllerNode::onSetGoal, this);
     avoid_srv_ = pnh.advertiseService("set_avoid_target", &ControllerNode::onSetAvoid, this);
     clear_srv_ = pnh.advertiseService("clear_goal", &ControllerNode::onClear, this);
@@ -279,6 +282,55 @@ private:
                                               static_cast<float>(msg.twist.twist.linear.y)}});
     if (velocities_.size() > 16)
       velocities_.erase(velocities_.begin());
+    odoms_.push_back(msg);
+    if (odoms_.size() > 16)
+      odoms_.erase(odoms_.begin());
+  }
+
+  void onJointState(const sensor_msgs::JointStateConstPtr& msg)
+  {
+    std::lock_guard<std::mutex> lock(obs_mutex_);
+    last_joints_ = msg;
+  }
+
+  /// A state environment's observation: the latest joint states with the odometry of the same stamp (else the
+  /// latest), as the environment builds its state from them. Empty, with `why`, when either is missing or stale.
+  std::vector<float> robotState(const pldm::plan::MpcEnv& env, std::string* why)
+  {
+    std::lock_guard<std::mutex> lock(obs_mutex_);
+    if (!last_joints_ || odoms_.empty())
+    {
+      *why = fmt::format("no {} received yet (a {} robot is observed through odom and joint_states)",
+                         last_joints_ ? "odom" : "joint_states", env.name());
+      return {};
+    }
+    const double age = (ros::Time::now() - last_joints_->header.stamp).toSec();
+    if (age > observation_timeout_)
+    {
+      *why = fmt::format("the last joint_states are {:.2f} s old (observation_timeout {:.2f} s)", age,
+                         observation_timeout_);
+      return {};
+    }
+    const nav_msgs::Odometry* odom = &odoms_.back();
+    for (auto it = odoms_.rbegin(); it != odoms_.rend(); ++it)
+      if (it->header.stamp == last_joints_->header.stamp)
+      {
+        odom = &*it;
+        break;
+      }
+    pldm::plan::RobotState r;
+    const auto& p = odom->pose.pose;
+    r.position = {p.position.x, p.position.y, p.position.z};
+    r.orientation = {p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z};
+    const auto& t = odom->twist.twist;
+    r.linear_velocity_body = {t.linear.x, t.linear.y, t.linear.z};
+    r.angular_velocity_body = {t.angular.x, t.angular.y, t.angular.z};
+    r.joint_names = last_joints_->name;
+    r.joint_positions = last_joints_->position;
+    r.joint_velocities = last_joints_->velocity;
+    std::vector<float> state;
+    *why = env.stateFromRobot(r, &state);
+    return why->empty() ? state : std::vector<float>();
   }
 
   /// The proprio inputs for the observation stamped `stamp`: the velocity of the odom with the same stamp, else
@@ -338,6 +390,15 @@ private:
       out = ctrl_->tick(nullptr, 0);  // idle: fills the status only
     else if (const std::string stale = staleTarget(); !stale.empty())
       out.error = stale;  // no command until the moving target is heard from again
+    else if (env->stateObservation())
+    {
+      std::string why;
+      const auto state = robotState(*env, &why);
+      if (!why.empty())
+        out.error = "bad observation: " + why;
+      else
+        out = ctrl_->tick(nullptr, 0, state);
+    }
     else if (!img)
       out.error = "no observation received yet";
     else if ((ros::Time::now() - img->header.stamp).toSec() > observation_timeout_)
@@ -534,6 +595,8 @@ private:
       return why;
     const Eigen::Vector2d p = env->mapToEnv(xy);
     *px = {p.x(), p.y()};
+    if (env->stateObservation())
+      return "";  // the caller takes the robot's resting state at the position (restingState)
     if (!image.data.empty())
     {
       why = imageToChannelsFirst(image, env->channels(), env->imageSize(), obs);
@@ -551,6 +614,13 @@ private:
     return why.empty() ? "" : "rendered goal: " + why;
   }
 
+  /// A state environment's target state at env position `px` (the robot at rest there); empty otherwise.
+  std::vector<float> targetState(const std::array<double, 2>& px)
+  {
+    const auto env = ctrl_->env();
+    return env && env->stateObservation() ? env->restingState(Eigen::Vector2d(px[0], px[1])) : std::vector<float>();
+  }
+
   bool onSetGoal(pldm::SetGoal::Request& req, pldm::SetGoal::Response& res)
   {
     std::vector<uint8_t> obs;
@@ -560,7 +630,7 @@ private:
     {
       avoid_sub_.shutdown();
       followTarget("");
-      const auto r = ctrl_->setGoal(obs, px);
+      const auto r = ctrl_->setGoal(obs, px, targetState(px));
       res.success = r.success;
       res.message = r.success ? fmt::format("{} goal set at ({:.3f}, {:.3f}) m", ctrl_->env()->name(),
                                             req.goal.pose.position.x, req.goal.pose.position.y)
@@ -582,7 +652,7 @@ private:
     res.message = targetObservation(req.target, req.target_image, &obs, &px);
     if (res.message.empty())
     {
-      const auto r = ctrl_->setAvoid(obs, px);
+      const auto r = ctrl_->setAvoid(obs, px, false, targetState(px));
       res.success = r.success;
       res.message = r.message;
       avoid_sub_.shutdown();
@@ -636,7 +706,7 @@ private:
       ROS_WARN_THROTTLE(2.0, "pldm_controller: moving target ignored: %s", why.c_str());
       return;
     }
-    const auto r = ctrl_->setAvoid(obs, px, /*update_only=*/true);
+    const auto r = ctrl_->setAvoid(obs, px, /*update_only=*/true, targetState(px));
     if (!r.success)
       ROS_WARN_THROTTLE(2.0, "pldm_controller: moving target ignored: %s", r.message.c_str());
   }
@@ -685,6 +755,8 @@ private:
   std::string map_frame_, render_service_;
   std::mutex obs_mutex_;
   sensor_msgs::ImageConstPtr last_obs_;
+  sensor_msgs::JointStateConstPtr last_joints_;  // a state environment's observation, with odoms_
+  std::vector<nav_msgs::Odometry> odoms_;         // recent odometry, oldest first
   std::string backwards_warning_;  // guarded by obs_mutex_
   ros::WallTime backwards_at_;
   std::vector<std::pair<ros::Time, std::array<float, 2>>> velocities_;  // recent odom twists, oldest first
@@ -694,7 +766,7 @@ private:
   std::atomic<bool> reported_reached_{false};  // set by the control thread, reset by set_goal
   double last_replan_ms_ = 0.0;     // control thread only
   ros::Publisher cmd_pub_, accel_pub_, effort_pub_, status_pub_, path_pub_, marker_pub_;
-  ros::Subscriber obs_sub_, odom_sub_, avoid_sub_;
+  ros::Subscriber obs_sub_, odom_sub_, joint_sub_, avoid_sub_;
   ros::ServiceServer goal_srv_, avoid_srv_, clear_srv_, load_srv_;
   ros::ServiceClient render_client_;
   boost::recursive_mutex reconfigure_mutex_;

@@ -1,6 +1,7 @@
 // Ant U-Maze's evaluation tasks and controller conventions.
 
 #include "pldm/envs/ant_umaze/entry.h"
+#include "pldm/envs/ant_umaze/sim.h"
 
 #include <gtest/gtest.h>
 
@@ -95,4 +96,53 @@ TEST(AntMpcEnv, PositionsCommandsAndModels)
   EXPECT_EQ(cmd[2], 0.5);
   EXPECT_EQ(io.checkModel(3, 64, 8, 27), "");
   EXPECT_NE(io.checkModel(3, 64, 2, 2), "");  // a maze model
+}
+
+TEST(AntMpcEnv, StateFromTheRobotsReportAndTheRestingGoal)
+{
+  AntMpcEnv io;
+  // A robot report of a known state: the 29 values come back in MuJoCo's order.
+  env::AntSim sim(env::AntSimConfig{});
+  sim.setCommand({0.5, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5, -0.5}, 0.0);
+  for (int t = 0; t < 8; ++t)
+    sim.step(0.01 * t);
+  plan::RobotState r;
+  const auto p = sim.position();
+  const auto q = sim.orientation();
+  r.position = {p.x(), p.y(), p.z()};
+  r.orientation = {q.w(), q.x(), q.y(), q.z()};
+  const Eigen::Vector3d vb = q.conjugate() * sim.linearVelocityWorld();
+  r.linear_velocity_body = {vb.x(), vb.y(), vb.z()};
+  const auto w = sim.angularVelocityBody();
+  r.angular_velocity_body = {w.x(), w.y(), w.z()};
+  // Joints in another order than the model's: matched by name.
+  const auto jp = sim.jointPositions(), jv = sim.jointVelocities();
+  for (int k = 7; k >= 0; --k)
+  {
+    r.joint_names.push_back(env::kAntJointNames[static_cast<size_t>(k)]);
+    r.joint_positions.push_back(jp[static_cast<size_t>(k)]);
+    r.joint_velocities.push_back(jv[static_cast<size_t>(k)]);
+  }
+  std::vector<float> s;
+  ASSERT_EQ(io.stateFromRobot(r, &s), "");
+  ASSERT_EQ(s.size(), 29u);
+  for (int k = 0; k < 29; ++k)
+    EXPECT_NEAR(s[static_cast<size_t>(k)], sim.state()[k], 1e-5 * std::max(1.0, std::abs(sim.state()[k]))) << k;
+  r.joint_names[3] = "knee_9";
+  EXPECT_NE(io.stateFromRobot(r, &s).find("no "), std::string::npos);
+  r.joint_names[3] = env::kAntJointNames[4];
+  r.position[0] = NAN;
+  EXPECT_NE(io.stateFromRobot(r, &s), "");
+
+  // The resting goal: at the position, standing, still, every joint within its range.
+  const auto g = io.restingState({8.0, 8.0});
+  ASSERT_EQ(g.size(), 29u);
+  EXPECT_EQ(g[0], 8.0f);
+  EXPECT_EQ(g[1], 8.0f);
+  EXPECT_GT(g[2], 0.2f);
+  EXPECT_LT(g[2], 1.0f);
+  for (int k = 15; k < 29; ++k)
+    EXPECT_EQ(g[static_cast<size_t>(k)], 0.0f);
+  EXPECT_GT(g[8], 0.4f);   // ankle_1's range is [30, 70] degrees: the settling pushed it in from 0
+  EXPECT_LT(g[10], -0.4f);  // ankle_2's is [-70, -30]
 }

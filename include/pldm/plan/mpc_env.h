@@ -32,6 +32,18 @@ enum class CommandKind
   kEffort,        ///< std_msgs/Float64MultiArray: one effort per actuator in [-1, 1] (the Ant's 8 motors)
 };
 
+/// A legged or articulated robot's state as a robot reports it (odometry and joint states), from which a state
+/// environment builds its model's observation. Pose and velocities of the base in the map frame; the twist in the
+/// base frame (REP-105).
+struct RobotState
+{
+  std::array<double, 3> position{};
+  std::array<double, 4> orientation{1.0, 0.0, 0.0, 0.0};  ///< w, x, y, z
+  std::array<double, 3> linear_velocity_body{}, angular_velocity_body{};
+  std::vector<std::string> joint_names;
+  std::vector<double> joint_positions, joint_velocities;
+};
+
 /// Scales the Two-Rooms controller needs from the robot's side (the maze has fixed units).
 struct MpcUnits
 {
@@ -73,6 +85,12 @@ public:
   /// True when an observation is a state vector alone (proprioDim() floats, no image): the model encodes it as its
   /// observation input (e.g. the Ant's 29-d state).
   virtual bool stateObservation() const { return false; }
+  /// A state environment's observation (proprioDim() floats) from a robot's reported state; empty on success, else
+  /// why not (a joint missing, a non-finite value). The default: not a state environment.
+  virtual std::string stateFromRobot(const RobotState& robot, std::vector<float>* state) const;
+  /// A state environment's goal for a position alone (set_goal with a pose): the robot at rest there, in its
+  /// standing posture. Empty for an image environment, whose goal is an image.
+  virtual std::vector<float> restingState(const Eigen::Vector2d& env_xy) const { return {}; }
   /// Empty if a model of this input, proprio and action size can run here, else why not. The default compares them
   /// with channels(), imageSize(), proprioDim() and actionDim().
   virtual std::string checkModel(int input_channels, int image_size, int action_dim, int proprio_dim) const;

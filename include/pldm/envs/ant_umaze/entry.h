@@ -22,7 +22,7 @@ namespace envs
 class AntMpcEnv : public plan::MpcEnv
 {
 public:
-  explicit AntMpcEnv(env::AntMaze maze = env::AntMaze::uMaze()) : maze_(std::move(maze)) {}
+  explicit AntMpcEnv(env::AntMaze maze = env::AntMaze::uMaze());
   std::string name() const override { return "ant_umaze"; }
   int channels() const override { return 0; }
   int imageSize() const override { return 0; }
@@ -43,10 +43,17 @@ public:
   /// ant_mlp's proprio_dim counts the 27 dims it passes through (x, y are embedded): 27 + 2 = the state.
   std::string checkModel(int input_channels, int image_size, int action_dim, int proprio_dim) const override;
   void modelInput(const uint8_t*, float*) const override {}
+  /// The 29-d state from odometry and joint states: joints by name (kAntJointNames), the body-frame linear
+  /// velocity rotated back into the world frame, as MuJoCo's free joint holds it.
+  std::string stateFromRobot(const plan::RobotState& robot, std::vector<float>* state) const override;
+  /// The ant settled at rest: qpos0 (z 0.75, level, every joint 0) stepped 20 times with zero effort, moved to
+  /// (x, y), velocities zero.
+  std::vector<float> restingState(const Eigen::Vector2d& env_xy) const override;
   nlohmann::json summary() const override;
 
 private:
   env::AntMaze maze_;
+  std::vector<double> resting_;  // the settled posture (29), computed once
 };
 
 /// The evaluation (`eval:` of an Ant eval config): trials alternate between task A, (1, 1) -> (3, 3), and task B,
