@@ -96,6 +96,13 @@ add_test(NAME pldm_ros_maze_experiment_launch
     ${CMAKE_BINARY_DIR}/ros_test_maze_experiment)
 set_tests_properties(pldm_ros_maze_experiment_launch PROPERTIES TIMEOUT 300)
 
+# The Ant launch end to end: a 30-step training through the action on the Ant fixture's dataset, 2 short trials, the
+# report, its PNG and the bag.
+add_test(NAME pldm_ros_ant_experiment_launch
+  COMMAND ${CATKIN_ENV} bash ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/run_ant_experiment.sh
+    ${CMAKE_BINARY_DIR}/ros_test_ant_experiment ${PLDM_ROS_ANT_TEST_MODEL})
+set_tests_properties(pldm_ros_ant_experiment_launch PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED pldm_ros_ant_model)
+
 # The chase launch end to end on the rostests' small model: a slow chaser, 5 episodes kept away by the controller
 # (most must escape), 2 with no controller (each must be caught), the report, its PNG and the bag.
 add_test(NAME pldm_ros_chase_experiment_launch
