@@ -80,8 +80,6 @@ TEST(Rng, VonMisesMeanResultantLength)
   EXPECT_NEAR(c / n, 0.0, 0.01);
 }
 
-}  // namespace pldm
-
 TEST(Rng, StateRoundTripContinuesTheStream)
 {
   Rng a(7);
@@ -96,3 +94,4 @@ TEST(Rng, StateRoundTripContinuesTheStream)
   }
   EXPECT_THROW(b.setState("not a state"), std::invalid_argument);
 }
+}  // namespace pldm

@@ -54,7 +54,7 @@ TEST(Tools, BadInputFailsWithAMessage)
   // The environment comes from the config's env: or --env, and the two must agree.
   r = test::run(test::bin("pldm_generate") + " --config " + dir.file("typo.yaml") + " --output " + dir.file("o.npz"));
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("env is missing: name the environment (two_rooms, point_maze)"), std::string::npos)
+  EXPECT_NE(r.output.find("env is missing: name the environment (two_rooms, point_maze, ant_umaze)"), std::string::npos)
       << r.output;
   r = test::run(test::bin("pldm_generate") + " --config " + test::source("config/two_rooms/datasets/random.yaml") +
                 " --env point_maze --output " + dir.file("o.npz"));
