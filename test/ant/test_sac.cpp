@@ -1,15 +1,19 @@
 // SAC (the Ant expert's learner) and the expert's training run: the losses against hand-computed values, learning
-// on a task with a known answer, the replay buffer, and a resumed run that matches an uninterrupted one.
+// on a task with a known answer, the replay buffer, a resumed run that matches an uninterrupted one, and the shipped
+// expert's acceptance checks.
 
+#include "pldm/common/hash.h"
 #include "pldm/envs/ant_umaze/env.h"
 #include "pldm/envs/ant_umaze/expert.h"
 #include "pldm/methods/sac/sac.h"
+#include "test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 using namespace pldm;
 using namespace pldm::methods;
@@ -262,4 +266,19 @@ TEST(Sac, ASavedAgentContinuesIdentically)
     EXPECT_TRUE(torch::equal(pa[i], pb[i])) << i;
   EXPECT_EQ(a.alpha(), b.alpha());
   EXPECT_EQ(b.updates(), 6);
+}
+
+TEST(AntExpert, TheShippedExpertWalksAlongACommandedDirection)
+{
+  // config/ant_umaze/expert/: the file the datasets are generated with, its record, and its acceptance checks.
+  const auto path = pldm::test::source("config/ant_umaze/expert/expert.pt");
+  std::ifstream in(pldm::test::source("config/ant_umaze/expert/expert.json"));
+  ASSERT_TRUE(in) << "config/ant_umaze/expert/expert.json is missing";
+  const auto record = nlohmann::json::parse(in);
+  EXPECT_EQ(pldm::fileHash(path), record.at("hash").get<std::string>());
+  const auto e = env::DirectionalExpert::load(path);
+  const auto c = env::checkExpert(e, 4, 100, 1.0, 11);
+  EXPECT_GE(c.clean_speed, 0.7) << c.toJson().dump();
+  EXPECT_GT(c.noisy_speed, 0.0) << c.toJson().dump();
+  EXPECT_GT(c.clean_healthy, 0.95) << c.toJson().dump();
 }
