@@ -135,13 +135,30 @@ Eigen::Matrix<double, 1, kAntStateDim> AntUMazeEnv::resetToTask(int k, const Eig
   return goal_state;
 }
 
-Eigen::Vector2d AntUMazeEnv::noisyCellPoint(int k, int i, int j)
+Eigen::Vector2d noisyCellPoint(Rng& rng, int i, int j)
 {
   const Eigen::Vector2d c = AntMaze::cellCentre(i, j);
   const double noise = 0.25 * kAntMazeUnit;
-  const double dx = rng(k).uniform(-noise, noise);
-  const double dy = rng(k).uniform(-noise, noise);
+  const double dx = rng.uniform(-noise, noise);
+  const double dy = rng.uniform(-noise, noise);
   return {c.x() + dx, c.y() + dy};
+}
+
+Eigen::Vector2d randomUnitDirection(Rng& rng)
+{
+  for (;;)
+  {
+    const double x = rng.normal();
+    const double y = rng.normal();
+    const double n = std::hypot(x, y);
+    if (n > 1e-12)
+      return {x / n, y / n};
+  }
+}
+
+Eigen::Vector2d AntUMazeEnv::noisyCellPoint(int k, int i, int j)
+{
+  return env::noisyCellPoint(rng(k), i, j);
 }
 
 std::vector<bool> AntUMazeEnv::goalReached(const BatchMatrix& goals) const
@@ -192,15 +209,7 @@ DirectionalAnt::~DirectionalAnt()
 
 void DirectionalAnt::drawDirection()
 {
-  // A normalised N(0, I2) draw: uniform on the circle.
-  double x = 0.0, y = 0.0, n = 0.0;
-  while (n < 1e-12)
-  {
-    x = rng_.normal();
-    y = rng_.normal();
-    n = std::hypot(x, y);
-  }
-  z_ = {x / n, y / n};
+  z_ = randomUnitDirection(rng_);
 }
 
 void DirectionalAnt::reset()

@@ -59,18 +59,6 @@ void startEpisode(env::AntUMazeEnv& env, int k, uint64_t seed, int64_t e)
   env.baseReset(k);
   env.setXy(k, xy.x(), xy.y());
 }
-
-Eigen::Vector2d randomDirection(Rng& rng)
-{
-  for (;;)
-  {
-    const double x = rng.normal();
-    const double y = rng.normal();
-    const double n = std::hypot(x, y);
-    if (n > 1e-12)
-      return {x / n, y / n};
-  }
-}
 }  // namespace
 
 AntDataset generateAntDataset(const AntDatasetConfig& cfg, const env::DirectionalExpert& expert,
@@ -99,7 +87,7 @@ AntDataset generateAntDataset(const AntDatasetConfig& cfg, const env::Directiona
       for (int k = 0; k < n; ++k)
       {
         if (t % cfg.direction_every == 0)
-          dir[static_cast<size_t>(k)] = randomDirection(env.rng(k));
+          dir[static_cast<size_t>(k)] = env::randomUnitDirection(env.rng(k));
         env::directionalInput(env.states().row(k).data(), dir[static_cast<size_t>(k)], in.data_ptr<float>() + k * In);
       }
       const auto mode = expert.act(in).contiguous();

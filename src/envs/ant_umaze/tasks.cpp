@@ -63,16 +63,10 @@ std::string taskOf(const AntEvalConfig& c, int k)
   return c.tasks == "both" ? (k % 2 == 0 ? "A" : "B") : c.tasks;
 }
 
-/// A cell's centre plus U(-1, 1) m per axis, the x draw first.
+/// A cell's centre, with OGBench's noise when `noise`.
 Eigen::Vector2d noisy(Rng& rng, int i, int j, bool noise)
 {
-  const Eigen::Vector2d c = env::AntMaze::cellCentre(i, j);
-  if (!noise)
-    return c;
-  const double q = 0.25 * env::kAntMazeUnit;
-  const double dx = rng.uniform(-q, q);
-  const double dy = rng.uniform(-q, q);
-  return {c.x() + dx, c.y() + dy};
+  return noise ? env::noisyCellPoint(rng, i, j) : env::AntMaze::cellCentre(i, j);
 }
 
 Rng trialStream(const AntEvalConfig& c, int k)
@@ -91,12 +85,7 @@ public:
     for (int i = 0; i < n; ++i)
     {
       const auto& tr = trials[static_cast<size_t>(first + i)];
-      env_.rng(i) = trialStream(cfg, first + i);
-      // The stream's first draws made the trial's points (antTrials); the reset continues from there.
-      Rng& r = env_.rng(i);
-      const auto cells = cellsOf(tr.task);
-      noisy(r, cells.si, cells.sj, true);
-      noisy(r, cells.gi, cells.gj, cfg.goal_noise);
+      env_.rng(i) = tr.stream;  // after the draws that made the trial's points (antTrials)
       goal_states_.row(i) = env_.resetToTask(i, tr.start, tr.goal);
       goal_xy_.row(i) = tr.goal.transpose();
     }
@@ -172,6 +161,7 @@ std::vector<AntTrial> antTrials(const AntEvalConfig& cfg)
     const auto c = cellsOf(t.task);
     t.start = noisy(r, c.si, c.sj, true);
     t.goal = noisy(r, c.gi, c.gj, cfg.goal_noise);
+    t.stream = r;
     out.push_back(t);
   }
   return out;

@@ -4,6 +4,7 @@
 /// evaluation tasks and its training data. docs/envs/ant_umaze.md.
 
 #include "pldm/common/params.h"
+#include "pldm/common/rng.h"
 #include "pldm/env/task_suite.h"
 #include "pldm/envs/ant_umaze/model.h"
 #include "pldm/envs/registry.h"
@@ -85,6 +86,7 @@ struct AntTrial
 {
   std::string task;  ///< "A" or "B"
   Eigen::Vector2d start, goal;
+  Rng stream;        ///< the trial's stream after its point draws: its reset continues from here
 };
 std::vector<AntTrial> antTrials(const AntEvalConfig& cfg);
 

@@ -22,6 +22,11 @@ namespace env
 /// Success radius of the ant (OGBench locomaze: ||xy - goal|| <= 0.5 after the step).
 constexpr double kAntSuccessDistance = 0.5;
 
+/// A cell's centre plus U(-1, 1) m per axis (OGBench's noise of a quarter cell), the x draw first.
+Eigen::Vector2d noisyCellPoint(Rng& rng, int i, int j);
+/// A normalised N(0, I2) draw: uniform on the circle.
+Eigen::Vector2d randomUnitDirection(Rng& rng);
+
 /// N ants in one maze. State rows are the 29-d observation (model.h); actions are N x 8 in [-1, 1].
 class AntUMazeEnv : public Env
 {
