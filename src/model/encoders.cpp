@@ -339,18 +339,18 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------------------------------
-// Ant U-Maze, faithful (paper listing): xy -> 256-d embedding, the other state dims passed through a
-// non-affine LayerNorm; predictor MLP with Mish; the xy part's output LayerNorm shared.
+// Ant U-Maze, faithful (paper listing): xy -> 256-d embedding (ModelConfig::xy_embed), the other state dims
+// passed through a non-affine LayerNorm; predictor MLP with Mish; the xy part's output LayerNorm shared.
 // PartialLayerNorm is in blocks.h.
 
 class AntEncoder : public EncoderImpl
 {
 public:
-  AntEncoder(const ModelConfig& c, PartialLayerNorm out_ln) : rest_(c.proprio_dim)
+  AntEncoder(const ModelConfig& c, PartialLayerNorm out_ln) : embed_(c.xy_embed), rest_(c.proprio_dim)
   {
     fc0_ = register_module("fc0", nn::Linear(2, 32));
     ln0_ = register_module("ln0", nn::LayerNorm(nn::LayerNormOptions({32})));
-    fc1_ = register_module("fc1", nn::Linear(32, 256));
+    fc1_ = register_module("fc1", nn::Linear(32, embed_));
     out_ln_ = register_module("out_ln", out_ln);
   }
   /// `obs` is the state [N, 2 + proprio_dim]: xy first.
@@ -360,11 +360,11 @@ public:
     auto e = fc1_(mishAct(ln0_(fc0_(xy))));
     return out_ln_->forward(torch::cat({e, obs.narrow(1, 2, rest_)}, 1));
   }
-  std::vector<int64_t> latentShape() const override { return {256 + rest_}; }
+  std::vector<int64_t> latentShape() const override { return {embed_ + rest_}; }
   std::shared_ptr<nn::Module> sharedOutputNorm() const override { return out_ln_.ptr(); }
 
 private:
-  int64_t rest_;
+  int64_t embed_, rest_;
   nn::Linear fc0_{nullptr}, fc1_{nullptr};
   nn::LayerNorm ln0_{nullptr};
   PartialLayerNorm out_ln_{nullptr};
@@ -439,9 +439,9 @@ EncoderRegistry& encoderRegistry()
             }});
     r->add({"ant_mlp",
             [](const ModelConfig& c) -> std::shared_ptr<EncoderImpl> {
-              return std::make_shared<AntEncoder>(c, PartialLayerNorm(256, c.proprio_dim));
+              return std::make_shared<AntEncoder>(c, PartialLayerNorm(c.xy_embed, c.proprio_dim));
             },
-            {"ant_mlp"},
+            {"ant_mlp", "ant_residual"},
             "ant_mlp",
             {},
             {}});

@@ -206,9 +206,11 @@ private:
 class AntPredictor : public PredictorImpl
 {
 public:
-  AntPredictor(const ModelConfig& c, PartialLayerNorm shared)
+  /// `residual`: ant_residual (ours) predicts z + MLP(z, a) under the shared LayerNorm instead of the paper's direct
+  /// MLP(z, a): a 0.1 s step moves the ant a few cm, which a direct output resolves only to about half a metre.
+  AntPredictor(const ModelConfig& c, PartialLayerNorm shared, bool residual) : residual_(residual)
   {
-    const int64_t d = 256 + c.proprio_dim;
+    const int64_t d = c.xy_embed + c.proprio_dim;
     fc0_ = register_module("fc0", nn::Linear(d + c.action_dim, c.hidden));
     ln0_ = register_module("ln0", nn::LayerNorm(nn::LayerNormOptions({c.hidden})));
     fc1_ = register_module("fc1", nn::Linear(c.hidden, c.hidden));
@@ -220,10 +222,11 @@ public:
   {
     auto h = mishAct(ln0_(fc0_(torch::cat({z, a}, 1))));
     h = mishAct(ln1_(fc1_(h)));
-    return out_ln_(fc2_(h));
+    return out_ln_(residual_ ? z + fc2_(h) : fc2_(h));
   }
 
 private:
+  bool residual_;
   nn::Linear fc0_{nullptr}, fc1_{nullptr}, fc2_{nullptr};
   nn::LayerNorm ln0_{nullptr}, ln1_{nullptr};
   PartialLayerNorm out_ln_{nullptr};
@@ -248,9 +251,9 @@ PartialLayerNorm antOutputNorm(const ModelConfig& c, const EncoderImpl& encoder)
 {
   auto norm = std::dynamic_pointer_cast<PartialLayerNormImpl>(encoder.sharedOutputNorm());
   if (!norm)
-    throw ConfigError(fmt::format("model.predictor = ant_mlp shares ant_mlp's output normalisation, and encoder {} "
+    throw ConfigError(fmt::format("model.predictor = {} shares ant_mlp's output normalisation, and encoder {} "
                                   "has none",
-                                  c.encoder));
+                                  c.predictor, c.encoder));
   return PartialLayerNorm(norm);
 }
 }  // namespace
@@ -294,7 +297,12 @@ PredictorRegistry& predictorRegistry()
             false});
     r->add({"ant_mlp",
             [](const ModelConfig& c, const EncoderImpl& e) -> std::shared_ptr<PredictorImpl> {
-              return std::make_shared<AntPredictor>(c, antOutputNorm(c, e));
+              return std::make_shared<AntPredictor>(c, antOutputNorm(c, e), false);
+            },
+            false});
+    r->add({"ant_residual",
+            [](const ModelConfig& c, const EncoderImpl& e) -> std::shared_ptr<PredictorImpl> {
+              return std::make_shared<AntPredictor>(c, antOutputNorm(c, e), true);
             },
             false});
     return r;

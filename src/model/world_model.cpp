@@ -58,7 +58,7 @@ const Params<ModelConfig>& ModelConfig::params()
                "keypoint + wall map), ant_mlp (paper, Ant)")
           .add("predictor", &C::predictor, "gru", predictorRegistry().names(),
                "gru (paper, Two-Rooms), mlp (ours), conv (paper, maze), cell_conv and cell_pool (ours, maze_spatial), "
-               "glimpse (ours, maze_glimpse), ant_mlp (paper, Ant)")
+               "glimpse (ours, maze_glimpse), ant_mlp (paper, Ant), ant_residual (ours, Ant: z + MLP(z, a))")
           .add("input_channels", &C::input_channels, 2, 1, 16, "image channels")
           .add("image_size", &C::image_size, 65, 16, 512, "square image side, px")
           .add("action_dim", &C::action_dim, 2, 1, 64, "action components")
@@ -84,7 +84,9 @@ const Params<ModelConfig>& ModelConfig::params()
                "as fine, then a 2x2 stride-2 conv: where in its cell the agent is, to half a cell)")
           .add("glimpse_obs", &C::glimpse_obs, "shared", {"shared", "maze_cnn"},
                "maze_glimpse: shared (the obs part is pooled from the keypoint trunk's features) or maze_cnn (its own "
-               "maze_cnn trunk, as in fast_5maps)");
+               "maze_cnn trunk, as in fast_5maps)")
+          .add("xy_embed", &C::xy_embed, 256, 2, 4096,
+               "ant_mlp: width of the x, y embedding (256 is the paper's; the latent is xy_embed + proprio_dim)");
   return table;
 }
 
@@ -119,6 +121,8 @@ nlohmann::json ModelConfig::toJson() const
     j.erase("spatial_pool");
   if (encoder != "maze_glimpse" || glimpse_obs == "shared")  // the first glimpse checkpoints had only "shared"
     j.erase("glimpse_obs");
+  if (encoder != "ant_mlp" || xy_embed == 256)  // the first Ant checkpoints had the paper's width only
+    j.erase("xy_embed");
   return j;
 }
 

@@ -187,6 +187,10 @@ TEST(AntDataset, Diagnostics)
   EXPECT_EQ(st.cell_visits[2][3] + st.cell_visits[1][3], 11);
 }
 
+#include "pldm/envs/ant_umaze/entry.h"
+#include "pldm/envs/registry.h"
+#include "pldm/methods/registry.h"
+#include "pldm/train/trainer.h"
 #include "test_util.h"
 
 #include <fstream>
@@ -265,4 +269,30 @@ TEST(AntTools, GenerateTrainAndEvaluate)
                       dir.file("run2"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("ant_mlp"), std::string::npos) << r.output;
+}
+
+TEST(AntTools, ShippedPldmConfigsTrainThePredictionOfEveryLatentDim)
+{
+  // The paper compares whole predicted latents; `sim` alone sees only the VICReg channels (the xy embedding), so
+  // each Ant config must add the 27 passed-through dims through `propio`, weighted so that every dim counts once.
+  if (!envs::registry().find("ant_umaze"))
+    envs::registerAntUMaze();
+  if (!methods::registry().find("pldm"))
+    methods::registerPldm();
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(pldm::test::source("config/ant_umaze/train")))
+  {
+    if (e.path().extension() != ".yaml")
+      continue;
+    SCOPED_TRACE(e.path().string());
+    const auto c = train::TrainConfig::fromFile(e.path().string());
+    if (c.method != "pldm")
+      continue;
+    const double xy = c.model.xy_embed, passed = c.model.proprio_dim;
+    EXPECT_EQ(c.loss.vicreg_channels, c.model.xy_embed);
+    EXPECT_NEAR(c.loss.sim / c.loss.propio, xy / passed, 2e-3 * xy / passed);
+    EXPECT_NEAR(c.loss.sim + c.loss.propio, 1.0, 1e-3);
+    ++n;
+  }
+  EXPECT_GE(n, 5);  // the paper's five lengths
 }

@@ -204,6 +204,58 @@ TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
   EXPECT_EQ(m->rolloutAll(z, torch::randn({3, 4, 8})).sizes(), (std::vector<int64_t>{5, 4, 4, 283}));
 }
 
+TEST(Models, AntXyEmbedSetsTheLatentWidthAndIsWrittenOnlyWhenNotThePapers)
+{
+  ModelConfig c;
+  c.encoder = "ant_mlp";
+  c.predictor = "ant_mlp";
+  c.proprio_dim = 27;
+  c.action_dim = 8;
+  c.hidden = 128;
+  c.xy_embed = 64;
+  c.ensemble = 2;
+  auto m = makeWorldModel(c);
+  auto z = m->encode(torch::randn({4, 29}));
+  EXPECT_EQ(z.sizes(), (std::vector<int64_t>{4, 91}));
+  // One member: (99 -> 128) + LN + (128 -> 128) + LN + (128 -> 91); the shared output LayerNorm is the encoder's.
+  const int64_t member = (99 * 128 + 128) + 256 + (128 * 128 + 128) + 256 + (128 * 91 + 91);
+  const int64_t encoder = (2 * 32 + 32) + 64 + (32 * 64 + 64) + 2 * 64;
+  EXPECT_EQ(m->encoderParameters(), encoder);
+  EXPECT_EQ(m->totalParameters(), encoder + 2 * member);
+  EXPECT_EQ(m->rolloutAll(z, torch::randn({3, 4, 8})).sizes(), (std::vector<int64_t>{2, 4, 4, 91}));
+  // A checkpoint records the width only where it is not the paper's, so the faithful checkpoints read as before.
+  EXPECT_EQ(c.toJson().value("xy_embed", 0), 64);
+  EXPECT_EQ(ModelConfig::fromJson(c.toJson()).xy_embed, 64);
+  c.xy_embed = 256;
+  EXPECT_FALSE(c.toJson().contains("xy_embed"));
+  EXPECT_EQ(ModelConfig::fromJson(c.toJson()).xy_embed, 256);
+}
+
+TEST(Models, AntResidualPredictorAddsItsMlpToTheLatentUnderTheSharedNorm)
+{
+  ModelConfig c;
+  c.encoder = "ant_mlp";
+  c.predictor = "ant_residual";
+  c.proprio_dim = 27;
+  c.action_dim = 8;
+  c.hidden = 32;
+  c.xy_embed = 16;
+  auto m = makeWorldModel(c);
+  const auto z = m->encode(torch::randn({3, 29}));
+  const auto a = torch::randn({3, 8});
+  // With the last layer zeroed the MLP adds nothing, so a step returns the (already normalised) latent itself;
+  // the direct form would return the LayerNorm of the bias, the same row for every input.
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : m->named_parameters())
+      if (p.key().find("predictor0.fc2") != std::string::npos)
+        p.value().zero_();
+  }
+  EXPECT_TRUE(torch::allclose(m->predict(0, z, a), z, 1e-4, 1e-4));
+  c.predictor = "ant_mlp";
+  EXPECT_EQ(makeWorldModel(c)->totalParameters(), m->totalParameters());
+}
+
 TEST(Models, EnsembleMembersShareTheEncoderButNotTheirWeights)
 {
   ModelConfig single;

@@ -19,7 +19,8 @@ model:
   hidden: 256
   ensemble: 5
 loss:
-  sim: 1.0
+  sim: 0.9046          # 256 / 283 and 27 / 283: the prediction error averaged over all 283 latent dims, as the
+  propio: 0.0954       # paper's loss compares whole latents (sim alone sees only the VICReg channels)
   std: 26.2           # alpha
   cov: 0.5            # beta
   std_t: 0.0

@@ -61,8 +61,8 @@ using PredictorRegistry = Registry<PredictorEntry>;
 /// The process-wide encoder registry, holding impala, fast_cnn, menet6, maze_cnn, maze_spatial, maze_glimpse and
 /// ant_mlp from the first call (in that order, which config errors list).
 EncoderRegistry& encoderRegistry();
-/// The process-wide predictor registry, holding gru, mlp, conv, cell_conv, cell_pool, glimpse and ant_mlp from the
-/// first call.
+/// The process-wide predictor registry, holding gru, mlp, conv, cell_conv, cell_pool, glimpse, ant_mlp and
+/// ant_residual from the first call.
 PredictorRegistry& predictorRegistry();
 
 }  // namespace model

@@ -65,6 +65,7 @@ struct ModelConfig
   std::string spatial_pool;
   std::string glimpse_obs;
   int action_chunk;
+  int xy_embed;
 
   static const Params<ModelConfig>& params();
   /// Reads `node` through params(), then the checks between knobs (encoder and predictor pairing, chunks, the
