@@ -186,15 +186,26 @@ TEST(Models, MazeGlimpsePredictorReadsTheWallMapOnlyAroundTheKeypointAndCarriesI
             std::string::npos);
 }
 
-TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
+namespace
+{
+/// An Ant model config: the 29-d state (27 dims passed through), 8 efforts.
+ModelConfig antConfig(const std::string& predictor, int hidden, int xy_embed, int ensemble)
 {
   ModelConfig c;
   c.encoder = "ant_mlp";
-  c.predictor = "ant_mlp";
+  c.predictor = predictor;
   c.proprio_dim = 27;
   c.action_dim = 8;
-  c.hidden = 256;
-  c.ensemble = 5;
+  c.hidden = hidden;
+  c.xy_embed = xy_embed;
+  c.ensemble = ensemble;
+  return c;
+}
+}  // namespace
+
+TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
+{
+  const ModelConfig c = antConfig("ant_mlp", 256, 256, 5);
   auto m = makeWorldModel(c);
   // Paper: 1,072,007 = 5 predictors x 214,299 + 512 for the shared output LayerNorm.
   const int64_t shared_ln = 512;
@@ -206,14 +217,7 @@ TEST(Models, AntFaithfulEnsembleParameterCountMatchesThePaper)
 
 TEST(Models, AntXyEmbedSetsTheLatentWidthAndIsWrittenOnlyWhenNotThePapers)
 {
-  ModelConfig c;
-  c.encoder = "ant_mlp";
-  c.predictor = "ant_mlp";
-  c.proprio_dim = 27;
-  c.action_dim = 8;
-  c.hidden = 128;
-  c.xy_embed = 64;
-  c.ensemble = 2;
+  ModelConfig c = antConfig("ant_mlp", 128, 64, 2);
   auto m = makeWorldModel(c);
   auto z = m->encode(torch::randn({4, 29}));
   EXPECT_EQ(z.sizes(), (std::vector<int64_t>{4, 91}));
@@ -233,13 +237,7 @@ TEST(Models, AntXyEmbedSetsTheLatentWidthAndIsWrittenOnlyWhenNotThePapers)
 
 TEST(Models, AntResidualPredictorAddsItsMlpToTheLatentUnderTheSharedNorm)
 {
-  ModelConfig c;
-  c.encoder = "ant_mlp";
-  c.predictor = "ant_residual";
-  c.proprio_dim = 27;
-  c.action_dim = 8;
-  c.hidden = 32;
-  c.xy_embed = 16;
+  ModelConfig c = antConfig("ant_residual", 32, 16, 1);
   auto m = makeWorldModel(c);
   const auto z = m->encode(torch::randn({3, 29}));
   const auto a = torch::randn({3, 8});
