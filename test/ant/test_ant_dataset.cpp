@@ -189,11 +189,18 @@ TEST(AntDataset, Diagnostics)
 
 #include "pldm/envs/ant_umaze/entry.h"
 #include "pldm/envs/registry.h"
+#include "pldm/methods/crl/crl.h"
+#include "pldm/methods/gcrl/method.h"
+#include "pldm/methods/gcbc/gcbc.h"
+#include "pldm/methods/gciql/gciql.h"
+#include "pldm/methods/hilp/hilp.h"
+#include "pldm/methods/hiql/hiql.h"
 #include "pldm/methods/registry.h"
 #include "pldm/train/trainer.h"
 #include "test_util.h"
 
 #include <fstream>
+#include <set>
 
 TEST(AntTools, GenerateTrainAndEvaluate)
 {
@@ -271,14 +278,24 @@ TEST(AntTools, GenerateTrainAndEvaluate)
   EXPECT_NE(r.output.find("ant_mlp"), std::string::npos) << r.output;
 }
 
-TEST(AntTools, ShippedPldmConfigsTrainThePredictionOfEveryLatentDim)
+/// The Ant and every method, for reading the shipped configs (test_ant does not link the builtins).
+void registerAntAndMethods()
 {
-  // The paper compares whole predicted latents; `sim` alone sees only the VICReg channels (the xy embedding), so
-  // each Ant config must add the 27 passed-through dims through `propio`, weighted so that every dim counts once.
   if (!envs::registry().find("ant_umaze"))
     envs::registerAntUMaze();
   if (!methods::registry().find("pldm"))
     methods::registerPldm();
+  for (const auto& spec : {methods::gcbcSpec(), methods::gciqlSpec(), methods::hiqlSpec(), methods::crlSpec(),
+                           methods::hilpSpec()})
+    if (!methods::registry().find(spec.name))
+      methods::registerGcMethod(spec);
+}
+
+TEST(AntTools, ShippedPldmConfigsTrainThePredictionOfEveryLatentDim)
+{
+  // The paper compares whole predicted latents; `sim` alone sees only the VICReg channels (the xy embedding), so
+  // each Ant config must add the 27 passed-through dims through `propio`, weighted so that every dim counts once.
+  registerAntAndMethods();
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(pldm::test::source("config/ant_umaze/train")))
   {
@@ -295,4 +312,19 @@ TEST(AntTools, ShippedPldmConfigsTrainThePredictionOfEveryLatentDim)
     ++n;
   }
   EXPECT_GE(n, 5);  // the paper's five lengths
+}
+
+TEST(AntTools, ShippedBaselineConfigsParse)
+{
+  registerAntAndMethods();
+  std::set<std::string> methods;
+  for (const auto& e : std::filesystem::directory_iterator(pldm::test::source("config/ant_umaze/train/baselines")))
+  {
+    SCOPED_TRACE(e.path().string());
+    const auto c = train::TrainConfig::fromFile(e.path().string());
+    EXPECT_EQ(c.env, "ant_umaze");
+    EXPECT_GT(c.optim.max_steps, 0);
+    methods.insert(c.method);
+  }
+  EXPECT_EQ(methods, (std::set<std::string>{"crl", "gcbc", "gciql", "hilp", "hiql"}));
 }
