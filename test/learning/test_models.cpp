@@ -303,6 +303,7 @@ TEST(Models, EveryRegisteredEncoderBuildsWithItsPredictors)
       {"menet6/conv", {33296, 53666}},           {"maze_cnn/mlp", {22560, 23474}},
       {"maze_spatial/cell_conv", {4810, 5758}},  {"maze_spatial/cell_pool", {4810, 6462}},
       {"maze_glimpse/glimpse", {21259, 23039}},  {"ant_mlp/ant_mlp", {9120, 48854}},
+      {"ant_mlp/ant_residual", {9120, 48854}},   // the same weights as ant_mlp, used residually
   };
   ModelConfig flat;  // 2 x 65 x 65 Two-Rooms frames
   flat.latent_dim = 64;
