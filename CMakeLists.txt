@@ -275,7 +275,7 @@ add_executable(pldm_ant_expert src/tools/pldm_ant_expert.cpp)
 target_link_libraries(pldm_ant_expert PRIVATE pldm_ant_learning CLI11::CLI11)
 set_target_properties(pldm_ant_expert PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
-  pldm_add_gtest(test_ant ant LIBS pldm_ant_learning mujoco::mujoco DEPENDS pldm_ant_expert pldm_generate pldm_train pldm_eval TORCH_PCH)
+  pldm_add_gtest(test_ant ant LIBS pldm_builtins pldm_ant_learning mujoco::mujoco DEPENDS pldm_ant_expert pldm_generate pldm_train pldm_eval TORCH_PCH)
 endif()
 install(TARGETS pldm_ant_learning pldm_ant_expert
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

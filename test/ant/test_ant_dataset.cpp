@@ -97,7 +97,7 @@ TEST(AntDataset, NoiseFreeActionsAreTheExpertsMode)
   env.rng(0) = Rng::derive(c.seed, 0);
   const auto cells = env.maze().freeCells();
   const auto [i, j] = cells[static_cast<size_t>(env.rng(0).uniformInt(0, static_cast<int64_t>(cells.size()) - 1))];
-  env.noisyCellPoint(0, i, j);
+  env::noisyCellPoint(env.rng(0), i, j);
   env.baseReset(0);
   double x = env.rng(0).normal(), y = env.rng(0).normal();
   const Eigen::Vector2d d = Eigen::Vector2d(x, y).normalized();
@@ -187,15 +187,7 @@ TEST(AntDataset, Diagnostics)
   EXPECT_EQ(st.cell_visits[2][3] + st.cell_visits[1][3], 11);
 }
 
-#include "pldm/envs/ant_umaze/entry.h"
-#include "pldm/envs/registry.h"
-#include "pldm/methods/crl/crl.h"
-#include "pldm/methods/gcrl/method.h"
-#include "pldm/methods/gcbc/gcbc.h"
-#include "pldm/methods/gciql/gciql.h"
-#include "pldm/methods/hilp/hilp.h"
-#include "pldm/methods/hiql/hiql.h"
-#include "pldm/methods/registry.h"
+#include "pldm/builtins.h"
 #include "pldm/train/trainer.h"
 #include "test_util.h"
 
@@ -278,24 +270,16 @@ TEST(AntTools, GenerateTrainAndEvaluate)
   EXPECT_NE(r.output.find("ant_mlp"), std::string::npos) << r.output;
 }
 
-/// The Ant and every method, for reading the shipped configs (test_ant does not link the builtins).
-void registerAntAndMethods()
+namespace
 {
-  if (!envs::registry().find("ant_umaze"))
-    envs::registerAntUMaze();
-  if (!methods::registry().find("pldm"))
-    methods::registerPldm();
-  for (const auto& spec : {methods::gcbcSpec(), methods::gciqlSpec(), methods::hiqlSpec(), methods::crlSpec(),
-                           methods::hilpSpec()})
-    if (!methods::registry().find(spec.name))
-      methods::registerGcMethod(spec);
-}
+/// Reading the shipped configs needs the environments and methods registered, as the tools do first.
+const bool kRegistered = (pldm::registerBuiltins(), true);
+}  // namespace
 
 TEST(AntTools, ShippedPldmConfigsTrainThePredictionOfEveryLatentDim)
 {
   // The paper compares whole predicted latents; `sim` alone sees only the VICReg channels (the xy embedding), so
   // each Ant config must add the 27 passed-through dims through `propio`, weighted so that every dim counts once.
-  registerAntAndMethods();
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(pldm::test::source("config/ant_umaze/train")))
   {
@@ -316,7 +300,6 @@ TEST(AntTools, ShippedPldmConfigsTrainThePredictionOfEveryLatentDim)
 
 TEST(AntTools, ShippedBaselineConfigsParse)
 {
-  registerAntAndMethods();
   std::set<std::string> methods;
   for (const auto& e : std::filesystem::directory_iterator(pldm::test::source("config/ant_umaze/train/baselines")))
   {

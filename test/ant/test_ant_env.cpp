@@ -105,7 +105,7 @@ TEST(AntUMazeEnv, StableUnderRandomActions)
     const auto cells = env.maze().freeCells();
     const auto [i, j] = cells[static_cast<size_t>(k) % cells.size()];
     env.baseReset(k);
-    const Eigen::Vector2d p = env.noisyCellPoint(k, i, j);
+    const Eigen::Vector2d p = env::noisyCellPoint(env.rng(k), i, j);
     env.setXy(k, p.x(), p.y());
   }
   BatchMatrix a(4, kAntNu);

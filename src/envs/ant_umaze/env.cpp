@@ -156,11 +156,6 @@ Eigen::Vector2d randomUnitDirection(Rng& rng)
   }
 }
 
-Eigen::Vector2d AntUMazeEnv::noisyCellPoint(int k, int i, int j)
-{
-  return env::noisyCellPoint(rng(k), i, j);
-}
-
 std::vector<bool> AntUMazeEnv::goalReached(const BatchMatrix& goals) const
 {
   if (goals.rows() != numEnvs() || goals.cols() < 2)

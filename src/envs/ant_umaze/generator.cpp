@@ -55,7 +55,7 @@ void startEpisode(env::AntUMazeEnv& env, int k, uint64_t seed, int64_t e)
   env.rng(k) = Rng::derive(seed, static_cast<uint64_t>(e));
   const auto cells = env.maze().freeCells();
   const auto [i, j] = cells[static_cast<size_t>(env.rng(k).uniformInt(0, static_cast<int64_t>(cells.size()) - 1))];
-  const Eigen::Vector2d xy = env.noisyCellPoint(k, i, j);
+  const Eigen::Vector2d xy = env::noisyCellPoint(env.rng(k), i, j);
   env.baseReset(k);
   env.setXy(k, xy.x(), xy.y());
 }

@@ -56,8 +56,6 @@ public:
   /// OGBench's evaluation reset of ant k (maze.py reset): base reset, 5 uniform random actions, xy := goal, the goal
   /// observation recorded; a fresh base reset, xy := start. Returns the 29-d goal observation.
   Eigen::Matrix<double, 1, kAntStateDim> resetToTask(int k, const Eigen::Vector2d& start, const Eigen::Vector2d& goal);
-  /// A cell's centre plus U(-1, 1) m per axis (OGBench's noise 1 x maze_unit / 4), from ant k's stream.
-  Eigen::Vector2d noisyCellPoint(int k, int i, int j);
   /// True where ||xy - goal|| <= 0.5; `goals` is N x 2.
   std::vector<bool> goalReached(const BatchMatrix& goals) const;
   /// Whether ant k is healthy (finite state, torso height in [0.2, 1.0]).
