@@ -118,19 +118,30 @@ const Params<AvoidCostSettings>& AvoidCostSettings::params()
                "cost); last: minus the horizon times the last step's (only where the plan ends counts)")
           .add("saturation", &AvoidCostSettings::saturation, 0.0, 0.0, 1e6,
                "ours: > 0 saturates each step's distance c as s (1 - exp(-c / s)): closeness is charged as before, "
-               "but beyond ~s every place is as good, so the agent is not drawn into the farthest corner; 0 = off");
+               "but beyond ~s every place is as good, so the agent is not drawn into the farthest corner; 0 = off")
+          .add("pursuit_step", &AvoidCostSettings::pursuit_step, 0.0, 0.0, 1e3,
+               "ours: > 0 forecasts the target over the plan as a pursuer that steps this far (environment action "
+               "units, px in Two-Rooms) toward the agent's current state each step, moved by the model's own "
+               "dynamics; 0 = the target stands still over the plan (the paper's). Planar (2-d) actions only")
+          .add("pursuit_directions", &AvoidCostSettings::pursuit_directions, 16, 3, 360,
+               "headings the pursuer forecast tries each step, evenly spaced on the circle");
   return table;
 }
 
 AvoidCost::AvoidCost(const AvoidCostSettings& s)
-  : reduction_(s.reduction == "last" ? HorizonReduction::kLast : HorizonReduction::kSum), saturation_(s.saturation)
+  : reduction_(s.reduction == "last" ? HorizonReduction::kLast : HorizonReduction::kSum)
+  , saturation_(s.saturation)
+  , pursuit_step_(s.pursuit_step)
+  , pursuit_directions_(s.pursuit_directions)
 {
   setWeight(s.weight);
 }
 
-torch::Tensor AvoidCost::stepCost(int, const torch::Tensor& z, const CostContext& ctx) const
+torch::Tensor AvoidCost::stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const
 {
-  return -GoalCost::saturate((z - ctx.avoid.unsqueeze(0).unsqueeze(2)).pow(2).mean(-1), saturation_).mean(0);
+  // The target where the forecast puts it at this step, else where it is now.
+  const auto target = ctx.avoid_path.defined() ? ctx.avoid_path.select(1, t / ctx.chunk - 1) : ctx.avoid;
+  return -GoalCost::saturate((z - target.unsqueeze(0).unsqueeze(2)).pow(2).mean(-1), saturation_).mean(0);
 }
 
 nlohmann::json AvoidCost::toJson() const
@@ -139,6 +150,8 @@ nlohmann::json AvoidCost::toJson() const
   s.weight = weight();
   s.reduction = reduction_ == HorizonReduction::kLast ? "last" : "sum";
   s.saturation = saturation_;
+  s.pursuit_step = pursuit_step_;
+  s.pursuit_directions = pursuit_directions_;
   return withType(type(), s);
 }
 

@@ -131,11 +131,63 @@ MppiPlanner::MppiPlanner(std::shared_ptr<Dynamics> dynamics, const data::Normali
   reset(1);
 }
 
+double MppiPlanner::pursuitStep(int* directions) const
+{
+  for (const auto& c : costs_)
+    if (const auto* avoid = dynamic_cast<const AvoidCost*>(c.get()); avoid && avoid->pursuitStep() > 0.0)
+    {
+      *directions = avoid->pursuitDirections();
+      return avoid->pursuitStep();
+    }
+  return 0.0;
+}
+
+void MppiPlanner::forecastAvoid(const torch::Tensor& z0_in, const Dims& d)
+{
+  ctx_.avoid_path = torch::Tensor();
+  ctx_.chunk = d.C;
+  int m = 0;
+  const double step = pursuitStep(&m);
+  if (step <= 0.0 || !avoid_state_.defined())
+    return;
+  // The pursuer closes in on where the agent is now. (Pursuing the nominal plan's own path instead made every
+  // sample near the nominal look caught, and the plan chased itself off: 2 % against 84 % on the tuning seed.)
+  const auto agent = z0_in.reshape({d.N, d.D}).narrow(1, 0, d.Dc).unsqueeze(1);  // [N, 1, Dc]
+  // Its moves: m headings of length `step` in environment units, normalised, held over a chunk.
+  const auto theta = torch::arange(m, torch::kFloat) * (2.0 * M_PI / m);
+  const auto raw = torch::stack({torch::cos(theta), torch::sin(theta)}, 1) * step;  // [m, 2]
+  const auto moves = ((raw - action_mean_) / action_std_).repeat({1, d.C});          // [m, C * 2]
+  const auto moves_all = moves.unsqueeze(0).expand({d.N, m, d.C * d.A}).reshape({d.N * m, d.C * d.A});
+  std::vector<int64_t> flat_shape = {static_cast<int64_t>(d.N) * m};
+  for (auto s : dyn_->stateShape())
+    flat_shape.push_back(s);
+  auto pursuer = avoid_state_.reshape({d.N, d.D});
+  std::vector<torch::Tensor> path;
+  for (int j = 0; j < d.H / d.C; ++j)
+  {
+    // Each chunk it takes the move (or stays) that the model says brings it closest to the agent.
+    const auto next = dyn_->predict(0, pursuer.unsqueeze(1).expand({d.N, m, d.D}).reshape(flat_shape), moves_all)
+                          .reshape({d.N, m, d.D});
+    const auto options = torch::cat({next, pursuer.unsqueeze(1)}, 1);  // [N, m + 1, D]
+    const auto best = (options.narrow(2, 0, d.Dc) - agent).pow(2).sum(-1).argmin(1);
+    pursuer = options.index({torch::arange(d.N), best});
+    path.push_back(pursuer.narrow(1, 0, d.Dc));
+  }
+  ctx_.avoid_path = torch::stack(path, 1).contiguous();
+}
+
 void MppiPlanner::configure(const MppiConfig& config)
 {
   if (auto why = config.check(); !why.empty())
     throw std::invalid_argument("MppiPlanner: " + why);
-  costs_ = makeCosts(config.costs);
+  auto costs = makeCosts(config.costs);
+  for (const auto& c : costs)
+    if (const auto* avoid = dynamic_cast<const AvoidCost*>(c.get());
+        avoid && avoid->pursuitStep() > 0.0 && dyn_->actionDim() != 2)
+      throw std::invalid_argument(fmt::format("MppiPlanner: the avoid term's pursuit_step forecasts a planar pursuer, "
+                                              "and these dynamics take {}-d actions (set it to 0)",
+                                              dyn_->actionDim()));
+  costs_ = std::move(costs);
   cfg_ = config;
 }
 
@@ -176,6 +228,7 @@ void MppiPlanner::setGoal(const torch::Tensor& goal)
 void MppiPlanner::setAvoid(const torch::Tensor& avoid)
 {
   ctx_.avoid = setTarget(avoid, "setAvoid");
+  avoid_state_ = avoid.defined() ? avoid.detach().clone() : torch::Tensor();
 }
 
 torch::Tensor MppiPlanner::bound(const torch::Tensor& a) const
@@ -237,6 +290,7 @@ void MppiPlanner::retain(const std::vector<int64_t>& envs)
   pick(nominal_);
   pick(ctx_.goal);
   pick(ctx_.avoid);
+  pick(avoid_state_);
   std::vector<torch::Generator> kept;
   for (auto i : envs)
     kept.push_back(gens_[static_cast<size_t>(i)]);
@@ -398,6 +452,7 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
   checkInputs(z0_in, horizon);
   const Dims d = dimsFor(horizon);
   resizeNominal(d.H, executed_steps);
+  forecastAvoid(z0_in, d);
   std::vector<int64_t> flat_shape = {static_cast<int64_t>(d.N) * d.S};
   for (auto s : dyn_->stateShape())
     flat_shape.push_back(s);

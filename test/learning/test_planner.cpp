@@ -296,6 +296,69 @@ TEST(Planner, PlansThroughAnyDynamics)
   EXPECT_EQ(p.dynamics().name(), "point");
 }
 
+/// A planner whose only objective is an avoid term with the given pursuit settings.
+MppiConfig pursuitConfig(double step, int directions)
+{
+  auto c = linearConfig(0);
+  c.max_horizon = 3;
+  AvoidCostSettings a;
+  a.pursuit_step = step;
+  a.pursuit_directions = directions;
+  c.costs = {AvoidCost(a).toJson()};
+  return c;
+}
+
+TEST(Planner, PursuitForecastClosesInOnTheAgentThroughTheDynamics)
+{
+  // z' = z + a: the pursuer at (5, 0) steps 1 toward the agent at the origin (headings 0, 90, 180, 270 degrees).
+  MppiPlanner p(linearModel(), data::Normalizer::identity(), pursuitConfig(1.0, 4));
+  p.reset(2);
+  // The second pursuer at (1.4, 0) takes one step to (0.4, 0), then stays: stepping past the agent is farther.
+  p.setAvoid(torch::tensor({5.f, 0.f, 1.4f, 0.f}).view({2, 2}));
+  p.plan(torch::zeros({2, 2}), 3);
+  const auto f = p.avoidForecast();
+  ASSERT_TRUE(f.defined());
+  ASSERT_EQ(f.sizes(), (std::vector<int64_t>{2, 3, 2}));
+  const auto expected = torch::tensor({4.f, 0.f, 3.f, 0.f, 2.f, 0.f, 0.4f, 0.f, 0.4f, 0.f, 0.4f, 0.f}).view({2, 3, 2});
+  EXPECT_TRUE(torch::allclose(f, expected, 1e-5, 1e-5)) << f;
+  // The avoid term reads the forecast step by step: at step 2 the first target is at (3, 0).
+  CostContext ctx;
+  ctx.avoid = torch::tensor({{5.f, 0.f}});
+  ctx.avoid_path = expected.narrow(0, 0, 1);
+  const auto z = torch::zeros({1, 1, 1, 2});
+  EXPECT_NEAR(AvoidCost().stepCost(2, z, ctx).item<double>(), -4.5, 1e-5);  // mean of 3^2 and 0
+  ctx.avoid_path = torch::Tensor();
+  EXPECT_NEAR(AvoidCost().stepCost(2, z, ctx).item<double>(), -12.5, 1e-5);  // still at (5, 0)
+  // No pursuit step: no forecast, the paper's still target.
+  MppiPlanner still(linearModel(), data::Normalizer::identity(), pursuitConfig(0.0, 4));
+  still.setAvoid(torch::tensor({{5.f, 0.f}}));
+  still.plan(torch::zeros({1, 2}), 3);
+  EXPECT_FALSE(still.avoidForecast().defined());
+}
+
+/// Dynamics with 3-d actions, where a planar pursuer means nothing.
+struct CubeDynamics : Dynamics
+{
+  std::string name() const override { return "cube"; }
+  int actionDim() const override { return 3; }
+  std::vector<int64_t> stateShape() const override { return {3}; }
+  torch::Tensor predict(int, const torch::Tensor& z, const torch::Tensor& a) override { return z + a; }
+};
+
+TEST(Planner, PursuitForecastNeedsPlanarActions)
+{
+  const auto cube = std::make_shared<CubeDynamics>();
+  EXPECT_NE(test::errorOf<std::invalid_argument>(
+                [&] { MppiPlanner(cube, data::Normalizer::identity(), pursuitConfig(1.0, 8)); })
+                .find("pursuit_step"),
+            std::string::npos);
+  EXPECT_NO_THROW(MppiPlanner(cube, data::Normalizer::identity(), pursuitConfig(0.0, 8)));
+  auto bad = ConfigNode::loadString("planner: {costs: [{type: avoid, pursuit_step: -1}]}\n", "p.yaml");
+  EXPECT_NE(test::errorOf<ConfigError>([&] { MppiConfig::fromConfig(bad.child("planner")); })
+                .find("planner.costs[0].pursuit_step"),
+            std::string::npos);
+}
+
 TEST(Planner, WorldModelDynamicsPlanAsTheModelDoes)
 {
   MppiPlanner a(linearModel(), data::Normalizer::identity(), linearConfig(5));

@@ -14,8 +14,10 @@ planner:                    # the goal task's planner (eval/fast.yaml) with the 
   warm_start: reference
   costs:
     # minus the per-step mean squared latent distance to the chaser, summed over the horizon and saturated at 0.2
-    # (ours: without it the agent runs to the farthest corner and is trapped there; docs/chase.md)
-    - {type: avoid, weight: 1.0, reduction: sum, saturation: 0.2}
+    # (ours: without it the agent runs to the farthest corner and is trapped there), with the chaser forecast as a
+    # pursuer closing in on the agent by 0.25 px a step through the model (ours: the paper's chaser stands still
+    # over the plan; docs/chase.md)
+    - {type: avoid, weight: 1.0, reduction: sum, saturation: 0.2, pursuit_step: 0.25}
   seed: 0
 random:                     # the Random floor's actions
   max_norm: 1.84            # px: the planner's bound (max_step 2.45 normalised)

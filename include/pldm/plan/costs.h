@@ -26,6 +26,10 @@ struct CostContext
 {
   torch::Tensor goal;   ///< [N, D] flat goal states (undefined if no goal is set)
   torch::Tensor avoid;  ///< [N, D] flat states to stay away from (undefined if none)
+  /// [N, H / C, D] the avoid target's forecast at each chunk end of the plan (undefined: it stands still at
+  /// `avoid`); the planner fills it for an avoid term with a pursuit_step (AvoidCost::pursuitStep).
+  torch::Tensor avoid_path;
+  int chunk = 1;  ///< the actions per predicted state (a step t's state is chunk end t / chunk)
 };
 
 /// How a cost term's per-step values combine over the horizon.
@@ -154,6 +158,8 @@ struct AvoidCostSettings
   double weight;
   std::string reduction;
   double saturation;
+  double pursuit_step;
+  int pursuit_directions;
   static const Params<AvoidCostSettings>& params();
 };
 
@@ -168,10 +174,16 @@ public:
   torch::Tensor stepCost(int t, const torch::Tensor& z, const CostContext& ctx) const override;
   bool active(const CostContext& ctx) const override { return ctx.avoid.defined(); }
   nlohmann::json toJson() const override;
+  /// The pursuer's assumed step in the environment's action units (0: the target stands still, the paper's).
+  double pursuitStep() const { return pursuit_step_; }
+  /// The headings the forecast tries at each step (evenly spaced on the circle).
+  int pursuitDirections() const { return pursuit_directions_; }
 
 private:
   HorizonReduction reduction_;
   double saturation_;
+  double pursuit_step_;
+  int pursuit_directions_;
 };
 
 /// A registered cost term type.

@@ -100,6 +100,9 @@ public:
   const std::vector<std::unique_ptr<CostTerm>>& costs() const { return costs_; }
   /// The stored (unbounded, normalised) nominal sequences [N, H, A].
   const torch::Tensor& nominal() const { return nominal_; }
+  /// The last plan()'s forecast of the avoid target at each chunk end [N, H / C, compared dims]; undefined where
+  /// no avoid term has a pursuit_step (the target then stands still over the plan).
+  const torch::Tensor& avoidForecast() const { return ctx_.avoid_path; }
   /// Seeds environment i's random stream with (seed, ids[i]); reset() uses ids 0..N-1. An evaluation passes
   /// episode numbers, so that an episode's plans do not depend on which episodes share its batch.
   void seedStreams(const std::vector<uint64_t>& ids) override;
@@ -134,12 +137,17 @@ private:
   void updateNominal(torch::Tensor cost, const torch::Tensor& eps, const Dims& d);
   /// The nominal plan in both units, its predicted path and its goal cost.
   Plan nominalPlan(const torch::Tensor& z0, const Dims& d);
+  /// The avoid term's pursuit step, or 0 where no term forecasts its target.
+  double pursuitStep(int* directions) const;
+  /// Fills ctx_.avoid_path: the avoid target advanced as a pursuer toward the agent's current state (AvoidCost).
+  void forecastAvoid(const torch::Tensor& z0, const Dims& d);
 
   std::shared_ptr<Dynamics> dyn_;
   MppiConfig cfg_;
   torch::Tensor action_mean_, action_std_;
   std::vector<std::unique_ptr<CostTerm>> costs_;
   CostContext ctx_;
+  torch::Tensor avoid_state_;  // the whole avoid states [N, state...] (ctx_.avoid keeps the compared dims)
   torch::Tensor nominal_;
   int num_envs_ = 0;
   bool first_call_ = true;
