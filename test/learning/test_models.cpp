@@ -504,6 +504,44 @@ TEST(Losses, GradientsReachTheEncoderAndThePredictor)
   }
 }
 
+/// The encoder gradient's norm of one loss term alone (coefficient 1, every other 0) on the shipped flat maze
+/// architecture (fast_5maps.yaml: maze_cnn, 32-d latent + velocity, 32 channels, predictor width 128).
+double mazeEncoderGradNorm(const std::string& term, bool idm_trained)
+{
+  torch::manual_seed(0);
+  ModelConfig c = mazeImageConfig("maze_cnn", "mlp");
+  c.latent_dim = 32;
+  c.fast_channels = 32;
+  c.hidden = 128;
+  auto m = makeWorldModel(c);
+  LossConfig cfg;
+  cfg.sim = cfg.std = cfg.cov = cfg.std_t = cfg.sim_t = cfg.idm = cfg.propio = 0.0;
+  cfg.vicreg_channels = 32;
+  cfg.idm_trained = idm_trained;
+  (term == "idm" ? cfg.idm : cfg.sim) = 1.0;
+  JepaLoss loss(cfg, m->latentShape(), 2);
+  const int T = 4, B = 16;
+  const auto frames = torch::rand({T * B, 3, 64, 64}) * 255.0;
+  const auto z = m->encode(frames, torch::randn({T * B, 2})).view({T, B, -1});
+  const auto acts = torch::rand({T - 1, B, 2}) * 2.0 - 1.0;
+  loss->forward(z, m->rolloutAll(z[0], acts), acts).total.backward();
+  double sq = 0.0;
+  for (const auto& p : m->encoder()->parameters())
+    if (p.grad().defined())
+      sq += p.grad().pow(2).sum().item<double>();
+  return std::sqrt(sq);
+}
+
+TEST(Losses, TheIdmTermReachesTheMazeEncoder)
+{
+  // The frozen head (the reference's) is not detached from the encoder: its term's gradient reaches every encoder
+  // with a norm of the same order as the prediction term's (0.2 of it at coefficient 1; the maze's omega is 5.4), so
+  // an inert IDM term is not a broken graph (docs/envs/point_maze.md, "The IDM term").
+  const double idm = mazeEncoderGradNorm("idm", false), sim = mazeEncoderGradNorm("sim", false);
+  EXPECT_GT(idm, 0.1 * sim);
+  EXPECT_GT(mazeEncoderGradNorm("idm", true), 0.1 * sim);
+}
+
 TEST(Losses, MazePropioAndSpatialIdm)
 {
   LossConfig cfg;
