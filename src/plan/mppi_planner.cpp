@@ -131,25 +131,33 @@ MppiPlanner::MppiPlanner(std::shared_ptr<Dynamics> dynamics, const data::Normali
   reset(1);
 }
 
-double MppiPlanner::pursuitStep(int* directions) const
+namespace
 {
-  for (const auto& c : costs_)
+/// The avoid term that forecasts its target as a pursuer, or null.
+const AvoidCost* pursuingAvoidTerm(const std::vector<std::unique_ptr<CostTerm>>& costs)
+{
+  for (const auto& c : costs)
     if (const auto* avoid = dynamic_cast<const AvoidCost*>(c.get()); avoid && avoid->pursuitStep() > 0.0)
-    {
-      *directions = avoid->pursuitDirections();
-      return avoid->pursuitStep();
-    }
-  return 0.0;
+      return avoid;
+  return nullptr;
+}
+}  // namespace
+
+std::vector<int64_t> MppiPlanner::batchShape(int64_t rows) const
+{
+  std::vector<int64_t> shape = {rows};
+  for (auto s : dyn_->stateShape())
+    shape.push_back(s);
+  return shape;
 }
 
 void MppiPlanner::forecastAvoid(const torch::Tensor& z0_in, const Dims& d)
 {
   ctx_.avoid_path = torch::Tensor();
-  ctx_.chunk = d.C;
-  int m = 0;
-  const double step = pursuitStep(&m);
-  if (step <= 0.0 || !avoid_state_.defined())
+  if (!pursuer_ || !avoid_state_.defined())
     return;
+  const int m = pursuer_->pursuitDirections();
+  const double step = pursuer_->pursuitStep();
   // The pursuer closes in on where the agent is now. (Pursuing the nominal plan's own path instead made every
   // sample near the nominal look caught, and the plan chased itself off: 2 % against 84 % on the tuning seed.)
   const auto agent = z0_in.reshape({d.N, d.D}).narrow(1, 0, d.Dc).unsqueeze(1);  // [N, 1, Dc]
@@ -158,9 +166,7 @@ void MppiPlanner::forecastAvoid(const torch::Tensor& z0_in, const Dims& d)
   const auto raw = torch::stack({torch::cos(theta), torch::sin(theta)}, 1) * step;  // [m, 2]
   const auto moves = ((raw - action_mean_) / action_std_).repeat({1, d.C});          // [m, C * 2]
   const auto moves_all = moves.unsqueeze(0).expand({d.N, m, d.C * d.A}).reshape({d.N * m, d.C * d.A});
-  std::vector<int64_t> flat_shape = {static_cast<int64_t>(d.N) * m};
-  for (auto s : dyn_->stateShape())
-    flat_shape.push_back(s);
+  const auto flat_shape = batchShape(static_cast<int64_t>(d.N) * m);
   auto pursuer = avoid_state_.reshape({d.N, d.D});
   std::vector<torch::Tensor> path;
   for (int j = 0; j < d.H / d.C; ++j)
@@ -181,13 +187,13 @@ void MppiPlanner::configure(const MppiConfig& config)
   if (auto why = config.check(); !why.empty())
     throw std::invalid_argument("MppiPlanner: " + why);
   auto costs = makeCosts(config.costs);
-  for (const auto& c : costs)
-    if (const auto* avoid = dynamic_cast<const AvoidCost*>(c.get());
-        avoid && avoid->pursuitStep() > 0.0 && dyn_->actionDim() != 2)
-      throw std::invalid_argument(fmt::format("MppiPlanner: the avoid term's pursuit_step forecasts a planar pursuer, "
-                                              "and these dynamics take {}-d actions (set it to 0)",
-                                              dyn_->actionDim()));
+  const AvoidCost* pursuer = pursuingAvoidTerm(costs);
+  if (pursuer && dyn_->actionDim() != 2)
+    throw std::invalid_argument(fmt::format("MppiPlanner: the avoid term's pursuit_step forecasts a planar pursuer, "
+                                            "and these dynamics take {}-d actions (set it to 0)",
+                                            dyn_->actionDim()));
   costs_ = std::move(costs);
+  pursuer_ = pursuer;  // points into costs_, which it lives beside
   cfg_ = config;
 }
 
@@ -429,10 +435,7 @@ Plan MppiPlanner::nominalPlan(const torch::Tensor& z0, const Dims& d)
   out.actions_normalized = bound(nominal_);
   out.actions = out.actions_normalized * action_std_ + action_mean_;
   // The nominal plan's predicted path (member 0), for probes and visualisation.
-  std::vector<int64_t> env_shape = {d.N};
-  for (auto s : dyn_->stateShape())
-    env_shape.push_back(s);
-  const auto r = rollout(0, z0.reshape(env_shape), out.actions_normalized.transpose(0, 1).contiguous());
+  const auto r = rollout(0, z0.reshape(batchShape(d.N)), out.actions_normalized.transpose(0, 1).contiguous());
   out.latents = r.reshape({d.H / d.C + 1, d.N, d.D}).transpose(0, 1);
   for (const auto& c : costs_)
     if (const auto* goal = dynamic_cast<const GoalCost*>(c.get()); goal && ctx_.goal.defined())
@@ -452,11 +455,10 @@ Plan MppiPlanner::plan(const torch::Tensor& z0_in, int horizon, int executed_ste
   checkInputs(z0_in, horizon);
   const Dims d = dimsFor(horizon);
   resizeNominal(d.H, executed_steps);
+  ctx_.chunk = d.C;
   forecastAvoid(z0_in, d);
-  std::vector<int64_t> flat_shape = {static_cast<int64_t>(d.N) * d.S};
-  for (auto s : dyn_->stateShape())
-    flat_shape.push_back(s);
-  const auto z0 = z0_in.reshape({d.N, 1, d.D}).expand({d.N, d.S, d.D}).reshape(flat_shape);
+  const auto z0 =
+      z0_in.reshape({d.N, 1, d.D}).expand({d.N, d.S, d.D}).reshape(batchShape(static_cast<int64_t>(d.N) * d.S));
 
   torch::Tensor recorded;
   for (int it = 0; it < cfg_.iterations; ++it)

@@ -137,8 +137,8 @@ private:
   void updateNominal(torch::Tensor cost, const torch::Tensor& eps, const Dims& d);
   /// The nominal plan in both units, its predicted path and its goal cost.
   Plan nominalPlan(const torch::Tensor& z0, const Dims& d);
-  /// The avoid term's pursuit step, or 0 where no term forecasts its target.
-  double pursuitStep(int* directions) const;
+  /// [rows, state...]: a batch of `rows` states.
+  std::vector<int64_t> batchShape(int64_t rows) const;
   /// Fills ctx_.avoid_path: the avoid target advanced as a pursuer toward the agent's current state (AvoidCost).
   void forecastAvoid(const torch::Tensor& z0, const Dims& d);
 
@@ -146,6 +146,7 @@ private:
   MppiConfig cfg_;
   torch::Tensor action_mean_, action_std_;
   std::vector<std::unique_ptr<CostTerm>> costs_;
+  const AvoidCost* pursuer_ = nullptr;  // the avoid term in costs_ that forecasts its target, if any
   CostContext ctx_;
   torch::Tensor avoid_state_;  // the whole avoid states [N, state...] (ctx_.avoid keeps the compared dims)
   torch::Tensor nominal_;
